@@ -1,0 +1,78 @@
+// A scene's TOML case file with command-line overrides and strict key checking.
+//
+// Every key a program reads is marked as used; check_all_used() then rejects any key that nobody
+// read (a typo such as `densty`) and names it with its file and line. Keys are dotted paths,
+// arrays of tables are indexed: "fluid.region[1].spacing".
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace fsi {
+
+class CaseFile {
+ public:
+  /// Parses `path` and applies overrides of the form "section.key=value" (value in TOML syntax;
+  /// a bare word that is not valid TOML is taken as a string). Throws InputError.
+  static CaseFile load(const std::string& path, const std::vector<std::string>& overrides = {});
+  /// Same, from text in memory (tests); `name` is used in messages in place of a file name.
+  static CaseFile parse(const std::string& text, const std::string& name,
+                        const std::vector<std::string>& overrides = {});
+
+  CaseFile(CaseFile&&) noexcept;
+  CaseFile& operator=(CaseFile&&) noexcept;
+  ~CaseFile();
+
+  bool has(const std::string& key) const;
+
+  // Required values: throw InputError naming the key when missing or of the wrong type.
+  double get_double(const std::string& key) const;
+  long get_int(const std::string& key) const;
+  bool get_bool(const std::string& key) const;
+  std::string get_string(const std::string& key) const;
+  std::vector<double> get_doubles(const std::string& key) const;
+
+  // Optional values with a default.
+  double get_double(const std::string& key, double fallback) const;
+  long get_int(const std::string& key, long fallback) const;
+  bool get_bool(const std::string& key, bool fallback) const;
+  std::string get_string(const std::string& key, const std::string& fallback) const;
+  std::vector<double> get_doubles(const std::string& key, const std::vector<double>& fallback) const;
+
+  /// A positive (> 0) real; the message names the key and value otherwise.
+  double get_positive(const std::string& key) const;
+  double get_positive(const std::string& key, double fallback) const;
+  /// A vector of exactly n reals.
+  std::vector<double> get_vector(const std::string& key, std::size_t n) const;
+  std::vector<double> get_vector(const std::string& key, std::size_t n,
+                                 const std::vector<double>& fallback) const;
+
+  /// Number of entries of an array of tables ([[fluid.region]]); 0 when absent.
+  std::size_t count(const std::string& key) const;
+  /// Marks a whole table (or key) as read, for sections another program owns.
+  void mark_used(const std::string& key) const;
+
+  /// Throws InputError for the first key (in file order) nobody read: "case.toml:7: unknown key ...".
+  void check_all_used() const;
+
+  /// "case.toml:12" for a key (or "--set fluid.c" for an override), for error messages.
+  std::string where(const std::string& key) const;
+  /// Throws InputError "<where>: <key> = <value>: <what>" when `ok` is false.
+  void require(bool ok, const std::string& key, const std::string& what) const;
+
+  /// The case as resolved (overrides applied), in TOML; written beside every run's output.
+  std::string resolved_toml() const;
+  /// FNV-1a hash of resolved_toml(), for the coupling handshake.
+  std::uint64_t hash() const;
+  const std::string& path() const;
+
+ private:
+  struct Impl;
+  explicit CaseFile(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fsi

@@ -1,0 +1,24 @@
+// The command line every solver shares: PROGRAM CASE.toml --out DIR [--set key=value ...].
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace fsi {
+
+struct CommandLine {
+  std::string case_path;
+  std::string out_dir;
+  std::vector<std::string> overrides;       // from --set, in order
+  std::map<std::string, std::string> opts;  // other --name value options the program declared
+  bool help = false;
+};
+
+/// Parses argv. `extra` lists the additional "--name" options that take a value (for example
+/// "--endpoint"). Throws InputError for unknown options or missing values. `out_required`:
+/// whether --out must be given (otherwise it defaults to "out/<case stem>").
+CommandLine parse_command_line(int argc, char** argv, const std::vector<std::string>& extra = {},
+                               bool out_required = false);
+
+}  // namespace fsi

@@ -1,0 +1,359 @@
+// CaseFile: toml++ behind a pimpl so that only this translation unit pays for the TOML parser.
+#include "fsi/case_file.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "fsi/error.hpp"
+
+namespace fsi {
+
+namespace {
+
+struct PathPart {
+  std::string key;
+  long index = -1;  // >= 0 for "key[i]"
+};
+
+std::vector<PathPart> split_path(const std::string& path) {
+  std::vector<PathPart> parts;
+  std::stringstream ss(path);
+  std::string seg;
+  while (std::getline(ss, seg, '.')) {
+    PathPart p;
+    auto lb = seg.find('[');
+    if (lb != std::string::npos && seg.back() == ']') {
+      p.key = seg.substr(0, lb);
+      p.index = std::stol(seg.substr(lb + 1, seg.size() - lb - 2));
+    } else {
+      p.key = seg;
+    }
+    if (p.key.empty()) throw InputError("malformed key '" + path + "'");
+    parts.push_back(p);
+  }
+  if (parts.empty()) throw InputError("empty key");
+  return parts;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string strip_indices(const std::string& path) {
+  std::string out;
+  int depth = 0;
+  for (char c : path) {
+    if (c == '[') ++depth;
+    if (depth == 0) out += c;
+    if (c == ']') --depth;
+  }
+  return out;
+}
+
+}  // namespace
+
+struct CaseFile::Impl {
+  std::string path;
+  toml::table root;
+  std::map<std::string, std::string> override_source;  // key -> "--set key=value"
+  mutable std::set<std::string> used;
+
+  const toml::node* find(const std::string& key) const {
+    const toml::node* node = &root;
+    for (const auto& part : split_path(key)) {
+      const toml::table* t = node->as_table();
+      if (!t) return nullptr;
+      node = t->get(part.key);
+      if (!node) return nullptr;
+      if (part.index >= 0) {
+        const toml::array* a = node->as_array();
+        if (!a || part.index >= static_cast<long>(a->size())) return nullptr;
+        node = a->get(static_cast<std::size_t>(part.index));
+      }
+    }
+    return node;
+  }
+
+  std::string where(const std::string& key) const {
+    auto it = override_source.find(key);
+    if (it != override_source.end()) return it->second;
+    if (const toml::node* n = find(key)) {
+      const auto& src = n->source();
+      if (src.begin.line > 0) return path + ":" + std::to_string(src.begin.line);
+    }
+    return path;
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw InputError(where(key) + ": " + key + ": " + what);
+  }
+
+  template <typename T>
+  std::optional<T> get(const std::string& key, const char* type_name) const {
+    used.insert(key);
+    const toml::node* n = find(key);
+    if (!n) return std::nullopt;
+    auto v = n->value<T>();
+    if (!v) fail(key, std::string("expected ") + type_name);
+    if constexpr (std::is_same_v<T, double>) {
+      if (!std::isfinite(*v)) fail(key, "value is not finite");
+    }
+    return v;
+  }
+
+  std::optional<std::vector<double>> get_array(const std::string& key) const {
+    used.insert(key);
+    const toml::node* n = find(key);
+    if (!n) return std::nullopt;
+    const toml::array* a = n->as_array();
+    if (!a) fail(key, "expected an array of numbers");
+    std::vector<double> out;
+    for (const auto& e : *a) {
+      auto v = e.value<double>();
+      if (!v || !std::isfinite(*v)) fail(key, "expected an array of finite numbers");
+      out.push_back(*v);
+    }
+    return out;
+  }
+
+  void set_override(const std::string& spec) {
+    auto eq = spec.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw InputError("--set " + spec + ": expected section.key=value");
+    std::string key = spec.substr(0, eq);
+    std::string value = spec.substr(eq + 1);
+    toml::table parsed;
+    try {
+      parsed = toml::parse("v = " + value);
+    } catch (const toml::parse_error&) {
+      parsed = toml::table{{"v", value}};  // a bare word: take it as a string
+    }
+    auto parts = split_path(key);
+    toml::table* t = &root;
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+      toml::node* child = t->get(parts[i].key);
+      if (!child) {
+        t->insert(parts[i].key, toml::table{});
+        child = t->get(parts[i].key);
+      }
+      if (parts[i].index >= 0) {
+        toml::array* a = child->as_array();
+        if (!a || parts[i].index >= static_cast<long>(a->size()))
+          throw InputError("--set " + spec + ": no such entry '" + key + "'");
+        child = a->get(static_cast<std::size_t>(parts[i].index));
+      }
+      t = child->as_table();
+      if (!t) throw InputError("--set " + spec + ": '" + parts[i].key + "' is not a table");
+    }
+    if (parts.back().index >= 0) throw InputError("--set " + spec + ": cannot index the last key");
+    t->insert_or_assign(parts.back().key, *parsed.get("v"));
+    override_source[key] = "--set " + spec;
+  }
+
+  struct Leaf {
+    std::string key;
+    long line;
+  };
+  void collect_unused(const toml::table& t, const std::string& prefix,
+                      std::vector<Leaf>& out) const {
+    for (auto&& [k, node] : t) {
+      std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+      if (covered(key)) continue;
+      if (const toml::table* sub = node.as_table()) {
+        collect_unused(*sub, key, out);
+      } else if (node.is_array_of_tables()) {
+        const toml::array& a = *node.as_array();
+        for (std::size_t i = 0; i < a.size(); ++i)
+          collect_unused(*a.get(i)->as_table(), key + "[" + std::to_string(i) + "]", out);
+      } else {
+        out.push_back({key, static_cast<long>(node.source().begin.line)});
+      }
+    }
+  }
+  bool covered(const std::string& key) const {
+    if (used.count(key)) return true;
+    // a table marked used covers its children
+    for (auto it = used.begin(); it != used.end(); ++it)
+      if (key.size() > it->size() && key.compare(0, it->size(), *it) == 0 &&
+          (key[it->size()] == '.' || key[it->size()] == '['))
+        return true;
+    return false;
+  }
+};
+
+CaseFile::CaseFile(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+CaseFile::CaseFile(CaseFile&&) noexcept = default;
+CaseFile& CaseFile::operator=(CaseFile&&) noexcept = default;
+CaseFile::~CaseFile() = default;
+
+CaseFile CaseFile::parse(const std::string& text, const std::string& name,
+                         const std::vector<std::string>& overrides) {
+  auto impl = std::make_unique<Impl>();
+  impl->path = name;
+  try {
+    impl->root = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    throw InputError(name + ":" + std::to_string(e.source().begin.line) + ": " +
+                     std::string(e.description()));
+  }
+  for (const auto& o : overrides) impl->set_override(o);
+  return CaseFile(std::move(impl));
+}
+
+CaseFile CaseFile::load(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open case file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse(ss.str(), path, overrides);
+}
+
+bool CaseFile::has(const std::string& key) const { return impl_->find(key) != nullptr; }
+
+#define FSI_REQUIRED(T, name)                                     \
+  auto v = impl_->get<T>(key, name);                              \
+  if (!v) throw InputError(impl_->path + ": missing key " + key); \
+  return *v;
+
+double CaseFile::get_double(const std::string& key) const { FSI_REQUIRED(double, "a number") }
+long CaseFile::get_int(const std::string& key) const {
+  auto v = impl_->get<int64_t>(key, "an integer");
+  if (!v) throw InputError(impl_->path + ": missing key " + key);
+  return static_cast<long>(*v);
+}
+bool CaseFile::get_bool(const std::string& key) const { FSI_REQUIRED(bool, "true or false") }
+std::string CaseFile::get_string(const std::string& key) const {
+  FSI_REQUIRED(std::string, "a string")
+}
+#undef FSI_REQUIRED
+
+std::vector<double> CaseFile::get_doubles(const std::string& key) const {
+  auto v = impl_->get_array(key);
+  if (!v) throw InputError(impl_->path + ": missing key " + key);
+  return *v;
+}
+
+double CaseFile::get_double(const std::string& key, double fallback) const {
+  return impl_->get<double>(key, "a number").value_or(fallback);
+}
+long CaseFile::get_int(const std::string& key, long fallback) const {
+  auto v = impl_->get<int64_t>(key, "an integer");
+  return v ? static_cast<long>(*v) : fallback;
+}
+bool CaseFile::get_bool(const std::string& key, bool fallback) const {
+  return impl_->get<bool>(key, "true or false").value_or(fallback);
+}
+std::string CaseFile::get_string(const std::string& key, const std::string& fallback) const {
+  return impl_->get<std::string>(key, "a string").value_or(fallback);
+}
+std::vector<double> CaseFile::get_doubles(const std::string& key,
+                                          const std::vector<double>& fallback) const {
+  return impl_->get_array(key).value_or(fallback);
+}
+
+static std::string format_number(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+double CaseFile::get_positive(const std::string& key) const {
+  double v = get_double(key);
+  if (!(v > 0)) impl_->fail(key, "= " + format_number(v) + ": must be > 0");
+  return v;
+}
+double CaseFile::get_positive(const std::string& key, double fallback) const {
+  double v = get_double(key, fallback);
+  if (!(v > 0)) impl_->fail(key, "= " + format_number(v) + ": must be > 0");
+  return v;
+}
+
+std::vector<double> CaseFile::get_vector(const std::string& key, std::size_t n) const {
+  auto v = get_doubles(key);
+  if (v.size() != n) impl_->fail(key, "expected " + std::to_string(n) + " numbers");
+  return v;
+}
+std::vector<double> CaseFile::get_vector(const std::string& key, std::size_t n,
+                                         const std::vector<double>& fallback) const {
+  auto v = get_doubles(key, fallback);
+  if (v.size() != n) impl_->fail(key, "expected " + std::to_string(n) + " numbers");
+  return v;
+}
+
+std::size_t CaseFile::count(const std::string& key) const {
+  impl_->used.insert(key + "#count");
+  const toml::node* n = impl_->find(key);
+  if (!n) return 0;
+  const toml::array* a = n->as_array();
+  if (!a || !n->is_array_of_tables()) impl_->fail(key, "expected an array of tables [[" + key + "]]");
+  return a->size();
+}
+
+void CaseFile::mark_used(const std::string& key) const { impl_->used.insert(key); }
+
+void CaseFile::check_all_used() const {
+  std::vector<Impl::Leaf> unused;
+  impl_->collect_unused(impl_->root, "", unused);
+  if (unused.empty()) return;
+  std::stable_sort(unused.begin(), unused.end(),
+                   [](const Impl::Leaf& a, const Impl::Leaf& b) { return a.line < b.line; });
+  const std::string& key = unused.front().key;
+  std::string msg = impl_->where(key) + ": unknown key '" + key + "'";
+  // Suggest the closest key a program did read, which catches most typos.
+  std::string best;
+  std::size_t best_d = 4;
+  const std::string bare = strip_indices(key);
+  for (const auto& u : impl_->used) {
+    if (u.find('#') != std::string::npos) continue;
+    std::size_t d = edit_distance(bare, strip_indices(u));
+    if (d < best_d) best_d = d, best = u;
+  }
+  if (!best.empty()) msg += " (did you mean '" + best + "'?)";
+  if (unused.size() > 1) msg += " and " + std::to_string(unused.size() - 1) + " more";
+  throw InputError(msg);
+}
+
+std::string CaseFile::where(const std::string& key) const { return impl_->where(key); }
+
+void CaseFile::require(bool ok, const std::string& key, const std::string& what) const {
+  if (ok) return;
+  std::string value;
+  if (const toml::node* n = impl_->find(key)) {
+    std::ostringstream os;
+    n->visit([&](auto&& v) { os << v; });
+    value = " = " + os.str();
+  }
+  throw InputError(impl_->where(key) + ": " + key + value + ": " + what);
+}
+
+std::string CaseFile::resolved_toml() const {
+  std::ostringstream os;
+  os << "# resolved case (overrides applied) of " << impl_->path << "\n" << impl_->root << "\n";
+  return os.str();
+}
+
+std::uint64_t CaseFile::hash() const {
+  std::ostringstream os;
+  os << impl_->root;
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : os.str()) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+const std::string& CaseFile::path() const { return impl_->path; }
+
+}  // namespace fsi

@@ -1,0 +1,47 @@
+#include "fsi/cli.hpp"
+
+#include <algorithm>
+
+#include "fsi/error.hpp"
+
+namespace fsi {
+
+CommandLine parse_command_line(int argc, char** argv, const std::vector<std::string>& extra,
+                               bool out_required) {
+  CommandLine cl;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    auto value = [&](const std::string& name) -> std::string {
+      if (i + 1 >= argc) throw InputError(name + ": missing value");
+      return argv[++i];
+    };
+    if (a == "-h" || a == "--help") {
+      cl.help = true;
+    } else if (a == "--out") {
+      cl.out_dir = value(a);
+    } else if (a == "--set") {
+      cl.overrides.push_back(value(a));
+    } else if (a.rfind("--set=", 0) == 0) {
+      cl.overrides.push_back(a.substr(6));
+    } else if (std::find(extra.begin(), extra.end(), a) != extra.end()) {
+      cl.opts[a] = value(a);
+    } else if (!a.empty() && a[0] == '-') {
+      throw InputError("unknown option '" + a + "' (see --help)");
+    } else if (cl.case_path.empty()) {
+      cl.case_path = a;
+    } else {
+      throw InputError("unexpected argument '" + a + "' (one case file only)");
+    }
+  }
+  if (cl.help) return cl;
+  if (cl.case_path.empty()) throw InputError("no case file given (see --help)");
+  if (cl.out_dir.empty()) {
+    if (out_required) throw InputError("--out DIR is required");
+    std::string stem = cl.case_path.substr(cl.case_path.find_last_of('/') + 1);
+    stem = stem.substr(0, stem.rfind('.'));
+    cl.out_dir = "out/" + stem;
+  }
+  return cl;
+}
+
+}  // namespace fsi

@@ -1,0 +1,1 @@
+# fluid_mps: filled by the fluid issue

@@ -1,0 +1,1 @@
+# structure_fem: filled by the structure issue

@@ -1,0 +1,23 @@
+# Tests mirror the modules they test: tests/<component>/test_<module>.cc.
+# Labels: unit (fast, in-process), integration (real processes / sockets / files), slow (minutes).
+#   ctest --test-dir build -L unit          # the quick ones
+#   ctest --test-dir build -LE slow         # everything but the slow ones
+
+# fsi_add_gtest(NAME SOURCES a.cc b.cc LIBS x y LABELS unit [TIMEOUT s])
+function(fsi_add_gtest name)
+  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    FSI_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FSI_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    FSI_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  fsi_warnings(${name})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 300)
+  endif()
+  # One ctest entry per executable keeps the output readable; gtest prints each case.
+  add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+  set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+endfunction()
+
+fsi_add_part_dirs(${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,8 @@
+fsi_add_gtest(test_runtime
+  SOURCES test_case_file.cc test_output.cc
+  LIBS fsi_runtime
+  LABELS unit)
+fsi_add_gtest(test_point_frames
+  SOURCES test_point_frames.cc
+  LIBS fsi_point_frames PkgConfig::HDF5S
+  LABELS unit)

@@ -1,0 +1,73 @@
+// CSV, summary.json and the command line.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "fsi/cli.hpp"
+#include "fsi/error.hpp"
+#include "fsi/output.hpp"
+
+namespace {
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+std::string temp_dir(const std::string& name) {
+  auto d = std::filesystem::temp_directory_path() / ("fsi_test_" + name);
+  std::filesystem::remove_all(d);
+  fsi::make_output_dir(d.string());
+  return d.string();
+}
+}  // namespace
+
+TEST(Output, CsvRowsAreReadableWhileTheWriterLives) {
+  const std::string dir = temp_dir("csv");
+  fsi::CsvWriter csv(dir + "/ts.csv", {"t", "front_x"});
+  csv.row({0.0, 0.146});
+  csv.row({0.01, 0.15});
+  EXPECT_EQ(slurp(dir + "/ts.csv"), "t,front_x\n0,0.146\n0.01,0.15\n");
+  EXPECT_THROW(csv.row({1.0}), fsi::RunError);
+}
+
+TEST(Output, SummaryJsonIsValidAndOrdered) {
+  const std::string dir = temp_dir("json");
+  fsi::Json inner;
+  inner.set("x", 1.5);
+  fsi::Json j;
+  j.set("steps", std::int64_t{42}).set("name", std::string("a\"b")).set("ok", true);
+  j.set("nan", std::nan("")).set("v", std::vector<double>{1, 2}).set("inner", inner);
+  fsi::write_summary(dir, j);
+  EXPECT_EQ(slurp(dir + "/summary.json"),
+            "{\n  \"steps\": 42,\n  \"name\": \"a\\\"b\",\n  \"ok\": true,\n  \"nan\": null,\n"
+            "  \"v\": [1, 2],\n  \"inner\": {\n    \"x\": 1.5\n  }\n}\n");
+  EXPECT_FALSE(std::filesystem::exists(dir + "/summary.json.tmp"));
+}
+
+TEST(Output, OutputDirThatCannotBeMadeIsNamed) {
+  try {
+    fsi::make_output_dir("/proc/forbidden/x");
+    FAIL();
+  } catch (const fsi::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/proc/forbidden/x"), std::string::npos);
+  }
+}
+
+TEST(CommandLine, ParsesCaseOutSetAndExtras) {
+  const char* argv[] = {"prog", "cases/a/b.toml", "--set", "fluid.c=20", "--endpoint",
+                        "tcp://127.0.0.1:5555", "--set=coarsen=2"};
+  auto cl = fsi::parse_command_line(7, const_cast<char**>(argv), {"--endpoint"});
+  EXPECT_EQ(cl.case_path, "cases/a/b.toml");
+  EXPECT_EQ(cl.out_dir, "out/b");
+  ASSERT_EQ(cl.overrides.size(), 2u);
+  EXPECT_EQ(cl.overrides[1], "coarsen=2");
+  EXPECT_EQ(cl.opts["--endpoint"], "tcp://127.0.0.1:5555");
+  const char* bad[] = {"prog", "a.toml", "--outt", "x"};
+  EXPECT_THROW(fsi::parse_command_line(4, const_cast<char**>(bad)), fsi::InputError);
+  const char* none[] = {"prog"};
+  EXPECT_THROW(fsi::parse_command_line(1, const_cast<char**>(none)), fsi::InputError);
+}
