@@ -1,1 +1,41 @@
-# structure_fem: filled by the structure issue
+# structure_fem: the deal.II finite-element solver of the elastic body (seed section 4.2, FE side).
+#
+#   structure_fem_core    deal.II-free: materials, element loops, integrators, Newton, the
+#                         ElasticBody interface, case-file reading. Compiled with our own flags.
+#   structure_fem_dealii  deal.II: mesh, FE_Q, precomputation, point location, DataOut frames.
+#   structure_fem         the executable.
+#
+# deal_ii_setup_target() adds deal.II's flags (-g -O2 -pedantic ...) as PUBLIC options; they are
+# kept off our other targets by compiling the deal.II unit as an OBJECT library and linking its
+# objects into a plain static library ourselves.
+find_package(deal.II 9.4 REQUIRED HINTS /usr/share/cmake/deal.II /usr/share/deal.II/cmake
+             /usr/lib/x86_64-linux-gnu/cmake)
+
+add_library(structure_fem_dealii_obj OBJECT src/discretization.cc)
+target_include_directories(structure_fem_dealii_obj PRIVATE include
+  ${PROJECT_SOURCE_DIR}/coupling_lib/include)
+deal_ii_setup_target(structure_fem_dealii_obj)
+fsi_warnings(structure_fem_dealii_obj)
+
+add_library(structure_fem_dealii STATIC $<TARGET_OBJECTS:structure_fem_dealii_obj>)
+target_include_directories(structure_fem_dealii PUBLIC include)
+target_link_libraries(structure_fem_dealii PUBLIC fsi_runtime ${DEAL_II_TARGET_RELEASE})
+
+add_library(structure_fem_core STATIC
+  src/material.cc
+  src/internal_force.cc
+  src/time_integrator.cc
+  src/static_solver.cc
+  src/beam_theory.cc
+  src/frequency.cc
+  src/structure_config.cc
+  src/interface_selection.cc
+  src/elastic_body.cc)
+target_include_directories(structure_fem_core PUBLIC include)
+target_link_libraries(structure_fem_core PUBLIC fsi_runtime structure_fem_dealii
+  PRIVATE Eigen3::Eigen)
+fsi_warnings(structure_fem_core)
+
+add_executable(structure_fem src/main.cc)
+target_link_libraries(structure_fem PRIVATE structure_fem_core)
+fsi_warnings(structure_fem)

@@ -1,0 +1,75 @@
+// One side of a coupling connection: a ZeroMQ PAIR socket over tcp:// or ipc://, watched by an
+// I/O thread that sends heartbeats while the solver computes, checks every incoming message's
+// framing, protocol version and sequence number, and reports a silent peer after peer_timeout.
+//
+// The solver thread never touches the network socket: send() hands a finished message to the I/O
+// thread (zero-copy, over an inproc pipe), receive() takes the next data message from it. So a
+// solver that computes for minutes between two exchanges still answers heartbeats, and a solver
+// waiting for its peer is woken within a heartbeat interval of the peer's death.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fsi_interface/protocol.hpp"
+
+namespace fsi::coupling {
+
+struct ChannelOptions {
+  std::string endpoint;        // tcp://... or ipc://...
+  bool bind = false;           // bind (fluid) or connect (structure)
+  std::string self = "self";   // names for messages: "structure (structure_rigid)"
+  std::string peer = "peer";   // "fluid"
+  double heartbeat_interval = 0.5;
+  double peer_timeout = 5.0;
+  double connect_timeout = 30.0;
+  std::string trace_path;      // coupling_trace.csv, empty: no trace
+  std::uint16_t version = wire::kProtocolVersion;  // spoken and expected (tests may lie)
+};
+
+/// A received data message (never a heartbeat). `payload` stays valid while this object lives.
+struct Received {
+  wire::Header header;
+  const unsigned char* payload = nullptr;
+  std::size_t size = 0;
+  std::shared_ptr<void> hold;
+  wire::MessageType type() const { return static_cast<wire::MessageType>(header.type); }
+};
+
+struct ChannelStats {
+  std::uint64_t messages_sent = 0, messages_received = 0;
+  std::uint64_t bytes_sent = 0, bytes_received = 0;
+  double wait_s = 0.0;  // solver-thread time spent blocked in receive()
+};
+
+class Channel {
+ public:
+  /// Binds or connects and starts the I/O thread. Throws RunError when the address is unusable.
+  explicit Channel(ChannelOptions options);
+  ~Channel();
+  Channel(const Channel&) = delete;
+  Channel& operator=(const Channel&) = delete;
+
+  /// Queues a complete message (header + payload, as wire.hpp encodes it); the I/O thread stamps
+  /// the sequence number. Throws RunError if the channel has already failed.
+  void send(std::vector<unsigned char>&& message);
+  /// The next data message. Throws RunError naming the peer when the I/O thread found a fault
+  /// (malformed message, version mismatch, lost message, silent peer, no peer at all) or when
+  /// nothing arrives within `timeout_s` ("waiting for <what>").
+  Received receive(double timeout_s, const std::string& what);
+  /// After our goodbye or error: stop heartbeats and stop watching the peer's silence.
+  void closing();
+  /// The peer has said goodbye (or sent an error): its silence from now on is no fault.
+  void peer_closed();
+
+  const ChannelOptions& options() const;
+  ChannelStats stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fsi::coupling

@@ -1,0 +1,67 @@
+// The structure's side of the staggered explicit coupling (PROTOCOL.md; seed section 4.2, Fig. 5;
+// GUIDE section 3). A structure solver needs five calls:
+//
+//   coupling::StructureEndpoint ep(settings, "my_solver", own_dt);
+//   ep.handshake(layout);                          // once: declares nodes and hexahedra
+//   for (;;) {
+//     ep.send_state(x, v);                         // node positions, velocities at ep.time()
+//     if (!ep.receive_forces(f, dt)) break;        // fluid advanced dt; false: it said goodbye
+//     advance(dt, f);                              // exactly dt, subcycling inside if needed
+//   }
+//   ep.goodbye();
+//
+// The endpoint keeps the step index n and the time T^n (T^{n+1} = T^n + dt with the fluid's dt, so
+// both sides compute bit-identical times) and refuses any message out of that order.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fsi/coupling/channel.hpp"
+#include "fsi/coupling/layout.hpp"
+#include "fsi/coupling/settings.hpp"
+
+namespace fsi::coupling {
+
+class StructureEndpoint {
+ public:
+  /// `solver`: this program's name (for the peer's messages); `own_dt`: its nominal step, s
+  /// (0 = not limited). `trace_path`: coupling_trace.csv when settings.trace, else ignored.
+  StructureEndpoint(const Settings& settings, std::string solver, double own_dt,
+                    const std::string& trace_path = "");
+  ~StructureEndpoint();
+
+  /// Connects to the fluid, declares the layout and checks the fluid's answer (protocol version,
+  /// units, case hash, exchange_every, end_time, the layout it received). Throws RunError naming
+  /// both sides' values on a mismatch, or on a timeout.
+  PeerInfo handshake(const InterfaceLayout& layout);
+  /// Sends positions and velocities (3N each, m and m/s) for step() and time().
+  void send_state(const std::vector<double>& x, const std::vector<double>& v);
+  /// Waits for the forces (3N, N) of the current window; on return `dt` is the window length and
+  /// step()/time() have advanced. Returns false when the fluid ended the run with a goodbye.
+  bool receive_forces(std::vector<double>& forces, double& dt);
+  /// Ends the run: sends goodbye and, unless the fluid said it first, waits for its goodbye.
+  void goodbye();
+  /// Tells the fluid we stop on an error (best effort, never throws).
+  void fail(const std::string& why) noexcept;
+
+  std::uint64_t step() const { return step_; }
+  double time() const { return time_; }
+  std::uint32_t fluid_steps_last() const { return fluid_steps_; }
+  ChannelStats stats() const;
+
+ private:
+  Settings settings_;
+  std::string solver_;
+  double own_dt_;
+  std::unique_ptr<Channel> channel_;
+  InterfaceLayout layout_;
+  std::uint64_t step_ = 0;
+  double time_ = 0.0;
+  std::uint32_t fluid_steps_ = 0;
+  bool state_sent_ = false, said_goodbye_ = false, peer_goodbye_ = false, failed_ = false;
+};
+
+}  // namespace fsi::coupling

@@ -1,0 +1,46 @@
+// A child process of the launcher whose stdout and stderr come back through pipes, line by line,
+// so that the launcher can prefix them ("[fluid] ...") and forward them.
+#pragma once
+
+#include <sys/types.h>
+
+#include <string>
+#include <vector>
+
+namespace fsi::launcher {
+
+class ChildProcess {
+ public:
+  /// Starts `argv[0]` (a path) in its own process group, so that a Ctrl-C in the terminal reaches
+  /// the launcher only and the launcher forwards it exactly once.
+  ChildProcess(std::string label, const std::vector<std::string>& argv);
+  ~ChildProcess();
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+  /// Reads what is available (waiting at most `timeout_ms` when nothing is) and writes complete
+  /// lines, prefixed, to our stdout / stderr. Returns false once both pipes reached end of file.
+  static void pump(std::vector<ChildProcess*>& children, int timeout_ms);
+  /// Non-blocking: true when the child has exited (then exit_code() is valid).
+  bool poll_exit();
+  void signal(int sig);
+  bool running() const { return running_; }
+  bool pipes_open() const { return out_fd_ >= 0 || err_fd_ >= 0; }
+  /// Exit status, or 128 + signal number for a child killed by a signal.
+  int exit_code() const { return code_; }
+  std::string describe() const;  // "exited with status 1" / "was killed by signal 9 (Killed)"
+  const std::string& label() const { return label_; }
+  pid_t pid() const { return pid_; }
+
+ private:
+  void read_fd(int& fd, std::string& buf, bool to_stderr);
+  void flush(std::string& buf, bool to_stderr, bool all);
+  std::string label_;
+  pid_t pid_ = -1;
+  int out_fd_ = -1, err_fd_ = -1;
+  std::string out_buf_, err_buf_;
+  bool running_ = false;
+  int code_ = 0, signal_ = 0;
+};
+
+}  // namespace fsi::launcher

@@ -1,0 +1,236 @@
+#include "fsi/coupling/fluid_endpoint.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "fsi/error.hpp"
+#include "fsi_interface/wire.hpp"
+#include "handshake_check.hpp"
+
+namespace fsi::coupling {
+
+using wire::MessageType;
+
+FluidEndpoint::FluidEndpoint(const Settings& settings, std::string solver, double own_dt,
+                             const std::string& trace_path, LayoutExpectation expect,
+                             std::uint16_t protocol_version)
+    : settings_(settings),
+      solver_(std::move(solver)),
+      own_dt_(own_dt),
+      expect_(expect),
+      version_(protocol_version ? protocol_version : wire::kProtocolVersion) {
+  ChannelOptions o;
+  o.endpoint = settings_.endpoint;
+  o.bind = true;
+  o.self = "fluid (" + solver_ + ")";
+  o.peer = "structure";
+  o.heartbeat_interval = settings_.heartbeat_interval;
+  o.peer_timeout = settings_.peer_timeout;
+  o.connect_timeout = settings_.connect_timeout;
+  o.version = version_;
+  if (settings_.trace) o.trace_path = trace_path;
+  channel_ = std::make_unique<Channel>(o);
+}
+
+FluidEndpoint::~FluidEndpoint() {
+  if (!channel_ || said_goodbye_ || failed_) return;
+  if (peer_goodbye_) {
+    try {
+      wire::Header h;
+      h.version = version_;
+      h.type = static_cast<std::uint16_t>(MessageType::goodbye);
+      h.step = step_;
+      h.time = time_;
+      channel_->send(wire::encode_text(h, 0, "finished"));
+    } catch (...) {
+    }
+  } else {
+    fail("stopped before the end of the run");
+  }
+}
+
+ChannelStats FluidEndpoint::stats() const { return channel_->stats(); }
+
+void FluidEndpoint::fail(const std::string& why) noexcept {
+  if (!channel_ || failed_ || said_goodbye_) return;
+  failed_ = true;
+  try {
+    wire::Header h;
+    h.version = version_;
+    h.type = static_cast<std::uint16_t>(MessageType::error);
+    h.step = step_;
+    h.time = time_;
+    channel_->send(wire::encode_text(h, 0, channel_->options().self + ": " + why));
+    channel_->closing();
+  } catch (...) {
+  }
+}
+
+InterfaceLayout FluidEndpoint::handshake() {
+  const std::string& me = channel_->options().self;
+  Received r = channel_->receive(settings_.connect_timeout + settings_.peer_timeout,
+                                 "the structure's hello");
+  auto refuse = [&](const std::string& msg) {
+    fail(msg);
+    throw RunError(msg);
+  };
+  if (r.type() == MessageType::error) {
+    failed_ = true;
+    channel_->peer_closed();
+    throw RunError("the structure stopped: " + wire::decode_text(r.payload, r.size, nullptr));
+  }
+  if (r.type() != MessageType::hello)
+    refuse(std::string("expected a hello from the structure, got a ") + wire::to_string(r.type()) +
+           " message");
+  wire::Handshake hello;
+  try {
+    hello = wire::decode_handshake(r.payload, r.size, true);
+  } catch (const wire::FormatError& e) {
+    refuse(std::string("malformed hello from the structure: ") + e.what());
+  }
+  const std::string peer = "structure (" + hello.solver + ")";
+  wire::Handshake mine;
+  mine.exchange_every = static_cast<std::uint32_t>(settings_.exchange_every);
+  mine.case_hash = settings_.case_hash;
+  mine.own_dt = own_dt_;
+  mine.end_time = settings_.end_time;
+  mine.solver = solver_;
+  auto problems = detail::compare_handshakes(mine, hello, me, peer);
+  layout_.node_count = hello.node_count;
+  layout_.cells = std::move(hello.cells);
+  const std::uint64_t computed = layout_.hash();
+  if (computed != hello.layout_hash)
+    problems.push_back("interface layout: " + peer + " declares layout hash " +
+                       hex64(hello.layout_hash) + ", its connectivity hashes to " + hex64(computed) +
+                       " (corrupted hello)");
+  try {
+    layout_.check(peer);
+  } catch (const RunError& e) {
+    problems.push_back(e.what());
+  }
+  const std::uint32_t cells = layout_.cell_count();
+  if ((expect_.node_count && expect_.node_count != hello.node_count) ||
+      (expect_.cell_count && expect_.cell_count != cells) ||
+      (expect_.layout_hash && expect_.layout_hash != computed))
+    problems.push_back("interface layout: " + peer + " declares " +
+                       detail::layout_text(hello.node_count, cells, computed) + ", " + me +
+                       " expects " +
+                       detail::layout_text(expect_.node_count, expect_.cell_count,
+                                           expect_.layout_hash) +
+                       " (0 = any)");
+  if (!problems.empty()) refuse("handshake refused: " + detail::join(problems));
+  peer_ = PeerInfo{hello.solver, hello.own_dt, hello.exchange_every};
+
+  mine.node_count = layout_.node_count;
+  mine.cell_count = cells;
+  mine.layout_hash = computed;
+  wire::Header h;
+  h.version = version_;
+  h.type = static_cast<std::uint16_t>(MessageType::welcome);
+  h.dt = own_dt_;
+  channel_->send(wire::encode_handshake(h, mine, false));
+  step_ = 0;
+  time_ = 0.0;
+  return layout_;
+}
+
+bool FluidEndpoint::receive_state(std::vector<double>& x, std::vector<double>& v) {
+  if (state_received_)
+    throw RunError("receive_state: the state of step " + std::to_string(step_) +
+                   " was already received; send its forces first");
+  Received r = channel_->receive(settings_.step_timeout,
+                                 "the state of step " + std::to_string(step_) +
+                                     " (coupling.step_timeout)");
+  auto refuse = [&](const std::string& msg) {
+    fail(msg);
+    throw RunError(msg);
+  };
+  switch (r.type()) {
+    case MessageType::state: {
+      if (r.header.step != step_ || r.header.time != time_)
+        refuse("out-of-order state from the structure: step " + std::to_string(r.header.step) +
+               " at t = " + detail::real(r.header.time) + ", expected step " +
+               std::to_string(step_) + " at t = " + detail::real(time_));
+      const std::size_t n3 = 3 * std::size_t(layout_.node_count);
+      x.resize(n3);
+      v.resize(n3);
+      try {
+        wire::decode_state(r.payload, r.size, layout_.node_count, x.data(), v.data());
+      } catch (const wire::FormatError& e) {
+        refuse(std::string("malformed state from the structure: ") + e.what());
+      }
+      for (std::size_t i = 0; i < n3; ++i)
+        if (!std::isfinite(x[i]) || !std::isfinite(v[i]))
+          refuse("the structure sent a non-finite position or velocity at node " +
+                 std::to_string(i / 3) + " (step " + std::to_string(step_) + ")");
+      state_received_ = true;
+      return true;
+    }
+    case MessageType::goodbye:
+      peer_goodbye_ = true;
+      return false;
+    case MessageType::error:
+      failed_ = true;
+      throw RunError("the structure stopped with an error: " +
+                     wire::decode_text(r.payload, r.size, nullptr));
+    default:
+      refuse(std::string("unexpected ") + wire::to_string(r.type()) +
+             " message from the structure while waiting for the state of step " +
+             std::to_string(step_));
+  }
+  return false;
+}
+
+void FluidEndpoint::send_forces(double dt, const std::vector<double>& forces,
+                                std::uint32_t fluid_steps) {
+  if (!state_received_)
+    throw RunError("send_forces before receive_state at step " + std::to_string(step_));
+  const std::size_t n3 = 3 * std::size_t(layout_.node_count);
+  if (forces.size() != n3)
+    throw RunError("send_forces: " + std::to_string(forces.size()) +
+                   " force values, the interface needs " + std::to_string(n3));
+  auto refuse = [&](const std::string& msg) {
+    fail(msg);
+    throw RunError(msg);
+  };
+  if (!(dt > 0) || !std::isfinite(dt))
+    refuse("send_forces: window dt = " + detail::real(dt) + " at step " + std::to_string(step_));
+  for (std::size_t i = 0; i < n3; ++i)
+    if (!std::isfinite(forces[i]))
+      refuse("non-finite force at interface node " + std::to_string(i / 3) + " at step " +
+             std::to_string(step_));
+  std::vector<unsigned char> msg(wire::forces_message_bytes(layout_.node_count));
+  wire::Header h;
+  h.version = version_;
+  h.type = static_cast<std::uint16_t>(MessageType::forces);
+  h.step = step_;
+  h.time = time_;
+  h.dt = dt;
+  wire::encode_forces(msg.data(), h, forces.data(), layout_.node_count, fluid_steps);
+  channel_->send(std::move(msg));
+  ++step_;
+  time_ = time_ + dt;
+  state_received_ = false;
+}
+
+void FluidEndpoint::goodbye() {
+  if (said_goodbye_ || failed_) return;
+  wire::Header h;
+  h.version = version_;
+  h.type = static_cast<std::uint16_t>(MessageType::goodbye);
+  h.step = step_;
+  h.time = time_;
+  channel_->send(wire::encode_text(h, 0, "finished"));
+  said_goodbye_ = true;
+  channel_->closing();
+  try {
+    while (!peer_goodbye_) {
+      Received r = channel_->receive(settings_.peer_timeout, "the structure's goodbye");
+      if (r.type() == MessageType::goodbye || r.type() == MessageType::error) peer_goodbye_ = true;
+    }
+  } catch (const RunError& e) {
+    std::fprintf(stderr, "%s: warning: %s\n", solver_.c_str(), e.what());
+  }
+}
+
+}  // namespace fsi::coupling

@@ -1,0 +1,36 @@
+// Ghost cells of the wall boundary model (section 4.1, Eq. 26-40), structure of arrays.
+//
+// A wall is a set of ghost cells: centre (the integration point x_c), size l_c, volume V_c,
+// velocity and the wall it belongs to. Static walls come from voxelised solids (shapes.hpp);
+// moving walls are hexahedral bodies whose cells are recomputed from their nodes every step
+// (hex_body.hpp). Nothing in the solver assumes a cell is static.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace mps {
+
+/// Per-wall properties chosen in the case file.
+struct WallInfo {
+  std::string name;
+  /// Eq. 35 as printed (P_c = P_i, v_c = v_i) is free slip; no-slip uses the wall's own velocity.
+  bool no_slip = false;
+  bool moving = false;
+};
+
+struct GhostCells {
+  std::vector<double> x, y, z;     // integration point x_c (cell centre / hexahedron centroid)
+  std::vector<double> l;           // size l_c = V_c^(1/3), chooses Eq. 30 or Eq. 31-32
+  std::vector<double> volume;      // V_c
+  std::vector<double> vx, vy, vz;  // wall velocity at the cell
+  std::vector<std::int32_t> wall;  // index into the solver's WallInfo list
+
+  std::size_t size() const { return x.size(); }
+  void add(double cx, double cy, double cz, double vol, std::int32_t wall_id);
+  /// Appends all cells of `o` with their wall ids shifted by `wall_offset`.
+  void append(const GhostCells& o, std::int32_t wall_offset = 0);
+};
+
+}  // namespace mps

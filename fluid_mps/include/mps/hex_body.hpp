@@ -1,0 +1,46 @@
+// A moving wall body given as interface hexahedra (docs/CONVENTIONS.md "Interface layout"): N
+// nodes and M cells of 8 node indices in VTK order. Each hexahedron is one ghost cell: its
+// centroid is the integration point, its volume V_c, its velocity the mean of its nodes'. The
+// fluid force on a cell (Eq. 41) goes 1/8 to each of its nodes (the trilinear shape functions at
+// the centroid), so the nodal forces sum to the body's total force.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mps/ghost_cells.hpp"
+
+namespace mps {
+
+class HexBody {
+ public:
+  /// nodes: N x 3 positions; hexes: M x 8 node indices. Throws std::invalid_argument for an index
+  /// out of range or an inverted / degenerate hexahedron.
+  HexBody(std::vector<double> nodes, std::vector<std::uint32_t> hexes);
+  std::size_t nodes() const { return x_.size() / 3; }
+  std::size_t cells() const { return hex_.size() / 8; }
+  /// New node positions and velocities (N x 3 each).
+  void set_state(const std::vector<double>& x, const std::vector<double>& v);
+  /// Writes this body's M ghost cells into `cells` from index `first` on.
+  void fill_cells(GhostCells& cells, std::size_t first, std::int32_t wall) const;
+  /// Nodal forces (N x 3) from the cells' forces (M x 3, this body's slice).
+  void node_forces(const double* cell_force, std::vector<double>& out) const;
+  const std::vector<double>& positions() const { return x_; }
+  const std::vector<std::uint32_t>& connectivity() const { return hex_; }
+  /// Volume of hexahedron `h` at the current node positions (6 tetrahedra about the 0-6 diagonal).
+  double volume(std::size_t h) const;
+
+ private:
+  std::vector<double> x_, v_;
+  std::vector<std::uint32_t> hex_;
+};
+
+/// Nodes and hexahedra of a box [lo, lo + size] split into n[0] x n[1] x n[2] cells, for
+/// prescribed-motion bodies voxelised from the case file (and for tests).
+void box_hexahedra(const std::array<double, 3>& lo, const std::array<double, 3>& size,
+                   const std::array<int, 3>& n, std::vector<double>& nodes,
+                   std::vector<std::uint32_t>& hexes);
+
+}  // namespace mps

@@ -1,0 +1,42 @@
+// A scene read from the case file: the solver with its particles and walls, the prescribed wall
+// motions, and what the output needs. Every key is documented in fluid_mps/README.md.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fsi/case_file.hpp"
+#include "mps/solver.hpp"
+
+namespace mps {
+
+/// A wall body moved by a prescribed law through the hexahedral-body API (the path a coupled
+/// structure uses): "translate" x = x0 + v t, or "oscillate" x = x0 + A sin(2 pi f t).
+struct PrescribedMotion {
+  int body = 0;
+  std::string kind;
+  Vec3 velocity{0, 0, 0}, amplitude{0, 0, 0};
+  double frequency = 0.0;
+  std::vector<double> x0;  // initial node positions
+  /// Sets the body's node positions and velocities at time t.
+  void apply(Solver& s, double t) const;
+};
+
+struct Scene {
+  std::unique_ptr<Solver> solver;
+  std::vector<PrescribedMotion> motions;
+  double end_time = 0.0;
+  double coarsen = 1.0;
+  std::vector<double> wall_volume;  // per wall, sum of its cells' volumes at the start
+  void apply_motions(double t) {
+    for (const auto& m : motions) m.apply(*solver, t);
+  }
+};
+
+/// Reads [fluid] (and the top-level coarsen, end_time, gravity) and builds the scene. Throws
+/// fsi::InputError naming the key for bad input. The caller reads [output] and calls
+/// check_all_used().
+Scene build_scene(const fsi::CaseFile& cf);
+
+}  // namespace mps

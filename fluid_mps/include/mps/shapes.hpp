@@ -1,0 +1,70 @@
+// Solid shapes voxelised into ghost cells for static walls, chosen by name from the case file
+// (`shape = "box" | "tank" | "cylinder"`). Each shape also answers whether a fluid particle's cube
+// overlaps it, which the setup uses to reject (or carve) fluid regions that intrude into a wall.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+
+#include "mps/ghost_cells.hpp"
+
+namespace mps {
+
+using Vec3 = std::array<double, 3>;
+
+class Shape {
+ public:
+  virtual ~Shape() = default;
+  /// Appends cells of size about `cell` (m) filling the solid, tagged with `wall_id`.
+  virtual void voxelise(double cell, std::int32_t wall_id, GhostCells& out) const = 0;
+  /// Whether the cube of half-width `half` centred at p intersects the solid's interior.
+  virtual bool overlaps_cube(const Vec3& p, double half) const = 0;
+  virtual std::string describe() const = 0;
+};
+
+/// A solid box [lo, lo + size]. Cells split each edge into round(size / cell) equal parts, so the
+/// solid's faces are exactly the cells' faces (cells may be slightly non-cubic; l_c = V_c^(1/3)).
+class BoxShape : public Shape {
+ public:
+  BoxShape(Vec3 lo, Vec3 size) : lo_(lo), size_(size) {}
+  void voxelise(double cell, std::int32_t wall_id, GhostCells& out) const override;
+  bool overlaps_cube(const Vec3& p, double half) const override;
+  std::string describe() const override;
+
+ private:
+  Vec3 lo_, size_;
+};
+
+/// An open-topped tank: the inner (water) box [lo, lo + size] surrounded by walls of the given
+/// thickness on the sides and the floor. The cells are laid out from the inner faces outwards, so
+/// the wetted faces are exact.
+class TankShape : public Shape {
+ public:
+  TankShape(Vec3 lo, Vec3 size, double thickness) : lo_(lo), size_(size), t_(thickness) {}
+  void voxelise(double cell, std::int32_t wall_id, GhostCells& out) const override;
+  bool overlaps_cube(const Vec3& p, double half) const override;
+  std::string describe() const override;
+
+ private:
+  Vec3 lo_, size_;
+  double t_;
+};
+
+/// A solid circular cylinder of radius r from `base` along the axis x, y or z for `length`.
+/// Voxelised on a lattice centred on the axis (a staircase surface of cell size resolution).
+class CylinderShape : public Shape {
+ public:
+  CylinderShape(Vec3 base, int axis, double radius, double length)
+      : base_(base), axis_(axis), r_(radius), len_(length) {}
+  void voxelise(double cell, std::int32_t wall_id, GhostCells& out) const override;
+  bool overlaps_cube(const Vec3& p, double half) const override;
+  std::string describe() const override;
+
+ private:
+  Vec3 base_;
+  int axis_;
+  double r_, len_;
+};
+
+}  // namespace mps

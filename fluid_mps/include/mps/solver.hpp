@@ -1,0 +1,144 @@
+// The explicit multi-resolution MPS solver (sections 2-4.1 of the seed) with ghost-cell walls.
+//
+// One step (fractional step of section 2):
+//   1. dt from the CFL (acoustic + advective) and viscous limits;
+//   2. candidate lists (fluid-fluid and fluid-wall) built once at x^n, reused by every pass;
+//   3. predictor: u* = u^n + dt (nu <lap u>_i + g), x* = x^n + dt u*           (Eq. 7, 18, 20, 35, 37)
+//   4. n* at x* (Eq. 16 + 33), P from the EOS (Eq. 10), free surface P = 0 (Eq. 9);
+//   5. corrector: u^{n+1} = u* - dt / rho <grad P>_i at x*, x^{n+1} = x^n + dt u^{n+1}
+//                                                                            (Eq. 6, 17, 19, 34, 36)
+//   6. the wall force of Eq. 41 accumulated per ghost cell during 3 and 5.
+// A coupling loop drives it as: set_body_state(...) -> step() -> body_node_forces(...).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mps/ghost_cells.hpp"
+#include "mps/hex_body.hpp"
+#include "mps/kernel.hpp"
+#include "mps/neighbor_list.hpp"
+#include "mps/particles.hpp"
+
+namespace mps {
+
+using Vec3 = std::array<double, 3>;
+
+struct SolverParams {
+  double density = 1000.0;         // rho (kg/m^3)
+  double viscosity = 1.0e-6;       // kinematic nu (m^2/s)
+  double sound_speed = 20.0;       // numerical c of Eq. 10 (m/s)
+  double radius_factor = kDefaultRadiusFactor;  // k of Eq. 12
+  double surface_beta = 0.97;      // beta of Eq. 9
+  double cfl = 0.2;                // dt <= cfl l_min / (c + |v|max)
+  double viscous_number = 0.125;   // dt <= viscous_number l_min^2 / nu
+  double dt_max = std::numeric_limits<double>::infinity();
+  Vec3 gravity{0.0, 0.0, -9.8};
+  double skin_fraction = 0.1;      // candidate-list skin in units of l_min
+  double r_floor_fraction = 0.05;  // kernel distance floor in units of l_i (singular kernel)
+  bool clamp_negative_pressure = true;  // P = max(P, 0) after Eq. 10
+  bool adaptive_split = true;      // m^3 virtual split, m = ceil(l_j/l_i - 0.2); false: seed's 8
+  double split_offset_scale = 1.0; // 1: sub-cube centres (+/- l/4 for 8); 0.5: the seed's l/8
+  int reorder_interval = 10;       // steps between sorting particles by cell (locality)
+  Vec3 domain_lo{-1e30, -1e30, -1e30}, domain_hi{1e30, 1e30, 1e30};  // leaving it is an error
+};
+
+class Solver {
+ public:
+  Solver(const SolverParams& params, Particles particles, std::vector<WallInfo> walls,
+         GhostCells static_cells);
+
+  // ---- moving wall bodies (the coupling API) ----
+  /// Adds a moving wall from interface hexahedra; returns the body index. The body's wall id is
+  /// body_wall(body).
+  int add_hex_body(const std::string& name, bool no_slip, std::vector<double> nodes,
+                   std::vector<std::uint32_t> hexes);
+  /// Node positions and velocities (N x 3 each) of a body before the next step.
+  void set_body_state(int body, const std::vector<double>& x, const std::vector<double>& v);
+  /// The fluid force on each node (N x 3, N) from the last step (Eq. 41, 1/8 per node).
+  const std::vector<double>& body_node_forces(int body) const;
+  Vec3 body_force(int body) const { return wall_force(body_wall(body)); }
+  int body_wall(int body) const { return bodies_.at(body).wall; }
+  const HexBody& body(int b) const { return *bodies_.at(b).hex; }
+  std::size_t bodies() const { return bodies_.size(); }
+
+  // ---- stepping ----
+  /// Advances one step; returns dt. Throws fsi::RunError on a NaN or a particle leaving the domain.
+  double step();
+  /// The time step the next step() will take.
+  double stable_dt() const;
+  /// Number density (fluid + wall) at the current positions, without moving anything (tests).
+  void compute_number_density();
+
+  // ---- results ----
+  const Particles& particles() const { return p_; }
+  Particles& particles() { return p_; }
+  const GhostCells& cells() const { return cells_; }
+  const std::vector<WallInfo>& walls() const { return walls_; }
+  /// Fluid force on every ghost cell from the last step (3 per cell).
+  const std::vector<double>& cell_forces() const { return cell_force_; }
+  /// Fluid force on wall w (sum over its cells) from the last step.
+  Vec3 wall_force(int w) const;
+  /// Wall part of the number density of each particle (Eq. 33) from the last evaluation.
+  const std::vector<double>& wall_number_density() const { return n_wall_; }
+  const std::vector<double>& spacings() const { return spacing_; }
+  double n0(int level) const { return n0_.at(level); }
+  double lambda0(int level) const { return lambda0_.at(level); }
+  double time() const { return t_; }
+  std::int64_t steps() const { return steps_; }
+  double last_dt() const { return dt_; }
+  double kinetic_energy() const;
+  double total_mass() const;
+  /// Pair evaluations (fluid-fluid + fluid-wall list entries visited, all passes) so far.
+  std::int64_t pair_evaluations() const { return pair_evals_; }
+  /// Seconds spent in the pair passes and in list building so far.
+  double pass_seconds() const { return pass_s_; }
+  double list_seconds() const { return list_s_; }
+  const SolverParams& params() const { return prm_; }
+  const NeighborList& fluid_list() const { return ff_; }
+  const NeighborList& wall_list() const { return fw_; }
+  /// Builds the candidate lists at the current positions (normally done inside step()).
+  void build_lists();
+
+ private:
+  struct Body {
+    std::unique_ptr<HexBody> hex;
+    int wall = 0;
+    std::size_t first = 0;  // first cell in cells_
+    std::vector<double> node_force;
+  };
+  void viscosity_pass(std::vector<double>& ax, std::vector<double>& ay,
+                      std::vector<double>& az);
+  void density_pass();
+  void pressure_pass(std::vector<double>& gx, std::vector<double>& gy, std::vector<double>& gz);
+  void reduce_cell_forces();
+  void check_state() const;
+  void reorder();
+
+  SolverParams prm_;
+  Particles p_;
+  std::vector<WallInfo> walls_;
+  GhostCells cells_;
+  std::vector<Body> bodies_;
+  std::vector<double> spacing_, n0_, lambda0_;  // per level
+  std::vector<double> vol_ratio_;               // (l_j / l_i)^3 per level pair (Eq. 13, 15)
+  std::vector<int> split_m_;                    // virtual split order per level pair
+  std::vector<std::vector<std::array<double, 3>>> split_off_;  // absolute offsets per pair
+  double l_min_ = 0.0, skin_ = 0.0;
+  NeighborList ff_, fw_;
+  LevelGrids cell_grids_;
+  bool cells_dirty_ = true;
+  std::vector<double> n_wall_;
+  std::vector<double> cell_force_;                  // 3 per cell
+  std::vector<std::vector<double>> thread_force_;   // per-thread accumulation buffers
+  std::vector<double> bx_, by_, bz_;                // positions at list build
+  double t_ = 0.0, dt_ = 0.0;
+  std::int64_t steps_ = 0, pair_evals_ = 0;
+  double pass_s_ = 0.0, list_s_ = 0.0;
+};
+
+}  // namespace mps

@@ -1,0 +1,28 @@
+#include "mps/ghost_cells.hpp"
+
+#include <cmath>
+
+namespace mps {
+
+void GhostCells::add(double cx, double cy, double cz, double vol, std::int32_t wall_id) {
+  x.push_back(cx);
+  y.push_back(cy);
+  z.push_back(cz);
+  volume.push_back(vol);
+  l.push_back(std::cbrt(vol));
+  vx.push_back(0.0);
+  vy.push_back(0.0);
+  vz.push_back(0.0);
+  wall.push_back(wall_id);
+}
+
+void GhostCells::append(const GhostCells& o, std::int32_t wall_offset) {
+  for (std::size_t c = 0; c < o.size(); ++c) {
+    add(o.x[c], o.y[c], o.z[c], o.volume[c], o.wall[c] + wall_offset);
+    vx.back() = o.vx[c];
+    vy.back() = o.vy[c];
+    vz.back() = o.vz[c];
+  }
+}
+
+}  // namespace mps

@@ -1,0 +1,250 @@
+// fluid_mps: the explicit multi-resolution MPS fluid solver with ghost-cell walls, run on its own
+// for scenes without a structure (hydrostatic tank, dam break). Reads one TOML case file, writes
+// frames, timeseries.csv, summary.json and case.resolved.toml into --out DIR.
+#include <omp.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "fsi/case_file.hpp"
+#include "fsi/cli.hpp"
+#include "fsi/error.hpp"
+#include "fsi/output.hpp"
+#include "fsi/point_frames.hpp"
+#include "mps/probes.hpp"
+#include "mps/scene.hpp"
+
+namespace {
+
+const char* kHelp = R"(usage: fluid_mps CASE.toml --out DIR [--set key=value ...]
+
+Explicit multi-resolution MPS (Zheng et al. 2023, sections 2-4.1) with multi-resolution
+ghost-cell walls. Runs the scene in CASE.toml until end_time and writes into DIR:
+  particles.xdmf + particles/frame_*.h5   particle frames for ParaView (position, velocity,
+                                          pressure, number_density, level, free_surface)
+  walls.xdmf + walls/frame_*.h5           ghost cells (wall id, volume, force)
+  timeseries.csv                          t, dt, energy, wall forces, the scene's figures
+  summary.json                            wall time, steps, pair evaluations/s, the figures
+  case.resolved.toml                      the case with all --set overrides applied
+Options:
+  --out DIR            output folder (default out/<case name>)
+  --set key=value      override a case key, e.g. --set coarsen=2 --set fluid.sound_speed=30
+  -h, --help           this text
+Every case key is documented in fluid_mps/README.md. OMP_NUM_THREADS sets the thread count.
+Exit status: 0 success, 2 bad input, 1 run-time failure (NaN, particle leaving the domain).
+)";
+
+void write_frames(fsi::PointFrameWriter& pw, const mps::Solver& s) {
+  const auto& p = s.particles();
+  const std::size_t n = p.size();
+  std::vector<double> pos(3 * n);
+  std::vector<fsi::PointField> f = {{"velocity", 3, std::vector<double>(3 * n)},
+                                    {"pressure", 1, p.p},
+                                    {"number_density", 1, p.n},
+                                    {"level", 1, std::vector<double>(n)},
+                                    {"free_surface", 1, std::vector<double>(n)},
+                                    {"spacing", 1, p.l}};
+  for (std::size_t i = 0; i < n; ++i) {
+    pos[3 * i] = p.x[i], pos[3 * i + 1] = p.y[i], pos[3 * i + 2] = p.z[i];
+    f[0].data[3 * i] = p.vx[i], f[0].data[3 * i + 1] = p.vy[i], f[0].data[3 * i + 2] = p.vz[i];
+    f[3].data[i] = p.level[i];
+    f[4].data[i] = p.surface[i];
+  }
+  pw.write(s.time(), pos, f);
+}
+
+void write_cells(fsi::PointFrameWriter& cw, const mps::Solver& s) {
+  const auto& c = s.cells();
+  const std::size_t n = c.size();
+  std::vector<double> pos(3 * n);
+  std::vector<fsi::PointField> f = {{"wall", 1, std::vector<double>(n)},
+                                    {"volume", 1, c.volume},
+                                    {"force", 3, s.cell_forces()}};
+  if (f[2].data.size() != 3 * n) f[2].data.assign(3 * n, 0.0);
+  for (std::size_t q = 0; q < n; ++q) {
+    pos[3 * q] = c.x[q], pos[3 * q + 1] = c.y[q], pos[3 * q + 2] = c.z[q];
+    f[0].data[q] = c.wall[q];
+  }
+  cw.write(s.time(), pos, f);
+}
+
+std::string dir_of(const std::string& path) {
+  const auto k = path.find_last_of('/');
+  return k == std::string::npos ? "." : path.substr(0, k);
+}
+
+int run(int argc, char** argv) {
+  const auto cl = fsi::parse_command_line(argc, argv);
+  if (cl.help) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  auto cf = fsi::CaseFile::load(cl.case_path, cl.overrides);
+  auto scene = mps::build_scene(cf);
+  auto& s = *scene.solver;
+
+  // ---- [output] ----
+  const std::string analysis = cf.get_string("output.analysis", "none");
+  cf.require(analysis == "none" || analysis == "hydrostatic" || analysis == "dam_break",
+             "output.analysis", "choose \"none\", \"hydrostatic\" or \"dam_break\"");
+  const double frame_dt = cf.get_double("output.frame_interval", scene.end_time / 20.0);
+  cf.require(frame_dt >= 0.0, "output.frame_interval", "must be >= 0 (0: first and last only)");
+  const double log_dt = cf.get_double("output.log_interval", scene.end_time / 1000.0);
+  cf.require(log_dt >= 0.0, "output.log_interval", "must be >= 0 (0: every step)");
+  const double avg_frac = cf.get_positive("output.average_last", 0.1);
+  cf.require(avg_frac <= 1.0, "output.average_last", "must be a fraction in (0, 1]");
+  std::optional<mps::HydrostaticProbe> hydro;
+  std::optional<mps::DamBreakProbe> dam;
+  s.compute_number_density();  // n and the free-surface flags of the initial state for frame 0
+  if (analysis == "hydrostatic") hydro.emplace(s, (1.0 - avg_frac) * scene.end_time);
+  if (analysis == "dam_break") {
+    dam.emplace(s, scene.coarsen * 0 + cf.get_positive("output.length_scale"));
+    for (std::size_t r = 0; r < cf.count("output.reference"); ++r) {
+      const std::string k = "output.reference[" + std::to_string(r) + "]";
+      std::string file = cf.get_string(k + ".file");
+      if (file.empty() || file[0] != '/') file = dir_of(cf.path()) + "/" + file;
+      try {
+        dam->add_reference(cf.get_string(k + ".name"), file);
+      } catch (const fsi::InputError& e) {
+        throw fsi::InputError(cf.where(k + ".file") + ": " + e.what());
+      }
+    }
+  }
+  cf.mark_used("structure");
+  cf.mark_used("coupling");
+  cf.check_all_used();
+
+  fsi::make_output_dir(cl.out_dir);
+  fsi::write_file_atomic(cl.out_dir + "/case.resolved.toml", cf.resolved_toml());
+  fsi::PointFrameWriter frames(cl.out_dir, "particles");
+  fsi::PointFrameWriter wall_frames(cl.out_dir, "walls");
+  std::vector<std::string> cols = {"t", "dt", "step", "kinetic_energy"};
+  if (hydro)
+    for (auto& c : hydro->columns()) cols.push_back(c);
+  if (dam)
+    for (auto& c : dam->columns()) cols.push_back(c);
+  const auto& walls = s.walls();
+  for (const auto& w : walls)
+    for (const char* a : {"_x", "_y", "_z"}) cols.push_back("force_" + w.name + a);
+  fsi::CsvWriter ts(cl.out_dir + "/timeseries.csv", cols);
+
+  auto row = [&]() {
+    std::vector<double> v = {s.time(), s.last_dt(), double(s.steps()), s.kinetic_energy()};
+    if (hydro)
+      for (double x : hydro->sample(s)) v.push_back(x);
+    if (dam)
+      for (double x : dam->sample(s)) v.push_back(x);
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      const auto f = s.wall_force(static_cast<int>(w));
+      v.insert(v.end(), f.begin(), f.end());
+    }
+    ts.row(v);
+  };
+
+  // Wall forces averaged over the same window as the hydrostatic figures.
+  std::vector<mps::Vec3> favg(walls.size(), {0, 0, 0});
+  long nf = 0;
+  const double avg_from = (1.0 - avg_frac) * scene.end_time;
+  const bool moving = s.bodies() > 0;
+
+  fsi::Json summary;
+  summary.set("program", std::string("fluid_mps"));
+  summary.set("case", cf.path());
+  auto finish = [&](const std::string& status, double wall) {
+    summary.set("status", status);
+    summary.set("wall_time_s", wall);
+    summary.set("steps", static_cast<std::int64_t>(s.steps()));
+    summary.set("t_end", s.time());
+    summary.set("n_particles", static_cast<std::int64_t>(s.particles().size()));
+    std::vector<double> per_level(s.spacings().size(), 0.0), n0, lam;
+    for (auto lv : s.particles().level) per_level[lv] += 1;
+    for (std::size_t L = 0; L < s.spacings().size(); ++L) {
+      n0.push_back(s.n0(L));
+      lam.push_back(s.lambda0(L));
+    }
+    summary.set("spacings_m", s.spacings());
+    summary.set("particles_per_level", per_level);
+    summary.set("n0_per_level", n0);
+    summary.set("lambda0_per_level_m2", lam);
+    summary.set("n_ghost_cells", static_cast<std::int64_t>(s.cells().size()));
+    summary.set("threads", static_cast<std::int64_t>(omp_get_max_threads()));
+    summary.set("sound_speed", s.params().sound_speed);
+    summary.set("last_dt", s.last_dt());
+    summary.set("wall_time_per_step_s", s.steps() ? wall / s.steps() : 0.0);
+    summary.set("pair_evaluations", static_cast<std::int64_t>(s.pair_evaluations()));
+    summary.set("pair_evaluations_per_s", wall > 0 ? s.pair_evaluations() / wall : 0.0);
+    summary.set("pair_evaluations_per_s_in_passes",
+                s.pass_seconds() > 0 ? s.pair_evaluations() / s.pass_seconds() : 0.0);
+    summary.set("list_build_s", s.list_seconds());
+    summary.set("pass_s", s.pass_seconds());
+    const double g = std::sqrt(s.params().gravity[0] * s.params().gravity[0] +
+                               s.params().gravity[1] * s.params().gravity[1] +
+                               s.params().gravity[2] * s.params().gravity[2]);
+    summary.set("water_weight_N", s.total_mass() * g);
+    fsi::Json jw;
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      fsi::Json e;
+      e.set("volume_m3", scene.wall_volume[w]);
+      e.set("rho_g_volume_N", s.params().density * g * scene.wall_volume[w]);
+      std::vector<double> fa(3, 0.0);
+      for (int a = 0; a < 3; ++a) fa[a] = nf ? favg[w][a] / nf : 0.0;
+      e.set("force_avg_N", fa);
+      jw.set(walls[w].name, e);
+    }
+    summary.set("walls", jw);
+    if (hydro) hydro->summarise(summary);
+    if (dam) dam->summarise(summary);
+    fsi::write_summary(cl.out_dir, summary);
+  };
+
+  fsi::Progress progress("fluid_mps", scene.end_time);
+  write_frames(frames, s);
+  write_cells(wall_frames, s);
+  row();
+  double next_frame = frame_dt, next_log = log_dt;
+  const double t_start = fsi::wall_seconds();
+  try {
+    while (s.time() < scene.end_time * (1 - 1e-12)) {
+      scene.apply_motions(s.time());
+      s.step();
+      if (s.time() >= avg_from) {
+        for (std::size_t w = 0; w < walls.size(); ++w) {
+          const auto f = s.wall_force(static_cast<int>(w));
+          for (int a = 0; a < 3; ++a) favg[w][a] += f[a];
+        }
+        ++nf;
+      }
+      const bool last = s.time() >= scene.end_time * (1 - 1e-12);
+      if (s.time() >= next_log || last || log_dt == 0.0) {
+        row();
+        while (next_log <= s.time()) next_log += log_dt > 0 ? log_dt : 1e300;
+      } else if (hydro && s.time() >= avg_from) {
+        hydro->sample(s);  // every step enters the averages
+      }
+      if ((frame_dt > 0 && s.time() >= next_frame) || last) {
+        write_frames(frames, s);
+        if (moving || last) write_cells(wall_frames, s);
+        while (next_frame <= s.time()) next_frame += frame_dt > 0 ? frame_dt : 1e300;
+      }
+      progress.update(s.steps(), s.time());
+    }
+  } catch (const std::exception& e) {
+    // Keep what was written readable: the last state as a frame, and a summary saying why.
+    write_frames(frames, s);
+    finish(std::string("failed: ") + e.what(), fsi::wall_seconds() - t_start);
+    throw;
+  }
+  finish("ok", fsi::wall_seconds() - t_start);
+  std::fprintf(stderr, "fluid_mps: %lld steps, %zu particles, %.1f s, %.3g pair evaluations/s\n",
+               static_cast<long long>(s.steps()), s.particles().size(),
+               fsi::wall_seconds() - t_start,
+               s.pair_evaluations() / std::max(1e-9, fsi::wall_seconds() - t_start));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return fsi::run_main("fluid_mps", run, argc, argv); }

@@ -1,0 +1,257 @@
+#include "mps/scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "fsi/error.hpp"
+#include "mps/shapes.hpp"
+
+namespace mps {
+
+namespace {
+Vec3 vec3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
+
+std::string fmt3(double a, double b, double c) {
+  std::ostringstream s;
+  s << "(" << a << ", " << b << ", " << c << ")";
+  return s.str();
+}
+
+std::unique_ptr<Shape> read_shape(const fsi::CaseFile& cf, const std::string& w,
+                                  const std::string& shape, double coarsen_unused,
+                                  double default_thickness) {
+  (void)coarsen_unused;
+  if (shape == "box" || shape == "tank") {
+    const auto lo = cf.get_vector(w + ".min", 3), hi = cf.get_vector(w + ".max", 3);
+    for (int a = 0; a < 3; ++a)
+      cf.require(hi[a] > lo[a], w + ".max", "must exceed " + w + ".min on every axis");
+    const Vec3 size{hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
+    if (shape == "box") return std::make_unique<BoxShape>(vec3(lo), size);
+    const double t = cf.get_positive(w + ".thickness", default_thickness);
+    return std::make_unique<TankShape>(vec3(lo), size, t);
+  }
+  if (shape == "cylinder") {
+    const auto base = cf.get_vector(w + ".base", 3);
+    const std::string ax = cf.get_string(w + ".axis", "y");
+    cf.require(ax == "x" || ax == "y" || ax == "z", w + ".axis", "must be \"x\", \"y\" or \"z\"");
+    const double r = cf.get_positive(w + ".radius"), len = cf.get_positive(w + ".length");
+    return std::make_unique<CylinderShape>(vec3(base), ax[0] - 'x', r, len);
+  }
+  cf.require(false, w + ".shape", "unknown shape (choose \"box\", \"tank\" or \"cylinder\")");
+  return nullptr;
+}
+}  // namespace
+
+void PrescribedMotion::apply(Solver& s, double t) const {
+  std::vector<double> x(x0.size()), v(x0.size());
+  const double w = 2.0 * M_PI * frequency;
+  for (std::size_t q = 0; q < x0.size(); q += 3)
+    for (int a = 0; a < 3; ++a) {
+      if (kind == "translate") {
+        x[q + a] = x0[q + a] + velocity[a] * t;
+        v[q + a] = velocity[a];
+      } else {  // oscillate
+        x[q + a] = x0[q + a] + amplitude[a] * std::sin(w * t);
+        v[q + a] = amplitude[a] * w * std::cos(w * t);
+      }
+    }
+  s.set_body_state(body, x, v);
+}
+
+Scene build_scene(const fsi::CaseFile& cf) {
+  Scene sc;
+  sc.coarsen = cf.get_positive("coarsen", 1.0);
+  sc.end_time = cf.get_positive("end_time");
+  const double co = sc.coarsen;
+
+  SolverParams prm;
+  const auto g = cf.get_vector("gravity", 3, {0.0, 0.0, -9.8});
+  prm.gravity = vec3(g);
+  prm.density = cf.get_positive("fluid.density", 1000.0);
+  prm.viscosity = cf.get_double("fluid.viscosity", 1.0e-6);
+  cf.require(prm.viscosity >= 0.0, "fluid.viscosity", "must be >= 0");
+  prm.sound_speed = cf.get_positive("fluid.sound_speed");
+  prm.radius_factor = cf.get_positive("fluid.radius_factor", kDefaultRadiusFactor);
+  cf.require(prm.radius_factor >= 1.5 && prm.radius_factor <= 5.0, "fluid.radius_factor",
+             "must lie in [1.5, 5]");
+  prm.surface_beta = cf.get_positive("fluid.surface_beta", 0.97);
+  cf.require(prm.surface_beta < 1.0, "fluid.surface_beta", "must be < 1");
+  prm.cfl = cf.get_positive("fluid.cfl", 0.2);
+  cf.require(prm.cfl <= 1.0, "fluid.cfl", "must be <= 1");
+  prm.dt_max = cf.get_positive("fluid.dt_max", prm.dt_max);
+  const std::string neg = cf.get_string("fluid.negative_pressure", "clamp");
+  cf.require(neg == "clamp" || neg == "keep", "fluid.negative_pressure",
+             "choose \"clamp\" or \"keep\"");
+  prm.clamp_negative_pressure = neg == "clamp";
+  const std::string split = cf.get_string("fluid.virtual_split", "subcubes");
+  cf.require(split == "subcubes" || split == "eight" || split == "seed", "fluid.virtual_split",
+             "choose \"subcubes\", \"eight\" or \"seed\"");
+  prm.adaptive_split = split == "subcubes";
+  prm.split_offset_scale = split == "seed" ? 0.5 : 1.0;
+  prm.reorder_interval = static_cast<int>(cf.get_int("fluid.reorder_interval", 10));
+  cf.require(prm.reorder_interval >= 0, "fluid.reorder_interval", "must be >= 0");
+
+  // ---- walls: shapes voxelised into ghost cells ----
+  // Fluid regions are read first for the largest spacing (the default cell size).
+  const std::size_t nreg = cf.count("fluid.region");
+  if (nreg == 0) throw fsi::InputError(cf.path() + ": [[fluid.region]]: no fluid region given");
+  double lmax = 0.0;
+  for (std::size_t r = 0; r < nreg; ++r)
+    lmax = std::max(lmax, co * cf.get_positive("fluid.region[" + std::to_string(r) + "].spacing"));
+
+  std::vector<WallInfo> walls;
+  std::vector<std::unique_ptr<Shape>> shapes;  // static walls only, for the overlap check
+  std::vector<std::string> shape_keys;
+  GhostCells cells;
+  struct MovingBox {
+    std::string key, name;
+    bool no_slip;
+    Vec3 lo, size;
+    double cell;
+    PrescribedMotion motion;
+  };
+  std::vector<MovingBox> moving;
+  const std::size_t nwall = cf.count("fluid.wall");
+  for (std::size_t wi = 0; wi < nwall; ++wi) {
+    const std::string w = "fluid.wall[" + std::to_string(wi) + "]";
+    const std::string name = cf.get_string(w + ".name", "wall" + std::to_string(wi));
+    const std::string shape = cf.get_string(w + ".shape");
+    const std::string cond = cf.get_string(w + ".condition", "slip");
+    cf.require(cond == "slip" || cond == "no_slip", w + ".condition",
+               "choose \"slip\" or \"no_slip\"");
+    const double cell = co * cf.get_positive(w + ".cell_size", lmax / co);
+    const std::string motion = cf.get_string(w + ".motion", "none");
+    cf.require(motion == "none" || motion == "translate" || motion == "oscillate", w + ".motion",
+               "choose \"none\", \"translate\" or \"oscillate\"");
+    const double thick = co * cf.get_positive(w + ".thickness", prm.radius_factor * lmax / co);
+    if (motion != "none") {
+      cf.require(shape == "box", w + ".shape", "a moving wall must be a \"box\"");
+      const auto lo = cf.get_vector(w + ".min", 3), hi = cf.get_vector(w + ".max", 3);
+      for (int a = 0; a < 3; ++a)
+        cf.require(hi[a] > lo[a], w + ".max", "must exceed " + w + ".min on every axis");
+      MovingBox mb{w, name, cond == "no_slip", vec3(lo),
+                   {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]}, cell, {}};
+      mb.motion.kind = motion;
+      if (motion == "translate") {
+        mb.motion.velocity = vec3(cf.get_vector(w + ".velocity", 3));
+      } else {
+        mb.motion.amplitude = vec3(cf.get_vector(w + ".amplitude", 3));
+        mb.motion.frequency = cf.get_positive(w + ".frequency");
+      }
+      moving.push_back(mb);
+      // Checked against the fluid at its initial position like a static wall.
+      shapes.push_back(std::make_unique<BoxShape>(mb.lo, mb.size));
+      shape_keys.push_back(w);
+      continue;
+    }
+    auto s = read_shape(cf, w, shape, co, thick);
+    const std::size_t before = cells.size();
+    s->voxelise(cell, static_cast<std::int32_t>(walls.size()), cells);
+    if (cells.size() == before)
+      throw fsi::InputError(cf.where(w + ".shape") + ": " + w + ": " + s->describe() +
+                            " gives no ghost cells at cell_size " + std::to_string(cell));
+    walls.push_back({name, cond == "no_slip", false});
+    shapes.push_back(std::move(s));
+    shape_keys.push_back(w);
+  }
+
+  // ---- fluid regions: boxes filled with a cubic lattice, earlier regions take precedence ----
+  Particles parts;
+  struct Box {
+    Vec3 lo, hi;
+  };
+  std::vector<Box> placed;
+  double lo_all[3] = {1e300, 1e300, 1e300}, hi_all[3] = {-1e300, -1e300, -1e300};
+  for (std::size_t r = 0; r < nreg; ++r) {
+    const std::string k = "fluid.region[" + std::to_string(r) + "]";
+    const double l = co * cf.get_positive(k + ".spacing");
+    const auto lo = cf.get_vector(k + ".min", 3), hi = cf.get_vector(k + ".max", 3);
+    for (int a = 0; a < 3; ++a)
+      cf.require(hi[a] > lo[a], k + ".max", "must exceed " + k + ".min on every axis");
+    const auto vel = cf.get_vector(k + ".velocity", 3, {0, 0, 0});
+    const bool carve = cf.get_bool(k + ".carve_walls", false);
+    int n[3];
+    for (int a = 0; a < 3; ++a) {
+      n[a] = static_cast<int>(std::floor((hi[a] - lo[a]) / l + 1e-6));
+      // A region thinner than one spacing has no particles: an empty region is an error below.
+    }
+    std::size_t added = 0;
+    const double half = 0.5 * l, eps = 1e-9;
+    for (int kz = 0; kz < n[2]; ++kz)
+      for (int ky = 0; ky < n[1]; ++ky)
+        for (int kx = 0; kx < n[0]; ++kx) {
+          // The lattice is centred in the box: any remainder is split between both sides.
+          const Vec3 p{lo[0] + 0.5 * (hi[0] - lo[0] - n[0] * l) + (kx + 0.5) * l,
+                       lo[1] + 0.5 * (hi[1] - lo[1] - n[1] * l) + (ky + 0.5) * l,
+                       lo[2] + 0.5 * (hi[2] - lo[2] - n[2] * l) + (kz + 0.5) * l};
+          bool taken = false;
+          for (const auto& b : placed) {
+            bool ov = true;
+            for (int a = 0; a < 3; ++a)
+              if (p[a] + half <= b.lo[a] + eps || p[a] - half >= b.hi[a] - eps) ov = false;
+            if (ov) taken = true;
+          }
+          if (taken) continue;
+          bool in_wall = false;
+          for (std::size_t s = 0; s < shapes.size() && !in_wall; ++s) {
+            if (!shapes[s]->overlaps_cube(p, half * (1 - 1e-6))) continue;
+            if (carve) {
+              in_wall = true;
+              continue;
+            }
+            throw fsi::InputError(cf.where(k + ".min") + ": " + k + ": particle at " +
+                                  fmt3(p[0], p[1], p[2]) + " overlaps wall " + shape_keys[s] +
+                                  " (" + shapes[s]->describe() +
+                                  "); move the region or set carve_walls = true");
+          }
+          if (in_wall) continue;
+          parts.add(p[0], p[1], p[2], l);
+          parts.vx.back() = vel[0];
+          parts.vy.back() = vel[1];
+          parts.vz.back() = vel[2];
+          ++added;
+          for (int a = 0; a < 3; ++a) {
+            lo_all[a] = std::min(lo_all[a], p[a] - half);
+            hi_all[a] = std::max(hi_all[a], p[a] + half);
+          }
+        }
+    if (added == 0)
+      throw fsi::InputError(cf.where(k + ".min") + ": " + k +
+                            ": the region holds no particles (empty, thinner than one spacing of " +
+                            std::to_string(l) + " m, or covered by earlier regions / walls)");
+    placed.push_back({vec3(lo), vec3(hi)});
+  }
+
+  // Domain: particles leaving it stop the run. Default: the walls' and fluid's extent plus a
+  // margin of the wall thickness (a leak through a wall shows as a particle leaving it).
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    const double h = 0.5 * cells.l[c];
+    lo_all[0] = std::min(lo_all[0], cells.x[c] - h), hi_all[0] = std::max(hi_all[0], cells.x[c] + h);
+    lo_all[1] = std::min(lo_all[1], cells.y[c] - h), hi_all[1] = std::max(hi_all[1], cells.y[c] + h);
+    lo_all[2] = std::min(lo_all[2], cells.z[c] - h), hi_all[2] = std::max(hi_all[2], cells.z[c] + h);
+  }
+  const auto dlo = cf.get_vector("fluid.domain_min", 3, {lo_all[0], lo_all[1], lo_all[2]});
+  const auto dhi = cf.get_vector("fluid.domain_max", 3, {hi_all[0], hi_all[1], hi_all[2] + 10.0});
+  prm.domain_lo = vec3(dlo);
+  prm.domain_hi = vec3(dhi);
+
+  sc.solver = std::make_unique<Solver>(prm, std::move(parts), walls, std::move(cells));
+  for (auto& mb : moving) {
+    std::array<int, 3> n;
+    for (int a = 0; a < 3; ++a) n[a] = std::max(1, (int)std::lround(mb.size[a] / mb.cell));
+    std::vector<double> nodes;
+    std::vector<std::uint32_t> hexes;
+    box_hexahedra(mb.lo, mb.size, n, nodes, hexes);
+    mb.motion.x0 = nodes;
+    mb.motion.body = sc.solver->add_hex_body(mb.name, mb.no_slip, nodes, hexes);
+    sc.motions.push_back(mb.motion);
+  }
+  sc.wall_volume.assign(sc.solver->walls().size(), 0.0);
+  const auto& gc = sc.solver->cells();
+  for (std::size_t c = 0; c < gc.size(); ++c) sc.wall_volume[gc.wall[c]] += gc.volume[c];
+  sc.apply_motions(0.0);
+  return sc;
+}
+
+}  // namespace mps

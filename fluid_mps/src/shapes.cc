@@ -1,0 +1,117 @@
+#include "mps/shapes.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace mps {
+
+namespace {
+std::string fmt(const Vec3& v) {
+  std::ostringstream s;
+  s << "[" << v[0] << ", " << v[1] << ", " << v[2] << "]";
+  return s.str();
+}
+// Fills [lo, lo + size] with n_a = round(size_a / cell) cells per axis.
+void fill_box(const Vec3& lo, const Vec3& size, double cell, std::int32_t wall_id,
+              GhostCells& out) {
+  int n[3];
+  double h[3];
+  for (int a = 0; a < 3; ++a) {
+    n[a] = std::max(1, static_cast<int>(std::lround(size[a] / cell)));
+    h[a] = size[a] / n[a];
+  }
+  const double vol = h[0] * h[1] * h[2];
+  for (int k = 0; k < n[2]; ++k)
+    for (int j = 0; j < n[1]; ++j)
+      for (int i = 0; i < n[0]; ++i)
+        out.add(lo[0] + (i + 0.5) * h[0], lo[1] + (j + 0.5) * h[1], lo[2] + (k + 0.5) * h[2], vol,
+                wall_id);
+}
+// Strict interior overlap of two boxes (touching faces do not count).
+bool boxes_overlap(const Vec3& alo, const Vec3& ahi, const Vec3& blo, const Vec3& bhi) {
+  const double eps = 1e-9;
+  for (int a = 0; a < 3; ++a)
+    if (ahi[a] <= blo[a] + eps || bhi[a] <= alo[a] + eps) return false;
+  return true;
+}
+}  // namespace
+
+void BoxShape::voxelise(double cell, std::int32_t wall_id, GhostCells& out) const {
+  fill_box(lo_, size_, cell, wall_id, out);
+}
+bool BoxShape::overlaps_cube(const Vec3& p, double half) const {
+  const Vec3 clo{p[0] - half, p[1] - half, p[2] - half}, chi{p[0] + half, p[1] + half, p[2] + half};
+  const Vec3 hi{lo_[0] + size_[0], lo_[1] + size_[1], lo_[2] + size_[2]};
+  return boxes_overlap(clo, chi, lo_, hi);
+}
+std::string BoxShape::describe() const { return "box at " + fmt(lo_) + " of size " + fmt(size_); }
+
+void TankShape::voxelise(double cell, std::int32_t wall_id, GhostCells& out) const {
+  // The cells of the wall layers have edge lengths that divide the inner sizes exactly; the wall
+  // thickness is rounded up to whole cells so the support k l of the nearest particles is covered.
+  const int nt = std::max(1, static_cast<int>(std::ceil(t_ / cell - 1e-9)));
+  const double t = nt * cell;
+  const Vec3 hi{lo_[0] + size_[0], lo_[1] + size_[1], lo_[2] + size_[2]};
+  // Floor: under the inner box and under the side walls.
+  fill_box({lo_[0] - t, lo_[1] - t, lo_[2] - t}, {size_[0] + 2 * t, size_[1] + 2 * t, t}, cell,
+           wall_id, out);
+  // Side walls x-, x+ (full y extent including corners), then y-, y+ (between them).
+  fill_box({lo_[0] - t, lo_[1] - t, lo_[2]}, {t, size_[1] + 2 * t, size_[2]}, cell, wall_id, out);
+  fill_box({hi[0], lo_[1] - t, lo_[2]}, {t, size_[1] + 2 * t, size_[2]}, cell, wall_id, out);
+  fill_box({lo_[0], lo_[1] - t, lo_[2]}, {size_[0], t, size_[2]}, cell, wall_id, out);
+  fill_box({lo_[0], hi[1], lo_[2]}, {size_[0], t, size_[2]}, cell, wall_id, out);
+}
+bool TankShape::overlaps_cube(const Vec3& p, double half) const {
+  // Inside the inner box (open to the top) means no overlap.
+  const double eps = 1e-9;
+  bool inside = true;
+  for (int a = 0; a < 3; ++a) {
+    if (p[a] - half < lo_[a] - eps) inside = false;
+    if (a < 2 && p[a] + half > lo_[a] + size_[a] + eps) inside = false;
+  }
+  if (inside) return false;
+  // Outside the inner box: overlapping when it touches the walls' outer extent below the rim.
+  const Vec3 clo{p[0] - half, p[1] - half, p[2] - half}, chi{p[0] + half, p[1] + half, p[2] + half};
+  const Vec3 olo{lo_[0] - t_, lo_[1] - t_, lo_[2] - t_};
+  const Vec3 ohi{lo_[0] + size_[0] + t_, lo_[1] + size_[1] + t_, lo_[2] + size_[2]};
+  return boxes_overlap(clo, chi, olo, ohi);
+}
+std::string TankShape::describe() const {
+  return "tank with inner box at " + fmt(lo_) + " of size " + fmt(size_);
+}
+
+void CylinderShape::voxelise(double cell, std::int32_t wall_id, GhostCells& out) const {
+  const int a = axis_, b = (axis_ + 1) % 3, c = (axis_ + 2) % 3;
+  const int nl = std::max(1, static_cast<int>(std::lround(len_ / cell)));
+  const double hl = len_ / nl;
+  const int nr = static_cast<int>(std::ceil(r_ / cell)) + 1;
+  const double vol = hl * cell * cell;
+  for (int q = 0; q < nl; ++q)
+    for (int i = -nr; i < nr; ++i)
+      for (int j = -nr; j < nr; ++j) {
+        const double u = (i + 0.5) * cell, v = (j + 0.5) * cell;
+        if (u * u + v * v > r_ * r_) continue;
+        Vec3 p;
+        p[a] = base_[a] + (q + 0.5) * hl;
+        p[b] = base_[b] + u;
+        p[c] = base_[c] + v;
+        out.add(p[0], p[1], p[2], vol, wall_id);
+      }
+}
+bool CylinderShape::overlaps_cube(const Vec3& p, double half) const {
+  const int a = axis_, b = (axis_ + 1) % 3, c = (axis_ + 2) % 3;
+  const double s = p[a] - base_[a];
+  if (s + half <= 1e-9 || s - half >= len_ - 1e-9) return false;
+  // Nearest point of the cube's cross-section square to the axis.
+  auto nearest = [&](double d) { return std::max(0.0, std::fabs(d) - half); };
+  const double du = nearest(p[b] - base_[b]), dv = nearest(p[c] - base_[c]);
+  return du * du + dv * dv < r_ * r_ * (1 - 1e-9);
+}
+std::string CylinderShape::describe() const {
+  std::ostringstream s;
+  s << "cylinder at " << fmt(base_) << " of radius " << r_;
+  return s.str();
+}
+
+}  // namespace mps

@@ -1,0 +1,495 @@
+#include "mps/solver.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "fsi/error.hpp"
+#include "fsi/output.hpp"
+
+namespace mps {
+
+namespace {
+constexpr double kDim = 3.0;  // d in Eq. 6-7
+
+// Sub-cell order for a ghost cell of size lc seen by a particle of spacing li (Eq. 31-32).
+inline int wall_split_order(const SolverParams& prm, double li, double lc) {
+  if (!prm.adaptive_split) return lc > li * (1.0 + 1e-9) ? 2 : 1;
+  const int m = static_cast<int>(std::ceil(lc / li - 0.2));
+  return m < 1 ? 1 : m;
+}
+
+// Visits the integration points of ghost cell c as seen by particle i: the cell centre (Eq. 30)
+// or its m^3 sub-cells (Eq. 31-32). f(dx, dy, dz, inv_r2, w, ox, oy, oz) gets the vector from i
+// to the point, 1/r^2, the weight including V_c/V_i, and the point's offset from the cell centre.
+template <class F>
+inline void for_each_wall_point(const SolverParams& prm, double dx, double dy, double dz,
+                                double li, double rei, double rfloor, double inv_vi, double lc,
+                                double vc, F&& f) {
+  const double rei2 = rei * rei;
+  const int m = wall_split_order(prm, li, lc);
+  const double ratio = vc * inv_vi;
+  if (m == 1) {
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    if (r2 >= rei2) return;
+    const double r = std::max(std::sqrt(r2), rfloor);
+    f(dx, dy, dz, 1.0 / (r * r), (rei / r - 1.0) * ratio, 0.0, 0.0, 0.0);
+    return;
+  }
+  const double frac = ratio / (m * m * m);
+  const double s = lc * prm.split_offset_scale;
+  for (int a = 0; a < m; ++a) {
+    const double ox = ((a + 0.5) / m - 0.5) * s;
+    for (int b = 0; b < m; ++b) {
+      const double oy = ((b + 0.5) / m - 0.5) * s;
+      for (int c = 0; c < m; ++c) {
+        const double oz = ((c + 0.5) / m - 0.5) * s;
+        const double ex = dx + ox, ey = dy + oy, ez = dz + oz;
+        const double r2 = ex * ex + ey * ey + ez * ez;
+        if (r2 >= rei2) continue;
+        const double r = std::max(std::sqrt(r2), rfloor);
+        f(ex, ey, ez, 1.0 / (r * r), (rei / r - 1.0) * frac, ox, oy, oz);
+      }
+    }
+  }
+}
+}  // namespace
+
+Solver::Solver(const SolverParams& params, Particles particles, std::vector<WallInfo> walls,
+               GhostCells static_cells)
+    : prm_(params), p_(std::move(particles)), walls_(std::move(walls)),
+      cells_(std::move(static_cells)) {
+  if (p_.size() == 0) throw std::invalid_argument("no fluid particles");
+  // Resolution levels: the distinct spacings, finest first.
+  spacing_ = p_.l;
+  std::sort(spacing_.begin(), spacing_.end());
+  spacing_.erase(std::unique(spacing_.begin(), spacing_.end(),
+                             [](double a, double b) { return std::fabs(a - b) <= 1e-9 * b; }),
+                 spacing_.end());
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    auto it = std::lower_bound(spacing_.begin(), spacing_.end(), p_.l[i] * (1 - 1e-9));
+    p_.level[i] = static_cast<std::int32_t>(it - spacing_.begin());
+    p_.l[i] = *it;
+  }
+  const std::size_t nl = spacing_.size();
+  l_min_ = spacing_.front();
+  skin_ = prm_.skin_fraction * l_min_;
+  // n0 and lambda0 per level, each from a full lattice of that level's spacing (Eq. 5, 8).
+  for (double l : spacing_) {
+    const auto lc = lattice_constants(l, prm_.radius_factor);
+    n0_.push_back(lc.n0);
+    lambda0_.push_back(lc.lambda0);
+  }
+  // Level-pair tables: V_j/V_i and, for a coarser j, the virtual split (Eq. 14-15).
+  vol_ratio_.resize(nl * nl);
+  split_m_.resize(nl * nl);
+  split_off_.resize(nl * nl);
+  for (std::size_t a = 0; a < nl; ++a)
+    for (std::size_t b = 0; b < nl; ++b) {
+      const double li = spacing_[a], lj = spacing_[b];
+      vol_ratio_[a * nl + b] = std::pow(lj / li, 3);
+      int m = 1;
+      if (lj > li) m = prm_.adaptive_split ? std::max(1, (int)std::ceil(lj / li - 0.2)) : 2;
+      split_m_[a * nl + b] = m;
+      if (m > 1) {
+        const auto vs = VirtualSplit::make(m, prm_.split_offset_scale);
+        for (const auto& o : vs.off) split_off_[a * nl + b].push_back({o[0] * lj, o[1] * lj, o[2] * lj});
+      }
+    }
+  for (std::size_t c = 0; c < cells_.size(); ++c)
+    if (cells_.wall[c] < 0 || static_cast<std::size_t>(cells_.wall[c]) >= walls_.size())
+      throw std::invalid_argument("ghost cell with an unknown wall id");
+  n_wall_.assign(p_.size(), 0.0);
+  reorder();
+}
+
+int Solver::add_hex_body(const std::string& name, bool no_slip, std::vector<double> nodes,
+                         std::vector<std::uint32_t> hexes) {
+  Body b;
+  b.hex = std::make_unique<HexBody>(std::move(nodes), std::move(hexes));
+  b.wall = static_cast<int>(walls_.size());
+  walls_.push_back({name, no_slip, true});
+  b.first = cells_.size();
+  for (std::size_t h = 0; h < b.hex->cells(); ++h) cells_.add(0, 0, 0, 1, b.wall);
+  b.hex->fill_cells(cells_, b.first, b.wall);
+  b.node_force.assign(b.hex->nodes() * 3, 0.0);
+  bodies_.push_back(std::move(b));
+  cells_dirty_ = true;
+  return static_cast<int>(bodies_.size()) - 1;
+}
+
+void Solver::set_body_state(int body, const std::vector<double>& x, const std::vector<double>& v) {
+  auto& b = bodies_.at(body);
+  b.hex->set_state(x, v);
+  b.hex->fill_cells(cells_, b.first, b.wall);
+  cells_dirty_ = true;
+}
+
+const std::vector<double>& Solver::body_node_forces(int body) const {
+  return bodies_.at(body).node_force;
+}
+
+Vec3 Solver::wall_force(int w) const {
+  Vec3 f{0, 0, 0};
+  for (std::size_t c = 0; c < cells_.size(); ++c)
+    if (cells_.wall[c] == w)
+      for (int a = 0; a < 3; ++a) f[a] += cell_force_.empty() ? 0.0 : cell_force_[3 * c + a];
+  return f;
+}
+
+double Solver::stable_dt() const {
+  // Acoustic + advective CFL and the viscous limit (GUIDE section 2), from the current state.
+  double vmax2 = 0.0;
+  const std::size_t n = p_.size();
+#pragma omp parallel for reduction(max : vmax2) schedule(static)
+  for (std::size_t i = 0; i < n; ++i)
+    vmax2 = std::max(vmax2, p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
+  for (std::size_t c = 0; c < cells_.size(); ++c)
+    vmax2 = std::max(vmax2, cells_.vx[c] * cells_.vx[c] + cells_.vy[c] * cells_.vy[c] +
+                                cells_.vz[c] * cells_.vz[c]);
+  double dt = prm_.cfl * l_min_ / (prm_.sound_speed + std::sqrt(vmax2));
+  if (prm_.viscosity > 0) dt = std::min(dt, prm_.viscous_number * l_min_ * l_min_ / prm_.viscosity);
+  return std::min(dt, prm_.dt_max);
+}
+
+void Solver::reorder() {
+  // Sorting particles by bucket cell keeps each particle's neighbours close in memory.
+  std::vector<std::int32_t> all(p_.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<std::int32_t>(i);
+  PointGrid g;
+  g.build(p_.x.data(), p_.y.data(), p_.z.data(), all, prm_.radius_factor * l_min_);
+  p_.permute(g.sorted_ids());
+}
+
+void Solver::build_lists() {
+  const double t0 = fsi::wall_seconds();
+  const std::size_t n = p_.size();
+  LevelGrids fluid_grids;
+  fluid_grids.build(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n, prm_.radius_factor,
+                    skin_);
+  build_candidates(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n, p_.x.data(),
+                   p_.y.data(), p_.z.data(), p_.l.data(), fluid_grids, prm_.radius_factor, skin_,
+                   true, ff_);
+  if (cells_dirty_) {
+    cell_grids_.build(cells_.x.data(), cells_.y.data(), cells_.z.data(), cells_.l.data(),
+                      cells_.size(), prm_.radius_factor, skin_);
+    cells_dirty_ = false;
+  }
+  if (cells_.size() > 0) {
+    build_candidates(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n, cells_.x.data(),
+                     cells_.y.data(), cells_.z.data(), cells_.l.data(), cell_grids_,
+                     prm_.radius_factor, skin_, false, fw_);
+  } else {
+    fw_.start.assign(n + 1, 0);
+    fw_.idx.clear();
+  }
+  bx_ = p_.x;
+  by_ = p_.y;
+  bz_ = p_.z;
+  list_s_ += fsi::wall_seconds() - t0;
+}
+
+// ---- the passes: gather form, each particle writes only its own entries ----
+
+void Solver::viscosity_pass(std::vector<double>& ax, std::vector<double>& ay,
+                            std::vector<double>& az) {
+  const std::size_t n = p_.size(), nl = spacing_.size();
+  const double k = prm_.radius_factor, nu = prm_.viscosity, rho = prm_.density;
+  const Vec3 g = prm_.gravity;
+  const int nt = omp_get_max_threads();
+#pragma omp parallel num_threads(nt)
+  {
+    double* tf = thread_force_[omp_get_thread_num()].data();
+#pragma omp for schedule(dynamic, 256)
+    for (std::size_t i = 0; i < n; ++i) {
+      const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], li = p_.l[i];
+      const double ui = p_.vx[i], vi = p_.vy[i], wi = p_.vz[i];
+      const int lev = p_.level[i];
+      const double rei = k * li, rei2 = rei * rei, rfloor = prm_.r_floor_fraction * li;
+      double sx = 0, sy = 0, sz = 0;
+      for (auto q = ff_.start[i]; q < ff_.start[i + 1]; ++q) {
+        const std::int32_t j = ff_.idx[q];
+        const double dx = p_.x[j] - xi, dy = p_.y[j] - yi, dz = p_.z[j] - zi;
+        const std::size_t pr = lev * nl + p_.level[j];
+        double wsum = 0.0;
+        if (split_m_[pr] == 1) {  // Eq. 18: l_i >= l_j
+          const double r2 = dx * dx + dy * dy + dz * dz;
+          if (r2 >= rei2) continue;
+          const double r = std::max(std::sqrt(r2), rfloor);
+          wsum = (rei / r - 1.0) * vol_ratio_[pr];
+        } else {  // Eq. 20: virtual particles of a coarser j share its velocity
+          const double vf = vol_ratio_[pr] / static_cast<double>(split_off_[pr].size());
+          for (const auto& o : split_off_[pr]) {
+            const double ex = dx + o[0], ey = dy + o[1], ez = dz + o[2];
+            const double r2 = ex * ex + ey * ey + ez * ez;
+            if (r2 >= rei2) continue;
+            const double r = std::max(std::sqrt(r2), rfloor);
+            wsum += (rei / r - 1.0) * vf;
+          }
+        }
+        sx += (p_.vx[j] - ui) * wsum;
+        sy += (p_.vy[j] - vi) * wsum;
+        sz += (p_.vz[j] - wi) * wsum;
+      }
+      const double coef = 2.0 * kDim / (lambda0_[lev] * n0_[lev]);
+      // Walls (Eq. 35, 37): slip walls take v_c = v_i and add nothing; no-slip walls v_c = v_wall.
+      const double inv_vi = 1.0 / (li * li * li), mi = rho * li * li * li;
+      for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
+        const std::int32_t c = fw_.idx[q];
+        if (!walls_[cells_.wall[c]].no_slip) continue;
+        double wsum = 0.0;
+        for_each_wall_point(prm_, cells_.x[c] - xi, cells_.y[c] - yi, cells_.z[c] - zi, li, rei,
+                            rfloor, inv_vi, cells_.l[c], cells_.volume[c],
+                            [&](double, double, double, double, double w, double, double,
+                                double) { wsum += w; });
+        const double fx = (cells_.vx[c] - ui) * wsum, fy = (cells_.vy[c] - vi) * wsum,
+                     fz = (cells_.vz[c] - wi) * wsum;
+        sx += fx, sy += fy, sz += fz;
+        // Eq. 41, viscous part: the reaction on the cell.
+        tf[3 * c] -= mi * nu * coef * fx;
+        tf[3 * c + 1] -= mi * nu * coef * fy;
+        tf[3 * c + 2] -= mi * nu * coef * fz;
+      }
+      ax[i] = nu * coef * sx + g[0];
+      ay[i] = nu * coef * sy + g[1];
+      az[i] = nu * coef * sz + g[2];
+    }
+  }
+}
+
+void Solver::density_pass() {
+  const std::size_t n = p_.size(), nl = spacing_.size();
+  const double k = prm_.radius_factor;
+  const double c2rho = prm_.sound_speed * prm_.sound_speed * prm_.density;
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], li = p_.l[i];
+    const int lev = p_.level[i];
+    const double rei = k * li, rei2 = rei * rei, rfloor = prm_.r_floor_fraction * li;
+    double ni = 0.0;
+    for (auto q = ff_.start[i]; q < ff_.start[i + 1]; ++q) {
+      const std::int32_t j = ff_.idx[q];
+      const double dx = p_.x[j] - xi, dy = p_.y[j] - yi, dz = p_.z[j] - zi;
+      const std::size_t pr = lev * nl + p_.level[j];
+      if (split_m_[pr] == 1) {  // Eq. 13
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        if (r2 >= rei2) continue;
+        const double r = std::max(std::sqrt(r2), rfloor);
+        ni += (rei / r - 1.0) * vol_ratio_[pr];
+      } else {  // Eq. 14-15
+        const double vf = vol_ratio_[pr] / static_cast<double>(split_off_[pr].size());
+        for (const auto& o : split_off_[pr]) {
+          const double ex = dx + o[0], ey = dy + o[1], ez = dz + o[2];
+          const double r2 = ex * ex + ey * ey + ez * ez;
+          if (r2 >= rei2) continue;
+          const double r = std::max(std::sqrt(r2), rfloor);
+          ni += (rei / r - 1.0) * vf;
+        }
+      }
+    }
+    // Eq. 29-33: the wall's share of n_i.
+    double nw = 0.0;
+    const double inv_vi = 1.0 / (li * li * li);
+    for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
+      const std::int32_t c = fw_.idx[q];
+      for_each_wall_point(prm_, cells_.x[c] - xi, cells_.y[c] - yi, cells_.z[c] - zi, li, rei,
+                          rfloor, inv_vi, cells_.l[c], cells_.volume[c],
+                          [&](double, double, double, double, double w, double, double, double) {
+                            nw += w;
+                          });
+    }
+    n_wall_[i] = nw;
+    const double ntot = ni + nw, n0 = n0_[lev];
+    p_.n[i] = ntot;
+    // Eq. 9 (free surface: P = 0) and Eq. 10 (EOS).
+    const bool surf = ntot < prm_.surface_beta * n0;
+    p_.surface[i] = surf ? 1 : 0;
+    double pi = surf ? 0.0 : c2rho * (ntot / n0 - 1.0);
+    if (prm_.clamp_negative_pressure && pi < 0.0) pi = 0.0;
+    p_.p[i] = pi;
+  }
+}
+
+void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
+                           std::vector<double>& gz) {
+  const std::size_t n = p_.size(), nl = spacing_.size();
+  const double k = prm_.radius_factor, rho = prm_.density;
+  const Vec3 g = prm_.gravity;
+  const int nt = omp_get_max_threads();
+#pragma omp parallel num_threads(nt)
+  {
+    double* tf = thread_force_[omp_get_thread_num()].data();
+#pragma omp for schedule(dynamic, 256)
+    for (std::size_t i = 0; i < n; ++i) {
+      const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], li = p_.l[i], pi = p_.p[i];
+      const int lev = p_.level[i];
+      const double rei = k * li, rei2 = rei * rei, rfloor = prm_.r_floor_fraction * li;
+      double sx = 0, sy = 0, sz = 0;
+      for (auto q = ff_.start[i]; q < ff_.start[i + 1]; ++q) {
+        const std::int32_t j = ff_.idx[q];
+        const double dx = p_.x[j] - xi, dy = p_.y[j] - yi, dz = p_.z[j] - zi;
+        const std::size_t pr = lev * nl + p_.level[j];
+        const double pj = p_.p[j];
+        if (split_m_[pr] == 1) {  // Eq. 17
+          const double r2 = dx * dx + dy * dy + dz * dz;
+          if (r2 >= rei2) continue;
+          const double r = std::max(std::sqrt(r2), rfloor);
+          const double f = (pi + pj) * (rei / r - 1.0) * vol_ratio_[pr] / (r * r);
+          sx += f * dx, sy += f * dy, sz += f * dz;
+        } else {  // Eq. 19 with the hydrostatic correction P_jvir = P_j + rho g.(x_jvir - x_j)
+          const double vf = vol_ratio_[pr] / static_cast<double>(split_off_[pr].size());
+          for (const auto& o : split_off_[pr]) {
+            const double ex = dx + o[0], ey = dy + o[1], ez = dz + o[2];
+            const double r2 = ex * ex + ey * ey + ez * ez;
+            if (r2 >= rei2) continue;
+            const double r = std::max(std::sqrt(r2), rfloor);
+            const double pv = pj + rho * (g[0] * o[0] + g[1] * o[1] + g[2] * o[2]);
+            const double f = (pi + pv) * (rei / r - 1.0) * vf / (r * r);
+            sx += f * ex, sy += f * ey, sz += f * ez;
+          }
+        }
+      }
+      // Walls (Eq. 34, 36): P_c = P_i, sub-cells hydrostatically corrected; reaction Eq. 41.
+      const double inv_vi = 1.0 / (li * li * li), mi = rho * li * li * li;
+      const double coef = kDim / n0_[lev];
+      for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
+        const std::int32_t c = fw_.idx[q];
+        double cx = 0, cy = 0, cz = 0;
+        for_each_wall_point(prm_, cells_.x[c] - xi, cells_.y[c] - yi, cells_.z[c] - zi, li, rei,
+                            rfloor, inv_vi, cells_.l[c], cells_.volume[c],
+                            [&](double ex, double ey, double ez, double inv_r2, double w,
+                                double ox, double oy, double oz) {
+                              const double pc = pi + rho * (g[0] * ox + g[1] * oy + g[2] * oz);
+                              const double f = (pi + pc) * w * inv_r2;
+                              cx += f * ex, cy += f * ey, cz += f * ez;
+                            });
+        sx += cx, sy += cy, sz += cz;
+        const double s = mi / rho * coef;
+        tf[3 * c] += s * cx;
+        tf[3 * c + 1] += s * cy;
+        tf[3 * c + 2] += s * cz;
+      }
+      gx[i] = coef * sx;
+      gy[i] = coef * sy;
+      gz[i] = coef * sz;
+    }
+  }
+}
+
+void Solver::reduce_cell_forces() {
+  const std::size_t m = 3 * cells_.size();
+  cell_force_.assign(m, 0.0);
+  for (const auto& tf : thread_force_)
+    for (std::size_t q = 0; q < m; ++q) cell_force_[q] += tf[q];
+  for (auto& b : bodies_) b.hex->node_forces(cell_force_.data() + 3 * b.first, b.node_force);
+}
+
+void Solver::compute_number_density() {
+  build_lists();
+  density_pass();
+}
+
+double Solver::step() {
+  const std::size_t n = p_.size();
+  if (prm_.reorder_interval > 0 && steps_ > 0 && steps_ % prm_.reorder_interval == 0) reorder();
+  dt_ = stable_dt();
+  const double dt = dt_;
+  build_lists();
+  const double t0 = fsi::wall_seconds();
+  const int nt = omp_get_max_threads();
+  thread_force_.resize(nt);
+  for (auto& tf : thread_force_) tf.assign(3 * cells_.size(), 0.0);
+  std::vector<double> ax(n), ay(n), az(n);
+
+  // Predictor: viscosity + gravity at x^n.
+  viscosity_pass(ax, ay, az);
+  double disp2 = 0.0;
+#pragma omp parallel for reduction(max : disp2) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    p_.vx[i] += dt * ax[i];
+    p_.vy[i] += dt * ay[i];
+    p_.vz[i] += dt * az[i];
+    p_.x[i] += dt * p_.vx[i];
+    p_.y[i] += dt * p_.vy[i];
+    p_.z[i] += dt * p_.vz[i];
+    const double dx = p_.x[i] - bx_[i], dy = p_.y[i] - by_[i], dz = p_.z[i] - bz_[i];
+    disp2 = std::max(disp2, dx * dx + dy * dy + dz * dz);
+  }
+  pass_s_ += fsi::wall_seconds() - t0;
+  std::int64_t evals = static_cast<std::int64_t>(ff_.pairs() + fw_.pairs());
+  // The lists stay exact while no particle has moved more than half the skin.
+  if (!(std::sqrt(disp2) < 0.5 * skin_)) build_lists();
+  const double t1 = fsi::wall_seconds();
+  // Pressure from n* at x* (Eq. 9, 10, 16, 33).
+  density_pass();
+  // Corrector: pressure gradient at x*.
+  pressure_pass(ax, ay, az);
+  const double inv_rho = 1.0 / prm_.density;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dux = -dt * inv_rho * ax[i], duy = -dt * inv_rho * ay[i],
+                 duz = -dt * inv_rho * az[i];
+    p_.vx[i] += dux;
+    p_.vy[i] += duy;
+    p_.vz[i] += duz;
+    p_.x[i] += dt * dux;
+    p_.y[i] += dt * duy;
+    p_.z[i] += dt * duz;
+  }
+  reduce_cell_forces();
+  pass_s_ += fsi::wall_seconds() - t1;
+  evals += 2 * static_cast<std::int64_t>(ff_.pairs() + fw_.pairs());
+  pair_evals_ += evals;
+  t_ += dt;
+  ++steps_;
+  check_state();
+  return dt;
+}
+
+void Solver::check_state() const {
+  const std::size_t n = p_.size();
+  std::size_t bad = n, out = n;
+#pragma omp parallel for reduction(min : bad, out) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double s = p_.x[i] + p_.y[i] + p_.z[i] + p_.vx[i] + p_.vy[i] + p_.vz[i] + p_.p[i];
+    if (!std::isfinite(s)) bad = std::min(bad, i);
+    if (p_.x[i] < prm_.domain_lo[0] || p_.x[i] > prm_.domain_hi[0] ||
+        p_.y[i] < prm_.domain_lo[1] || p_.y[i] > prm_.domain_hi[1] ||
+        p_.z[i] < prm_.domain_lo[2] || p_.z[i] > prm_.domain_hi[2])
+      out = std::min(out, i);
+  }
+  std::ostringstream msg;
+  msg.precision(6);
+  if (bad < n) {
+    msg << "non-finite state (NaN or Inf) at particle " << p_.id[bad] << " at t = " << t_
+        << " s, step " << steps_ << " (try a smaller fluid.cfl or a larger fluid.sound_speed)";
+    throw fsi::RunError(msg.str());
+  }
+  if (out < n) {
+    msg << "particle " << p_.id[out] << " left the domain at t = " << t_ << " s, step "
+        << steps_ << ": position (" << p_.x[out] << ", " << p_.y[out] << ", " << p_.z[out]
+        << ") outside [" << prm_.domain_lo[0] << ", " << prm_.domain_hi[0] << "] x ["
+        << prm_.domain_lo[1] << ", " << prm_.domain_hi[1] << "] x [" << prm_.domain_lo[2]
+        << ", " << prm_.domain_hi[2] << "]";
+    throw fsi::RunError(msg.str());
+  }
+}
+
+double Solver::kinetic_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    e += 0.5 * prm_.density * p_.l[i] * p_.l[i] * p_.l[i] *
+         (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
+  return e;
+}
+
+double Solver::total_mass() const {
+  double m = 0.0;
+  for (std::size_t i = 0; i < p_.size(); ++i) m += prm_.density * p_.l[i] * p_.l[i] * p_.l[i];
+  return m;
+}
+
+}  // namespace mps

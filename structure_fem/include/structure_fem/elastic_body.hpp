@@ -1,0 +1,87 @@
+// The elastic body: the narrow, deal.II-free interface of the FE structure solver that the
+// executable drives and that the coupling connects to ZeroMQ (docs/CONVENTIONS.md "Interface
+// layout"). Per step the fluid gets the interface nodes' positions and velocities and gives
+// back one force per interface node, applied as a nodal load (the reaction of Eq. 41).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fsi/case_file.hpp"
+#include "structure_fem/static_solver.hpp"
+#include "structure_fem/structure_config.hpp"
+
+namespace fsi::fem {
+
+/// Energy account of a run: kinetic + strain - external_work + damping_work is conserved.
+struct Energies {
+  double kinetic = 0, strain = 0, external_work = 0, damping_work = 0;
+  double balance() const { return kinetic + strain - external_work + damping_work; }
+};
+
+class ElasticBody {
+ public:
+  /// Reads [structure] and the shared keys it needs, builds the mesh, checks every value that
+  /// depends on it (face ids, watch points), and settles the initial state: at rest, or bent
+  /// statically under [structure.preload] which is then released. Throws InputError.
+  explicit ElasticBody(const CaseFile& case_file);
+  explicit ElasticBody(const StructureConfig& config);
+  ~ElasticBody();
+  ElasticBody(ElasticBody&&) noexcept;
+
+  const StructureConfig& config() const;
+  std::size_t n_nodes() const;
+  std::size_t n_cells() const;
+  double mass() const;
+  double volume() const;
+
+  // ---- interface description (constant over a run) ----
+  std::size_t n_interface_nodes() const;
+  std::size_t n_interface_cells() const;
+  /// 8 interface-node indices per interface cell, VTK hexahedron order.
+  const std::vector<std::uint32_t>& interface_cells() const;
+  /// The FE node of each interface node.
+  const std::vector<std::uint32_t>& interface_fe_nodes() const;
+
+  // ---- per step ----
+  /// Current positions x = X + u of the interface nodes: 3 doubles per node, m.
+  void interface_positions(double* xyz) const;
+  /// Current velocities of the interface nodes: 3 doubles per node, m/s.
+  void interface_velocities(double* v) const;
+  /// External (fluid) force on each interface node, 3 doubles per node, N; held until replaced.
+  void set_interface_forces(const double* f);
+
+  /// The step the explicit integrator takes: safety * critical step of the lumped system.
+  double stable_time_step() const;
+  /// Advances by dt, in ceil(dt / stable_time_step()) equal substeps with the external forces
+  /// held constant. Returns the number of substeps. Throws RunError on a non-finite state.
+  int advance(double dt);
+  double time() const;
+  long steps() const;
+
+  /// Static equilibrium under gravity, dead loads and interface forces (Newton, load steps from
+  /// structure.load_steps); leaves the body at rest there.
+  StaticResult solve_static();
+
+  // ---- probes and output ----
+  /// Displacement (3 per watch point) at the watch points of the case file.
+  std::vector<double> watch_displacements() const;
+  /// Displacement at any point of the reference body (throws InputError outside it).
+  std::array<double, 3> displacement_at(const std::array<double, 3>& reference_point) const;
+  Energies energies() const;
+  const std::vector<double>& displacement() const;  // 3 per FE node
+  const std::vector<double>& velocity() const;
+  const std::vector<double>& reference_positions() const;
+  /// Writes an HDF5 + XDMF frame into dir (needs an MpiSession).
+  void write_frame(const std::string& dir);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fsi::fem

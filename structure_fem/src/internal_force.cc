@@ -1,0 +1,147 @@
+#include "structure_fem/internal_force.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace fsi::fem {
+
+double FeMesh::volume() const {
+  double v = 0;
+  for (double w : JxW) v += w;
+  return v;
+}
+
+namespace {
+
+// The element loop with the node count known at compile time (8 for Q1, 27 for Q2), so the
+// inner loops unroll and the cell's displacements and forces stay in registers / L1.
+// `Op` sees each Gauss point's H and decides what to do with it.
+template <int NPC, class Op>
+void for_each_gauss_point(const FeMesh& m, const double* u, Op&& op) {
+  const int nq = m.qp_per_cell;
+  double ue[NPC * 3];
+  for (std::size_t c = 0; c < m.n_cells; ++c) {
+    const std::uint32_t* nodes = &m.cell_nodes[c * NPC];
+    for (int a = 0; a < NPC; ++a)
+      for (int d = 0; d < 3; ++d) ue[3 * a + d] = u[3 * nodes[a] + d];
+    op.begin_cell(c, nodes);
+    for (int q = 0; q < nq; ++q) {
+      const double* g = &m.grad[((c * nq) + q) * NPC * 3];
+      double H[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+      for (int a = 0; a < NPC; ++a)
+        for (int i = 0; i < 3; ++i) {
+          const double ui = ue[3 * a + i];
+          H[3 * i + 0] += ui * g[3 * a + 0];
+          H[3 * i + 1] += ui * g[3 * a + 1];
+          H[3 * i + 2] += ui * g[3 * a + 2];
+        }
+      op.gauss_point(H, g, m.JxW[c * nq + q]);
+    }
+    op.end_cell(c, nodes);
+  }
+}
+
+template <int NPC>
+struct ForceOp {
+  const Material& mat;
+  double* f;
+  double fe[NPC * 3];
+  void begin_cell(std::size_t, const std::uint32_t*) { std::fill(fe, fe + NPC * 3, 0.0); }
+  void gauss_point(const double* H, const double* g, double jxw) {
+    double P[9];
+    mat.first_piola(H, P);
+    for (int k = 0; k < 9; ++k) P[k] *= jxw;
+    for (int a = 0; a < NPC; ++a)
+      for (int i = 0; i < 3; ++i)
+        fe[3 * a + i] +=
+            P[3 * i] * g[3 * a] + P[3 * i + 1] * g[3 * a + 1] + P[3 * i + 2] * g[3 * a + 2];
+  }
+  void end_cell(std::size_t, const std::uint32_t* nodes) {
+    for (int a = 0; a < NPC; ++a)
+      for (int d = 0; d < 3; ++d) f[3 * nodes[a] + d] += fe[3 * a + d];
+  }
+};
+
+struct EnergyOp {
+  const Material& mat;
+  double sum = 0;
+  void begin_cell(std::size_t, const std::uint32_t*) {}
+  void gauss_point(const double* H, const double*, double jxw) {
+    sum += mat.energy_density(H) * jxw;
+  }
+  void end_cell(std::size_t, const std::uint32_t*) {}
+};
+
+struct VonMisesOp {
+  const Material& mat;
+  double* vm;
+  double acc = 0, w = 0;
+  void begin_cell(std::size_t, const std::uint32_t*) { acc = w = 0; }
+  void gauss_point(const double* H, const double*, double jxw) {
+    double P[9], F[9], s[9];
+    mat.first_piola(H, P);
+    for (int k = 0; k < 9; ++k) F[k] = H[k] + (k % 4 == 0 ? 1.0 : 0.0);
+    const double J = F[0] * (F[4] * F[8] - F[5] * F[7]) - F[1] * (F[3] * F[8] - F[5] * F[6]) +
+                     F[2] * (F[3] * F[7] - F[4] * F[6]);
+    // For the small-strain model P is already the Cauchy stress.
+    const bool small = mat.name() == "linear_elastic";
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        double v = 0;
+        if (small) {
+          v = P[3 * i + j];
+        } else {
+          for (int K = 0; K < 3; ++K) v += P[3 * i + K] * F[3 * j + K];
+          v /= J;
+        }
+        s[3 * i + j] = v;
+      }
+    const double d1 = s[0] - s[4], d2 = s[4] - s[8], d3 = s[8] - s[0];
+    const double sh = s[1] * s[1] + s[2] * s[2] + s[5] * s[5];
+    acc += std::sqrt(0.5 * (d1 * d1 + d2 * d2 + d3 * d3) + 3 * sh) * jxw;
+    w += jxw;
+  }
+  void end_cell(std::size_t c, const std::uint32_t*) { vm[c] = w > 0 ? acc / w : 0.0; }
+};
+
+template <class Op>
+void dispatch(const FeMesh& m, const double* u, Op& op);
+
+template <template <int> class OpT>
+void dispatch_force(const FeMesh& m, const Material& mat, const double* u, double* f) {
+  if (m.nodes_per_cell == 8) {
+    OpT<8> op{mat, f, {}};
+    for_each_gauss_point<8>(m, u, op);
+  } else {
+    OpT<27> op{mat, f, {}};
+    for_each_gauss_point<27>(m, u, op);
+  }
+}
+
+template <class Op>
+void dispatch(const FeMesh& m, const double* u, Op& op) {
+  if (m.nodes_per_cell == 8)
+    for_each_gauss_point<8>(m, u, op);
+  else
+    for_each_gauss_point<27>(m, u, op);
+}
+
+}  // namespace
+
+void internal_force(const FeMesh& mesh, const Material& material, const double* u, double* f) {
+  std::fill(f, f + 3 * mesh.n_nodes, 0.0);
+  dispatch_force<ForceOp>(mesh, material, u, f);
+}
+
+double strain_energy(const FeMesh& mesh, const Material& material, const double* u) {
+  EnergyOp op{material};
+  dispatch(mesh, u, op);
+  return op.sum;
+}
+
+void cell_von_mises(const FeMesh& mesh, const Material& material, const double* u, double* vm) {
+  VonMisesOp op{material, vm};
+  dispatch(mesh, u, op);
+}
+
+}  // namespace fsi::fem

@@ -1,0 +1,184 @@
+#include "structure_fem/structure_config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "fsi/error.hpp"
+#include "structure_fem/material.hpp"
+#include "structure_fem/time_integrator.hpp"
+
+namespace fsi::fem {
+
+int parse_face(const std::string& s) {
+  static const char* names[6] = {"x-", "x+", "y-", "y+", "z-", "z+"};
+  for (int i = 0; i < 6; ++i)
+    if (s == names[i]) return i;
+  if (s.empty() || s.size() > 9) return -1;
+  for (char ch : s)
+    if (ch < '0' || ch > '9') return -1;
+  return std::stoi(s);
+}
+
+namespace {
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+// A string array (or a single string) of face names / ids. An integer array is accepted too.
+FaceSet read_faces(const CaseFile& c, const std::string& key, bool required) {
+  FaceSet fs;
+  fs.key = key;
+  if (!c.has(key)) {
+    if (required) throw InputError(c.path() + ": missing key " + key);
+    return fs;
+  }
+  std::vector<std::string> items;
+  if (c.has(key + "[0]")) {
+    for (std::size_t i = 0; c.has(key + "[" + std::to_string(i) + "]"); ++i) {
+      const std::string k = key + "[" + std::to_string(i) + "]";
+      try {
+        items.push_back(c.get_string(k));
+      } catch (const InputError&) {
+        items.push_back(std::to_string(c.get_int(k)));
+      }
+    }
+    c.mark_used(key);
+  } else {
+    try {
+      items.push_back(c.get_string(key));
+    } catch (const InputError&) {
+      c.get_doubles(key);  // an empty array: accepted here, rejected below where required
+    }
+  }
+  for (const auto& s : items) {
+    const int id = parse_face(s);
+    c.require(id >= 0, key,
+              "'" + s + "' is neither a box face (x-, x+, y-, y+, z-, z+) nor a boundary id");
+    fs.ids.push_back(id);
+  }
+  return fs;
+}
+
+std::array<double, 3> vec3(const std::vector<double>& v) { return {{v[0], v[1], v[2]}}; }
+
+FaceLoad read_load(const CaseFile& c, const std::string& prefix) {
+  FaceLoad l;
+  l.faces = read_faces(c, prefix + ".faces", true);
+  c.require(!l.faces.ids.empty(), prefix + ".faces", "name at least one face");
+  l.force = vec3(c.get_vector(prefix + ".force", 3));
+  return l;
+}
+
+}  // namespace
+
+StructureConfig read_structure_config(const CaseFile& c) {
+  StructureConfig s;
+  s.case_path = c.path();
+  const std::string solver = c.get_string("structure.solver", "fem");
+  c.require(solver == "fem", "structure.solver", "this is the \"fem\" solver");
+
+  // ---- geometry ----
+  const double coarsen = c.get_positive("coarsen", 1.0);
+  const std::string type = c.get_string("structure.geometry.type", "box");
+  GeometrySpec& g = s.geometry;
+  if (type == "box") {
+    g.kind = GeometrySpec::Kind::box;
+    g.origin = vec3(c.get_vector("structure.geometry.origin", 3, {0, 0, 0}));
+    g.size = vec3(c.get_vector("structure.geometry.size", 3));
+    for (int d = 0; d < 3; ++d)
+      c.require(g.size[d] > 0, "structure.geometry.size", "every extent must be > 0");
+    const auto cells = c.get_vector("structure.geometry.cells", 3);
+    for (int d = 0; d < 3; ++d) {
+      c.require(cells[d] >= 1 && cells[d] == std::floor(cells[d]) && cells[d] < 1e5,
+                "structure.geometry.cells", "expected three integers >= 1");
+      // coarsen multiplies the element size: fewer cells, at least one per direction.
+      g.cells[d] = std::max(1, int(std::lround(cells[d] / coarsen)));
+    }
+  } else if (type == "mesh") {
+    g.kind = GeometrySpec::Kind::mesh_file;
+    g.mesh_file = c.get_string("structure.geometry.file");
+    // Relative paths are relative to the case file, so a case folder can be moved as a whole.
+    if (!g.mesh_file.empty() && g.mesh_file[0] != '/') {
+      const auto slash = c.path().find_last_of('/');
+      if (slash != std::string::npos) g.mesh_file = c.path().substr(0, slash + 1) + g.mesh_file;
+    }
+    g.scale = c.get_positive("structure.geometry.scale", 1.0);
+  } else {
+    c.require(false, "structure.geometry.type", "expected \"box\" or \"mesh\"");
+  }
+  g.degree = int(c.get_int("structure.element_order", 1));
+  c.require(g.degree == 1 || g.degree == 2, "structure.element_order",
+            "expected 1 (8-node) or 2 (27-node)");
+
+  // ---- material ----
+  s.material = c.get_string("structure.material", "saint_venant_kirchhoff");
+  const auto mats = material_names();
+  c.require(std::find(mats.begin(), mats.end(), s.material) != mats.end(), "structure.material",
+            "unknown material (known: " + join(mats) + ")");
+  s.youngs_modulus = c.get_positive("structure.youngs_modulus");
+  s.density = c.get_positive("structure.density");
+  s.poisson_ratio = c.get_double("structure.poisson_ratio");
+  c.require(s.poisson_ratio > -1 && s.poisson_ratio < 0.5, "structure.poisson_ratio",
+            "must lie in (-1, 0.5): 0.5 is incompressible, which this solver cannot represent");
+
+  // ---- boundaries ----
+  s.fixed = read_faces(c, "structure.fixed", false);
+  if (s.fixed.ids.empty())
+    throw InputError(c.where("structure.fixed") +
+                     ": structure.fixed: no fixed face: a floating body needs another solver "
+                     "(structure.solver = \"rigid\"); fix at least one face, e.g. [\"z-\"]");
+  s.wetted = read_faces(c, "structure.wetted", false);
+  s.interface_depth = c.get_double("structure.interface_depth", 0.0);
+  c.require(s.interface_depth >= 0, "structure.interface_depth", "must be >= 0");
+
+  // ---- loads ----
+  for (std::size_t i = 0; i < c.count("structure.load"); ++i)
+    s.loads.push_back(read_load(c, "structure.load[" + std::to_string(i) + "]"));
+  if (c.has("structure.preload")) {
+    s.has_preload = true;
+    s.preload = read_load(c, "structure.preload");
+  }
+  s.gravity = vec3(c.get_vector("gravity", 3, {0, 0, -9.8}));
+
+  // ---- analysis and time integration ----
+  s.analysis = c.get_string("structure.analysis", "dynamic");
+  c.require(s.analysis == "dynamic" || s.analysis == "static", "structure.analysis",
+            "expected \"dynamic\" or \"static\"");
+  s.load_steps = int(c.get_int("structure.load_steps", 10));
+  c.require(s.load_steps >= 1, "structure.load_steps", "must be >= 1");
+  s.integrator = c.get_string("structure.integrator", "central_difference");
+  const auto ints = time_integrator_names();
+  c.require(std::find(ints.begin(), ints.end(), s.integrator) != ints.end(),
+            "structure.integrator", "unknown integrator (known: " + join(ints) + ")");
+  s.time_step_safety = c.get_positive("structure.time_step_safety", 0.9);
+  c.require(s.time_step_safety <= 1.0, "structure.time_step_safety",
+            "must be <= 1 (a fraction of the stability limit)");
+  s.rayleigh_alpha = c.get_double("structure.rayleigh_alpha", 0.0);
+  c.require(s.rayleigh_alpha >= 0, "structure.rayleigh_alpha", "must be >= 0");
+  s.rayleigh_beta = c.get_double("structure.rayleigh_beta", 0.0);
+  c.require(s.rayleigh_beta >= 0, "structure.rayleigh_beta", "must be >= 0");
+  s.end_time = s.analysis == "dynamic" ? c.get_positive("end_time") : c.get_double("end_time", 0);
+
+  // ---- output ----
+  s.frame_interval = c.get_double("output.interval", 0.0);
+  c.require(s.frame_interval >= 0, "output.interval", "must be >= 0");
+  s.timeseries_interval = c.get_double("output.timeseries_interval", 0.0);
+  c.require(s.timeseries_interval >= 0, "output.timeseries_interval", "must be >= 0");
+  for (std::size_t i = 0; i < c.count("structure.watch"); ++i) {
+    const std::string p = "structure.watch[" + std::to_string(i) + "]";
+    WatchPoint w;
+    w.name = c.get_string(p + ".name");
+    c.require(!w.name.empty() && w.name.find_first_of(" ,\"") == std::string::npos, p + ".name",
+              "expected a name without spaces or commas (it becomes CSV column names)");
+    for (const auto& o : s.watch) c.require(o.name != w.name, p + ".name", "duplicate name");
+    w.point = vec3(c.get_vector(p + ".point", 3));
+    s.watch.push_back(w);
+  }
+  return s;
+}
+
+}  // namespace fsi::fem
