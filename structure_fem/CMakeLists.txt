@@ -32,8 +32,12 @@ add_library(structure_fem_core STATIC
   src/interface_selection.cc
   src/elastic_body.cc)
 target_include_directories(structure_fem_core PUBLIC include)
+# CHOLMOD (SuiteSparse, which deal.II links as well) for the Newton solves.
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+target_include_directories(structure_fem_core SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(structure_fem_core PUBLIC fsi_runtime structure_fem_dealii
-  PRIVATE Eigen3::Eigen)
+  PRIVATE Eigen3::Eigen ${CHOLMOD_LIBRARY})
 fsi_warnings(structure_fem_core)
 
 add_executable(structure_fem src/main.cc)

@@ -62,7 +62,7 @@ class Cylinder : public Shape {
   int axis_;
 };
 
-/// Reads [[structure.shape]] entry `index` (lengths multiplied by `scale`); throws InputError.
-std::unique_ptr<Shape> read_shape(const CaseFile& c, std::size_t index, double scale);
+/// Reads [[structure.shape]] entry `index` (m; geometry is not coarsened); throws InputError.
+std::unique_ptr<Shape> read_shape(const CaseFile& c, std::size_t index);
 
 }  // namespace fsi::rigid

@@ -39,6 +39,7 @@ options:
   --work S                wall seconds of "work" per fluid step (default 0)
   --expect-nodes N        refuse a structure whose layout has another node count
   --protocol-version N    claim protocol version N (tests of the version check)
+  --fail-at N             stop with an error at exchange N (tests of failure handling)
 )";
 
 std::uint64_t splitmix64(std::uint64_t x) {
@@ -63,10 +64,10 @@ double option(const fsi::CommandLine& cl, const std::string& name, double fallba
 
 int body(int argc, char** argv) {
   using namespace fsi;
-  CommandLine cl = parse_command_line(
-      argc, argv,
-      {"--endpoint", "--force", "--scale", "--seed", "--dt", "--jitter", "--work", "--expect-nodes",
-       "--protocol-version"});
+  CommandLine cl =
+      parse_command_line(argc, argv,
+                         {"--endpoint", "--force", "--scale", "--seed", "--dt", "--jitter",
+                          "--work", "--expect-nodes", "--protocol-version", "--fail-at"});
   if (cl.help) {
     std::fputs(kHelp, stdout);
     return 0;
@@ -95,6 +96,7 @@ int body(int argc, char** argv) {
   coupling::LayoutExpectation expect;
   expect.node_count = static_cast<std::uint32_t>(option(cl, "--expect-nodes", 0));
   const auto version = static_cast<std::uint16_t>(option(cl, "--protocol-version", 0));
+  const double fail_at = option(cl, "--fail-at", -1);
 
   make_output_dir(cl.out_dir);
   write_file_atomic(cl.out_dir + "/case.resolved.toml", c.resolved_toml());
@@ -106,48 +108,62 @@ int body(int argc, char** argv) {
                ep.peer().solver.c_str(), layout.node_count, layout.cell_count(),
                settings.exchange_every);
 
-  CsvWriter sent(cl.out_dir + "/forces_sent.csv",
-                 {"step", "t", "dt", "fluid_steps", "Fx", "Fy", "Fz"});
+  // Full precision (%.17g): the tests compare these totals with what the structure applied.
+  std::FILE* sent = std::fopen((cl.out_dir + "/forces_sent.csv").c_str(), "w");
+  if (!sent) throw RunError("cannot write " + cl.out_dir + "/forces_sent.csv");
+  std::fputs("step,t,dt,fluid_steps,Fx,Fy,Fz\n", sent);
   std::vector<double> x, v, x0, xj(n3), f(n3, 0.0);
   coupling::ForceWindow window(n3);
   const double end = settings.end_time;
   std::uint64_t fluid_step = 0;
   bool first = true;
   const double t_start = wall_seconds();
-  while (ep.receive_state(x, v)) {
-    if (first) x0 = x, first = false;
-    if (ep.time() >= end * (1 - 1e-12)) break;  // the final state arrived: the run is over
-    window.reset();
-    for (int j = 0; j < settings.exchange_every; ++j) {
-      // An adaptive-looking step that never overshoots end_time.
-      double dt = dt0 * (1 + jitter * std::sin(0.7 * static_cast<double>(fluid_step)));
-      const double left = end - (ep.time() + window.dt());
-      const bool last = dt >= left;
-      if (last) dt = left;
-      // Walls sit at x^n and move with v^n during the window (the fluid's view, PROTOCOL.md).
-      const double tau = window.dt();
-      for (std::size_t i = 0; i < n3; ++i) xj[i] = x[i] + v[i] * tau;
-      if (model == "random") {
-        for (std::size_t i = 0; i < n3; ++i) {
-          const std::uint64_t r = splitmix64(seed ^ splitmix64(fluid_step * n3 + i));
-          f[i] = scale * (2.0 * (static_cast<double>(r >> 11) * 0x1.0p-53) - 1.0);
+  try {
+    while (ep.receive_state(x, v)) {
+      if (first) x0 = x, first = false;
+      if (fail_at >= 0 && static_cast<double>(ep.step()) >= fail_at)
+        throw RunError("injected failure at exchange " + std::to_string(ep.step()) +
+                       " (--fail-at)");
+      if (ep.time() >= end * (1 - 1e-12)) break;  // the final state arrived: the run is over
+      window.reset();
+      for (int j = 0; j < settings.exchange_every; ++j) {
+        // An adaptive-looking step that never overshoots end_time.
+        double dt = dt0 * (1 + jitter * std::sin(0.7 * static_cast<double>(fluid_step)));
+        const double left = end - (ep.time() + window.dt());
+        const bool last = dt >= left;
+        if (last) dt = left;
+        // Walls sit at x^n and move with v^n during the window (the fluid's view, PROTOCOL.md).
+        const double tau = window.dt();
+        for (std::size_t i = 0; i < n3; ++i) xj[i] = x[i] + v[i] * tau;
+        if (model == "random") {
+          for (std::size_t i = 0; i < n3; ++i) {
+            const std::uint64_t r = splitmix64(seed ^ splitmix64(fluid_step * n3 + i));
+            f[i] = scale * (2.0 * (static_cast<double>(r >> 11) * 0x1.0p-53) - 1.0);
+          }
+        } else if (model == "spring") {
+          for (std::size_t i = 0; i < n3; ++i) f[i] = -scale * (xj[i] - x0[i]);
         }
-      } else if (model == "spring") {
-        for (std::size_t i = 0; i < n3; ++i) f[i] = -scale * (xj[i] - x0[i]);
+        if (work > 0) std::this_thread::sleep_for(std::chrono::duration<double>(work));
+        window.add(dt, f);
+        ++fluid_step;
+        if (last) break;
       }
-      if (work > 0) std::this_thread::sleep_for(std::chrono::duration<double>(work));
-      window.add(dt, f);
-      ++fluid_step;
-      if (last) break;
+      const std::vector<double>& mean = window.mean();
+      double total[3] = {0, 0, 0};
+      for (std::size_t i = 0; i < n3; ++i) total[i % 3] += mean[i];
+      std::fprintf(sent, "%llu,%.17g,%.17g,%u,%.17g,%.17g,%.17g\n",
+                   static_cast<unsigned long long>(ep.step()), ep.time(), window.dt(),
+                   window.steps(), total[0], total[1], total[2]);
+      std::fflush(sent);
+      ep.send_forces(window.dt(), mean, window.steps());
     }
-    const std::vector<double>& mean = window.mean();
-    double total[3] = {0, 0, 0};
-    for (std::size_t i = 0; i < n3; ++i) total[i % 3] += mean[i];
-    sent.row({static_cast<double>(ep.step()), ep.time(), window.dt(),
-              static_cast<double>(window.steps()), total[0], total[1], total[2]});
-    ep.send_forces(window.dt(), mean, window.steps());
+    ep.goodbye();
+  } catch (const std::exception& e) {
+    ep.fail(e.what());
+    std::fclose(sent);
+    throw;
   }
-  ep.goodbye();
+  std::fclose(sent);
 
   Json s;
   s.set("program", std::string("fsi_fluid_peer"));

@@ -68,6 +68,8 @@ Scene build_scene(const fsi::CaseFile& cf) {
   SolverParams prm;
   const auto g = cf.get_vector("gravity", 3, {0.0, 0.0, -9.8});
   prm.gravity = vec3(g);
+  prm.gravity_ramp_time = cf.get_double("fluid.gravity_ramp_time", 0.0);
+  cf.require(prm.gravity_ramp_time >= 0.0, "fluid.gravity_ramp_time", "must be >= 0");
   prm.density = cf.get_positive("fluid.density", 1000.0);
   prm.viscosity = cf.get_double("fluid.viscosity", 1.0e-6);
   cf.require(prm.viscosity >= 0.0, "fluid.viscosity", "must be >= 0");
@@ -84,6 +86,17 @@ Scene build_scene(const fsi::CaseFile& cf) {
   cf.require(neg == "clamp" || neg == "keep", "fluid.negative_pressure",
              "choose \"clamp\" or \"keep\"");
   prm.clamp_negative_pressure = neg == "clamp";
+  prm.artificial_viscosity = cf.get_double("fluid.artificial_viscosity", 0.0);
+  cf.require(prm.artificial_viscosity >= 0.0 && prm.artificial_viscosity < 1.0,
+             "fluid.artificial_viscosity", "must lie in [0, 1)");
+  const std::string wp = cf.get_string("fluid.wall_pressure", "hydrostatic");
+  cf.require(wp == "hydrostatic" || wp == "particle", "fluid.wall_pressure",
+             "choose \"hydrostatic\" or \"particle\" (Eq. 35 as printed)");
+  prm.wall_pressure_hydrostatic = wp == "hydrostatic";
+  const std::string grad = cf.get_string("fluid.pressure_gradient", "sum");
+  cf.require(grad == "sum" || grad == "min_shift", "fluid.pressure_gradient",
+             "choose \"sum\" (Eq. 6) or \"min_shift\"");
+  prm.gradient_min_shift = grad == "min_shift";
   const std::string split = cf.get_string("fluid.virtual_split", "subcubes");
   cf.require(split == "subcubes" || split == "eight" || split == "seed", "fluid.virtual_split",
              "choose \"subcubes\", \"eight\" or \"seed\"");

@@ -198,7 +198,7 @@ void Solver::viscosity_pass(std::vector<double>& ax, std::vector<double>& ay,
                             std::vector<double>& az) {
   const std::size_t n = p_.size(), nl = spacing_.size();
   const double k = prm_.radius_factor, nu = prm_.viscosity, rho = prm_.density;
-  const Vec3 g = prm_.gravity;
+  const Vec3 g = gravity_now();
   const int nt = omp_get_max_threads();
 #pragma omp parallel num_threads(nt)
   {
@@ -235,6 +235,10 @@ void Solver::viscosity_pass(std::vector<double>& ax, std::vector<double>& ay,
         sz += (p_.vz[j] - wi) * wsum;
       }
       const double coef = 2.0 * kDim / (lambda0_[lev] * n0_[lev]);
+      // The artificial part acts between fluid particles only (no extra wall friction).
+      const double art_i = prm_.artificial_viscosity * prm_.sound_speed * li * coef;
+      const double sfx = sx, sfy = sy, sfz = sz;
+      double wx = 0, wy = 0, wz = 0;
       // Walls (Eq. 35, 37): slip walls take v_c = v_i and add nothing; no-slip walls v_c = v_wall.
       const double inv_vi = 1.0 / (li * li * li), mi = rho * li * li * li;
       for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
@@ -247,15 +251,15 @@ void Solver::viscosity_pass(std::vector<double>& ax, std::vector<double>& ay,
                                 double) { wsum += w; });
         const double fx = (cells_.vx[c] - ui) * wsum, fy = (cells_.vy[c] - vi) * wsum,
                      fz = (cells_.vz[c] - wi) * wsum;
-        sx += fx, sy += fy, sz += fz;
+        wx += fx, wy += fy, wz += fz;
         // Eq. 41, viscous part: the reaction on the cell.
         tf[3 * c] -= mi * nu * coef * fx;
         tf[3 * c + 1] -= mi * nu * coef * fy;
         tf[3 * c + 2] -= mi * nu * coef * fz;
       }
-      ax[i] = nu * coef * sx + g[0];
-      ay[i] = nu * coef * sy + g[1];
-      az[i] = nu * coef * sz + g[2];
+      ax[i] = (nu * coef) * (sx + wx) + art_i * sfx + g[0];
+      ay[i] = (nu * coef) * (sy + wy) + art_i * sfy + g[1];
+      az[i] = (nu * coef) * (sz + wz) + art_i * sfz + g[2];
     }
   }
 }
@@ -317,16 +321,30 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
                            std::vector<double>& gz) {
   const std::size_t n = p_.size(), nl = spacing_.size();
   const double k = prm_.radius_factor, rho = prm_.density;
-  const Vec3 g = prm_.gravity;
+  const Vec3 g = gravity_now();
   const int nt = omp_get_max_threads();
+  const bool hydro = prm_.wall_pressure_hydrostatic, clamp = prm_.clamp_negative_pressure;
 #pragma omp parallel num_threads(nt)
   {
     double* tf = thread_force_[omp_get_thread_num()].data();
 #pragma omp for schedule(dynamic, 256)
     for (std::size_t i = 0; i < n; ++i) {
-      const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], li = p_.l[i], pi = p_.p[i];
+      const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], li = p_.l[i];
       const int lev = p_.level[i];
       const double rei = k * li, rei2 = rei * rei, rfloor = prm_.r_floor_fraction * li;
+      // Eq. 6 sums P_i + P_j; the min-shift form replaces it by P_j - P_min,i (pi = -P_min,i
+      // below, and each neighbour's own pressure enters alone).
+      double pi = p_.p[i];
+      if (prm_.gradient_min_shift) {
+        double pmin = p_.p[i];
+        for (auto q = ff_.start[i]; q < ff_.start[i + 1]; ++q) {
+          const std::int32_t j = ff_.idx[q];
+          const double dx = p_.x[j] - xi, dy = p_.y[j] - yi, dz = p_.z[j] - zi;
+          if (dx * dx + dy * dy + dz * dz < rei2) pmin = std::min(pmin, p_.p[j]);
+        }
+        pi = -pmin;
+      }
+      const double pw = p_.p[i];  // wall pressure P_c = P_i (Eq. 35)
       double sx = 0, sy = 0, sz = 0;
       for (auto q = ff_.start[i]; q < ff_.start[i + 1]; ++q) {
         const std::int32_t j = ff_.idx[q];
@@ -362,7 +380,12 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
                             rfloor, inv_vi, cells_.l[c], cells_.volume[c],
                             [&](double ex, double ey, double ez, double inv_r2, double w,
                                 double ox, double oy, double oz) {
-                              const double pc = pi + rho * (g[0] * ox + g[1] * oy + g[2] * oz);
+                              // Offset of the integration point from the particle (hydrostatic
+                              // wall pressure) or from the cell centre (Eq. 36 only).
+                              const double hx = hydro ? ex : ox, hy = hydro ? ey : oy,
+                                           hz = hydro ? ez : oz;
+                              double pc = pw + rho * (g[0] * hx + g[1] * hy + g[2] * hz);
+                              if (clamp && pc < 0.0) pc = 0.0;
                               const double f = (pi + pc) * w * inv_r2;
                               cx += f * ex, cy += f * ey, cz += f * ez;
                             });
@@ -476,6 +499,12 @@ void Solver::check_state() const {
         << ", " << prm_.domain_hi[2] << "]";
     throw fsi::RunError(msg.str());
   }
+}
+
+Vec3 Solver::gravity_now() const {
+  if (prm_.gravity_ramp_time <= 0.0 || t_ >= prm_.gravity_ramp_time) return prm_.gravity;
+  const double f = 0.5 * (1.0 - std::cos(M_PI * t_ / prm_.gravity_ramp_time));
+  return {f * prm_.gravity[0], f * prm_.gravity[1], f * prm_.gravity[2]};
 }
 
 double Solver::kinetic_energy() const {

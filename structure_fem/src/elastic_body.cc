@@ -113,7 +113,7 @@ struct ElasticBody::Impl final : DynamicSystem {
   StaticResult static_solve(const std::vector<double>& f_ext) {
     NewtonOptions opt;
     opt.load_steps = cfg.load_steps;
-    StaticResult r = solve_static(*mesh, *material, fixed, f_ext, state.u, opt);
+    StaticResult r = fem::solve_static(*mesh, *material, fixed, f_ext, state.u, opt);
     std::fill(state.v.begin(), state.v.end(), 0.0);
     return r;
   }

@@ -1,7 +1,7 @@
 #include "structure_fem/static_solver.hpp"
 
 #include <Eigen/Sparse>
-#include <Eigen/SparseCholesky>
+#include <Eigen/CholmodSupport>
 #include <Eigen/SparseLU>
 #include <cmath>
 #include <string>
@@ -96,7 +96,8 @@ StaticResult solve_static(const FeMesh& mesh, const Material& material,
   Eigen::VectorXd rhs(nfree), du(nfree);
   std::vector<Eigen::Triplet<double>> trip;
   Eigen::SparseMatrix<double> K(nfree, nfree);
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
+  // Supernodal Cholesky (CHOLMOD): the tangent of a stable equilibrium is positive definite.
+  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> ldlt;
   bool pattern_known = false;
 
   for (int step = 1; step <= opt.load_steps; ++step) {

@@ -1,10 +1,11 @@
 #include "fsi/coupling/channel.hpp"
 
-#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cinttypes>
+#include <condition_variable>
 #include <cstdio>
+#include <deque>
 #include <fstream>
 #include <mutex>
 #include <thread>
@@ -30,30 +31,37 @@ const char* type_name(std::uint16_t t) {
   return wire::is_known_type(t) ? wire::to_string(static_cast<wire::MessageType>(t)) : "unknown";
 }
 
-// The inproc pipe between the solver thread and the I/O thread; one context per Channel, so the
-// name cannot collide with another Channel in the same process.
-constexpr const char* kPipe = "inproc://fsi-channel-pipe";
+bool is_final(std::uint16_t type) {
+  return type == static_cast<std::uint16_t>(wire::MessageType::goodbye) ||
+         type == static_cast<std::uint16_t>(wire::MessageType::error);
+}
 
 }  // namespace
 
 struct Channel::Impl {
   ChannelOptions opt;
   zmq::context_t ctx{1};
-  zmq::socket_t net;       // I/O thread only (after construction)
-  zmq::socket_t io_end;    // I/O thread only
-  zmq::socket_t solver_end;  // solver thread only
-  std::thread io;
+  zmq::socket_t net;
+  std::thread watchdog;
+  std::condition_variable wake;
+  bool stop = false;
+
+  // Everything below is guarded by `mutex`, held by whichever thread uses the socket.
   std::mutex mutex;
-  std::string fault;  // first fault the I/O thread found; guarded by mutex
-  std::atomic<bool> closing{false}, peer_closed{false};
+  std::deque<std::shared_ptr<zmq::message_t>> inbox;  // data messages read, not yet received
+  std::string fault;                                   // the first fault found
+  double start = now_s(), last_recv = 0, last_sent = 0;
+  bool got_any = false, closing = false, peer_closed = false;
+  std::uint64_t seq_out = 0, seq_in = 0;
   ChannelStats stats;
   std::ofstream trace;
+  long tick_ms = 50;
 
-  void io_loop();
-  std::string current_fault() {
-    std::lock_guard<std::mutex> lock(mutex);
-    return fault;
-  }
+  void watch();
+  void pump(double t);
+  void incoming(std::shared_ptr<zmq::message_t> msg, double t);
+  void fail(const std::string& why);
+  bool send_now(zmq::message_t& msg, bool wait);
   void trace_row(const char* dir, const wire::Header& h, const unsigned char* payload,
                  std::size_t n) {
     if (!trace.is_open()) return;
@@ -67,6 +75,8 @@ struct Channel::Impl {
 Channel::Channel(ChannelOptions options) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.opt = std::move(options);
+  m.tick_ms = std::max(1L, std::min(100L, static_cast<long>(m.opt.heartbeat_interval * 250)));
+  m.last_recv = m.last_sent = m.start;
   m.net = zmq::socket_t(m.ctx, zmq::socket_type::pair);
   // Unsent messages (our goodbye) get a second to leave when we close; then we exit regardless.
   m.net.set(zmq::sockopt::linger, 1000);
@@ -83,159 +93,140 @@ Channel::Channel(ChannelOptions options) : impl_(std::make_unique<Impl>()) {
     throw RunError(m.opt.self + ": cannot " + (m.opt.bind ? "bind " : "connect to ") +
                    m.opt.endpoint + ": " + e.what());
   }
-  m.io_end = zmq::socket_t(m.ctx, zmq::socket_type::pair);
-  m.io_end.bind(kPipe);
-  m.solver_end = zmq::socket_t(m.ctx, zmq::socket_type::pair);
-  m.solver_end.connect(kPipe);
   if (!m.opt.trace_path.empty()) {
     m.trace.open(m.opt.trace_path);
     if (!m.trace) throw RunError("cannot write " + m.opt.trace_path);
     m.trace << "direction,type,step,time,dt,payload_bytes,payload_fnv1a\n";
   }
-  m.io = std::thread([&m] { m.io_loop(); });
+  m.watchdog = std::thread([&m] { m.watch(); });
 }
 
 Channel::~Channel() {
-  try {
-    impl_->solver_end.send(zmq::message_t(), zmq::send_flags::none);  // empty: stop
-  } catch (...) {
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    impl_->stop = true;
   }
-  if (impl_->io.joinable()) impl_->io.join();
+  impl_->wake.notify_all();
+  if (impl_->watchdog.joinable()) impl_->watchdog.join();
 }
 
-void Channel::Impl::io_loop() {
-  const double start = now_s();
-  double last_recv = start, last_sent = start;
-  bool got_any = false, failed = false;
-  std::uint64_t seq_out = 0, seq_in = 0;
-  const long tick_ms = std::max(1L, std::min(100L, static_cast<long>(opt.heartbeat_interval * 250)));
-
-  auto fail = [&](const std::string& why) {
-    failed = true;
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (fault.empty()) fault = why;
-    }
-    // Tell the peer why we stop, so that it reports the reason rather than a timeout.
-    if (!closing.exchange(true)) {
-      wire::Header h;
-      h.type = static_cast<std::uint16_t>(wire::MessageType::error);
-      h.version = opt.version;
-      h.sequence = seq_out++;
-      auto bytes = wire::encode_text(h, 0, opt.self + ": " + why);
-      zmq::message_t msg(bytes.data(), bytes.size());
-      try {
-        (void)net.send(msg, zmq::send_flags::dontwait);
-      } catch (...) {
-      }
-    }
-    // Wake the solver thread: an empty message means "read the fault".
+// The watchdog: while the solver thread is away (computing), keep the connection's side of the
+// protocol going. While the solver waits in receive(), it holds the mutex and does this itself.
+void Channel::Impl::watch() {
+  std::unique_lock<std::mutex> lock(mutex);
+  while (!stop) {
+    wake.wait_for(lock, std::chrono::milliseconds(tick_ms));
+    if (stop) break;
     try {
-      (void)io_end.send(zmq::message_t(), zmq::send_flags::dontwait);
-    } catch (...) {
-    }
-  };
-
-  auto incoming = [&](zmq::message_t& msg, double t) {
-    const auto* data = static_cast<const unsigned char*>(msg.data());
-    wire::Header h;
-    try {
-      h = wire::decode_header(data, msg.size());
-    } catch (const wire::FormatError& e) {
-      fail("malformed message from " + opt.peer + ": " + e.what());
-      return;
-    }
-    if (h.version != opt.version) {
-      fail("protocol version mismatch: " + opt.self + " speaks version " +
-           std::to_string(opt.version) + ", " + opt.peer + " speaks version " +
-           std::to_string(h.version));
-      return;
-    }
-    if (h.sequence != seq_in) {
-      fail(std::string(h.sequence < seq_in ? "duplicated or replayed" : "lost") +
-           " message from " + opt.peer + ": " + type_name(h.type) + " with sequence number " +
-           std::to_string(h.sequence) + ", expected " + std::to_string(seq_in));
-      return;
-    }
-    ++seq_in;
-    got_any = true;
-    last_recv = t;
-    const auto type = static_cast<wire::MessageType>(h.type);
-    if (type == wire::MessageType::heartbeat) return;
-    if (type == wire::MessageType::goodbye || type == wire::MessageType::error) peer_closed = true;
-    io_end.send(msg, zmq::send_flags::none);
-  };
-
-  zmq::pollitem_t items[] = {{net.handle(), 0, ZMQ_POLLIN, 0}, {io_end.handle(), 0, ZMQ_POLLIN, 0}};
-  for (;;) {
-    try {
-      zmq::poll(items, 2, std::chrono::milliseconds(tick_ms));
-      if (items[1].revents & ZMQ_POLLIN) {
-        zmq::message_t msg;
-        (void)io_end.recv(msg, zmq::recv_flags::none);
-        if (msg.size() == 0) break;  // the Channel is being destroyed
-        if (!failed && msg.size() >= wire::kHeaderBytes) {
-          auto* data = static_cast<unsigned char*>(msg.data());
-          const auto type = wire::detail::load<std::uint16_t>(data + 6);
-          wire::detail::store<std::uint64_t>(data + 40, seq_out);
-          if (!net.send(msg, zmq::send_flags::none)) {
-            fail("could not send a " + std::string(type_name(type)) + " message to " + opt.peer +
-                 " within coupling.peer_timeout = " + seconds(opt.peer_timeout) +
-                 " (it does not read: dead or hung)");
-          } else {
-            ++seq_out;
-            last_sent = now_s();
-            if (type == static_cast<std::uint16_t>(wire::MessageType::goodbye) ||
-                type == static_cast<std::uint16_t>(wire::MessageType::error))
-              closing = true;
-          }
-        }
-      }
-      if (items[0].revents & ZMQ_POLLIN) {
-        while (!failed) {
-          zmq::message_t msg;
-          if (!net.recv(msg, zmq::recv_flags::dontwait)) break;
-          incoming(msg, now_s());
-        }
-      }
-      if (failed) continue;
-      const double t = now_s();
-      if (!closing && t - last_sent >= opt.heartbeat_interval) {
-        wire::Header h;
-        h.type = static_cast<std::uint16_t>(wire::MessageType::heartbeat);
-        h.version = opt.version;
-        h.sequence = seq_out;
-        auto bytes = wire::encode_empty(h);
-        zmq::message_t msg(bytes.data(), bytes.size());
-        // Not connected yet (a bound socket without peer): skip; the sequence stays unused.
-        if (net.send(msg, zmq::send_flags::dontwait)) {
-          ++seq_out;
-          last_sent = t;
-        }
-      }
-      if (!peer_closed) {
-        if (got_any && t - last_recv > opt.peer_timeout)
-          fail(opt.peer + " silent for " + seconds(t - last_recv) +
-               " (coupling.peer_timeout = " + seconds(opt.peer_timeout) +
-               "): it died, hangs or the connection broke");
-        else if (!got_any && t - start > opt.connect_timeout)
-          fail("no " + opt.peer + " at " + opt.endpoint + " within coupling.connect_timeout = " +
-               seconds(opt.connect_timeout) + " (did it start? same endpoint?)");
-      }
-    } catch (const zmq::error_t& e) {
-      if (e.num() == EINTR) continue;
-      if (!failed) fail(std::string("ZeroMQ: ") + e.what());
+      pump(now_s());
     } catch (const std::exception& e) {
-      if (!failed) fail(e.what());
+      fail(std::string("ZeroMQ: ") + e.what());
     }
   }
+}
+
+// Sends with the sequence number stamped in; `wait`: block up to the send timeout (data), else
+// give up at once (heartbeats on a socket that has no peer yet).
+bool Channel::Impl::send_now(zmq::message_t& msg, bool wait) {
+  auto* data = static_cast<unsigned char*>(msg.data());
+  wire::detail::store<std::uint64_t>(data + 40, seq_out);
+  for (;;) {
+    try {
+      if (!net.send(msg, wait ? zmq::send_flags::none : zmq::send_flags::dontwait)) return false;
+      break;
+    } catch (const zmq::error_t& e) {
+      if (e.num() != EINTR) throw;
+    }
+  }
+  ++seq_out;
+  last_sent = now_s();
+  if (is_final(wire::detail::load<std::uint16_t>(data + 6))) closing = true;
+  return true;
+}
+
+void Channel::Impl::fail(const std::string& why) {
+  if (!fault.empty()) return;
+  fault = why;
+  // Tell the peer why we stop, so that it reports the reason rather than a timeout.
+  if (!closing) {
+    wire::Header h;
+    h.type = static_cast<std::uint16_t>(wire::MessageType::error);
+    h.version = opt.version;
+    auto bytes = wire::encode_text(h, 0, opt.self + ": " + why);
+    zmq::message_t msg(bytes.data(), bytes.size());
+    try {
+      send_now(msg, false);
+    } catch (...) {
+    }
+    closing = true;
+  }
+}
+
+void Channel::Impl::incoming(std::shared_ptr<zmq::message_t> msg, double t) {
+  const auto* data = static_cast<const unsigned char*>(msg->data());
+  wire::Header h;
+  try {
+    h = wire::decode_header(data, msg->size());
+  } catch (const wire::FormatError& e) {
+    fail("malformed message from " + opt.peer + ": " + e.what());
+    return;
+  }
+  if (h.version != opt.version) {
+    fail("protocol version mismatch: " + opt.self + " speaks version " + std::to_string(opt.version) +
+         ", " + opt.peer + " speaks version " + std::to_string(h.version));
+    return;
+  }
+  if (h.sequence != seq_in) {
+    fail(std::string(h.sequence < seq_in ? "duplicated or replayed" : "lost") + " message from " +
+         opt.peer + ": " + type_name(h.type) + " with sequence number " +
+         std::to_string(h.sequence) + ", expected " + std::to_string(seq_in));
+    return;
+  }
+  ++seq_in;
+  got_any = true;
+  last_recv = t;
+  if (h.type == static_cast<std::uint16_t>(wire::MessageType::heartbeat)) return;
+  if (is_final(h.type)) peer_closed = true;
+  inbox.push_back(std::move(msg));
+}
+
+// Reads what has arrived, sends a heartbeat when one is due, checks the peer's silence.
+void Channel::Impl::pump(double t) {
+  while (fault.empty()) {
+    auto msg = std::make_shared<zmq::message_t>();
+    zmq::recv_result_t r;
+    try {
+      r = net.recv(*msg, zmq::recv_flags::dontwait);
+    } catch (const zmq::error_t& e) {
+      if (e.num() == EINTR) continue;
+      throw;
+    }
+    if (!r) break;
+    incoming(std::move(msg), t);
+  }
+  if (!fault.empty()) return;
+  if (!closing && t - last_sent >= opt.heartbeat_interval) {
+    wire::Header h;
+    h.type = static_cast<std::uint16_t>(wire::MessageType::heartbeat);
+    h.version = opt.version;
+    auto bytes = wire::encode_empty(h);
+    zmq::message_t msg(bytes.data(), bytes.size());
+    send_now(msg, false);  // no peer connected yet: skipped, the sequence number stays unused
+  }
+  if (peer_closed) return;
+  if (got_any && t - last_recv > opt.peer_timeout)
+    fail(opt.peer + " silent for " + seconds(t - last_recv) + " (coupling.peer_timeout = " +
+         seconds(opt.peer_timeout) + "): it died, hangs or the connection broke");
+  else if (!got_any && t - start > opt.connect_timeout)
+    fail("no " + opt.peer + " at " + opt.endpoint + " within coupling.connect_timeout = " +
+         seconds(opt.connect_timeout) + " (did it start? same endpoint?)");
 }
 
 void Channel::send(std::vector<unsigned char>&& message) {
   Impl& m = *impl_;
-  std::string fault = m.current_fault();
-  if (!fault.empty()) throw RunError(fault);
-  wire::Header h = wire::decode_header(message.data(), message.size());
+  std::lock_guard<std::mutex> lock(m.mutex);
+  if (!m.fault.empty()) throw RunError(m.fault);
+  const wire::Header h = wire::decode_header(message.data(), message.size());
   m.trace_row("sent", h, message.data() + wire::kHeaderBytes, message.size() - wire::kHeaderBytes);
   ++m.stats.messages_sent;
   m.stats.bytes_sent += message.size();
@@ -245,38 +236,45 @@ void Channel::send(std::vector<unsigned char>&& message) {
       heap->data(), heap->size(),
       [](void*, void* hint) { delete static_cast<std::vector<unsigned char>*>(hint); }, heap);
   try {
-    m.solver_end.send(msg, zmq::send_flags::none);
+    if (!m.send_now(msg, true))
+      m.fail("could not send a " + std::string(type_name(h.type)) + " message to " + m.opt.peer +
+             " within coupling.peer_timeout = " + seconds(m.opt.peer_timeout) +
+             " (it does not read: dead or hung)");
   } catch (const zmq::error_t& e) {
-    throw RunError(m.opt.self + ": cannot queue a message: " + e.what());
+    m.fail(std::string("ZeroMQ: ") + e.what());
   }
+  if (!m.fault.empty()) throw RunError(m.fault);
 }
 
 Received Channel::receive(double timeout_s, const std::string& what) {
   Impl& m = *impl_;
+  std::lock_guard<std::mutex> lock(m.mutex);
   const double t0 = now_s();
-  zmq::pollitem_t item{m.solver_end.handle(), 0, ZMQ_POLLIN, 0};
+  zmq::pollitem_t item{m.net.handle(), 0, ZMQ_POLLIN, 0};
   for (;;) {
-    const double left = timeout_s - (now_s() - t0);
-    int rc = 0;
-    if (left > 0) {
-      try {
-        rc = zmq::poll(&item, 1, std::chrono::milliseconds(static_cast<long>(left * 1000) + 1));
-      } catch (const zmq::error_t& e) {
-        if (e.num() == EINTR) throw RunError(m.opt.self + ": interrupted while waiting for " + what);
-        throw RunError(std::string("ZeroMQ: ") + e.what());
-      }
+    if (!m.inbox.empty()) break;
+    if (!m.fault.empty()) {
+      m.stats.wait_s += now_s() - t0;
+      throw RunError(m.fault);
     }
-    if (rc > 0) break;
-    if (now_s() - t0 >= timeout_s) {
+    const double left = timeout_s - (now_s() - t0);
+    if (left <= 0) {
       m.stats.wait_s += now_s() - t0;
       throw RunError("timed out after " + seconds(timeout_s) + " waiting for " + what + " from " +
                      m.opt.peer);
     }
+    try {
+      const long ms = std::min(m.tick_ms, static_cast<long>(left * 1000) + 1);
+      zmq::poll(&item, 1, std::chrono::milliseconds(ms));
+      m.pump(now_s());
+    } catch (const zmq::error_t& e) {
+      if (e.num() == EINTR) throw RunError(m.opt.self + ": interrupted while waiting for " + what);
+      m.fail(std::string("ZeroMQ: ") + e.what());
+    }
   }
-  auto msg = std::make_shared<zmq::message_t>();
-  (void)m.solver_end.recv(*msg, zmq::recv_flags::none);
   m.stats.wait_s += now_s() - t0;
-  if (msg->size() == 0) throw RunError(m.current_fault());
+  std::shared_ptr<zmq::message_t> msg = std::move(m.inbox.front());
+  m.inbox.pop_front();
   Received r;
   const auto* data = static_cast<const unsigned char*>(msg->data());
   r.header = wire::decode_header(data, msg->size());
@@ -289,9 +287,18 @@ Received Channel::receive(double timeout_s, const std::string& what) {
   return r;
 }
 
-void Channel::closing() { impl_->closing = true; }
-void Channel::peer_closed() { impl_->peer_closed = true; }
+void Channel::closing() {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->closing = true;
+}
+void Channel::peer_closed() {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->peer_closed = true;
+}
 const ChannelOptions& Channel::options() const { return impl_->opt; }
-ChannelStats Channel::stats() const { return impl_->stats; }
+ChannelStats Channel::stats() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->stats;
+}
 
 }  // namespace fsi::coupling

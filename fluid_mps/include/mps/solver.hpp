@@ -38,9 +38,20 @@ struct SolverParams {
   double viscous_number = 0.125;   // dt <= viscous_number l_min^2 / nu
   double dt_max = std::numeric_limits<double>::infinity();
   Vec3 gravity{0.0, 0.0, -9.8};
+  /// Gravity rises smoothly from 0 over this time (s), g (1 - cos(pi t / T)) / 2, so that a tank
+  /// released from a regular lattice settles without an impact wave (0 = full gravity at once).
+  double gravity_ramp_time = 0.0;
   double skin_fraction = 0.1;      // candidate-list skin in units of l_min
   double r_floor_fraction = 0.05;  // kernel distance floor in units of l_i (singular kernel)
   bool clamp_negative_pressure = true;  // P = max(P, 0) after Eq. 10
+  /// Artificial viscosity alpha: fluid-fluid pairs use nu + alpha c l_i in Eq. 7 (0 = off).
+  double artificial_viscosity = 0.0;
+  /// Pressure-gradient form: false = Eq. 6 as printed (P_i + P_j, antisymmetric pair force);
+  /// true = Koshizuka's (P_j - P_min,i) with P_min,i the smallest pressure within r_e,i.
+  bool gradient_min_shift = false;
+  /// Wall pressure: false = P_c = P_i (Eq. 35 as printed); true = P_c = P_i + rho g.(x_c - x_i),
+  /// the hydrostatic extrapolation the seed already applies to virtual sub-cells (Eq. 36).
+  bool wall_pressure_hydrostatic = true;
   bool adaptive_split = true;      // m^3 virtual split, m = ceil(l_j/l_i - 0.2); false: seed's 8
   double split_offset_scale = 1.0; // 1: sub-cube centres (+/- l/4 for 8); 0.5: the seed's l/8
   int reorder_interval = 10;       // steps between sorting particles by cell (locality)
@@ -92,6 +103,8 @@ class Solver {
   std::int64_t steps() const { return steps_; }
   double last_dt() const { return dt_; }
   double kinetic_energy() const;
+  /// Gravity at the current time (after the ramp).
+  Vec3 gravity_now() const;
   double total_mass() const;
   /// Pair evaluations (fluid-fluid + fluid-wall list entries visited, all passes) so far.
   std::int64_t pair_evaluations() const { return pair_evals_; }

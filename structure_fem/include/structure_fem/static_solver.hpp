@@ -1,7 +1,7 @@
 // Static equilibrium f_int(u) = f_ext by Newton's method with load stepping, for the static
 // tip-load and large-deflection (elastica) checks and for a body's initial bent state. The
 // consistent tangent K_t = dF_int/du is assembled from the material tangent dP/dH and solved
-// with a sparse direct LDL^T factorisation (Eigen, AMD ordering).
+// with CHOLMOD's supernodal sparse Cholesky (through Eigen), LU where the tangent is indefinite.
 #pragma once
 
 #include <vector>

@@ -1,11 +1,12 @@
-// One side of a coupling connection: a ZeroMQ PAIR socket over tcp:// or ipc://, watched by an
-// I/O thread that sends heartbeats while the solver computes, checks every incoming message's
-// framing, protocol version and sequence number, and reports a silent peer after peer_timeout.
+// One side of a coupling connection: a ZeroMQ PAIR socket over tcp:// or ipc://. Every incoming
+// message's framing, protocol version and sequence number is checked; heartbeats go out while
+// the side is idle; a peer silent for peer_timeout is reported, never waited on forever.
 //
-// The solver thread never touches the network socket: send() hands a finished message to the I/O
-// thread (zero-copy, over an inproc pipe), receive() takes the next data message from it. So a
-// solver that computes for minutes between two exchanges still answers heartbeats, and a solver
-// waiting for its peer is woken within a heartbeat interval of the peer's death.
+// The solver thread uses the socket directly (under a mutex) for send() and receive(), so an
+// exchange costs no extra thread hop. While the solver computes between two calls, a watchdog
+// thread takes the mutex every few milliseconds to send heartbeats, read what arrived (kept for
+// the next receive()) and check the peer's silence: a solver that computes for minutes between
+// two exchanges still looks alive to its peer.
 #pragma once
 
 #include <cstdint>

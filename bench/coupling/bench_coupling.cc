@@ -1,0 +1,65 @@
+// Round-trip time of one coupling exchange: the structure sends node positions and velocities,
+// the fluid answers with nodal forces (StructureEndpoint::send_state + receive_forces against a
+// FluidEndpoint in another thread that answers at once), over tcp:// (127.0.0.1) and ipc://.
+// This is the coupling's own cost per exchange: fluid work is zero here. Issue 5's target is
+// under 200 us for 3,200 interface nodes.
+#include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "fsi/coupling/fluid_endpoint.hpp"
+#include "fsi/coupling/structure_endpoint.hpp"
+
+namespace {
+
+std::string endpoint(bool tcp, int id) {
+  if (tcp) return "tcp://127.0.0.1:" + std::to_string(47000 + (getpid() % 1000) * 10 + id % 10);
+  return "ipc:///tmp/fsi-bench-" + std::to_string(getpid()) + "-" + std::to_string(id) + ".ipc";
+}
+
+void round_trip(benchmark::State& state, bool tcp) {
+  static int counter = 0;  // a fresh endpoint for each run of this function
+  const auto n = static_cast<std::uint32_t>(state.range(0));
+  fsi::coupling::Settings s;
+  s.endpoint = endpoint(tcp, counter++);
+  s.end_time = 1.0;
+  s.connect_timeout = 10;
+  fsi::coupling::InterfaceLayout layout;
+  layout.node_count = n;
+  for (std::uint32_t c = 0; c + 8 <= n; c += 8)
+    for (std::uint32_t j = 0; j < 8; ++j) layout.cells.push_back(c + j);
+
+  std::thread fluid([&] {
+    fsi::coupling::FluidEndpoint f(s, "bench_fluid", 0.0);
+    f.handshake();
+    std::vector<double> x, v, forces(3 * std::size_t(n), 0.5);
+    while (f.receive_state(x, v)) f.send_forces(1e-6, forces, 1);
+  });
+  {
+    fsi::coupling::StructureEndpoint st(s, "bench_structure", 0.0);
+    st.handshake(layout);
+    std::vector<double> x(3 * std::size_t(n), 1.0), v(3 * std::size_t(n), 0.1), f;
+    double dt = 0;
+    for (auto _ : state) {
+      st.send_state(x, v);
+      st.receive_forces(f, dt);
+    }
+    st.goodbye();
+  }
+  fluid.join();
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) *
+                          static_cast<std::int64_t>(72 * std::size_t(n)));
+  state.counters["nodes"] = n;
+}
+
+void BM_RoundTripTcp(benchmark::State& state) { round_trip(state, true); }
+void BM_RoundTripIpc(benchmark::State& state) { round_trip(state, false); }
+
+}  // namespace
+
+BENCHMARK(BM_RoundTripTcp)->Arg(3200)->Arg(30000)->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RoundTripIpc)->Arg(3200)->Arg(30000)->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK_MAIN();

@@ -1,0 +1,209 @@
+// structure_rigid: a rigid body coupled to the fluid through interface + coupling_lib alone (no
+// deal.II), which proves the structure solver replaceable (issue 5). The program reads top to
+// bottom: case file, voxelised body, motion, handshake, the staggered loop, output.
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fsi/case_file.hpp"
+#include "fsi/cli.hpp"
+#include "fsi/coupling/settings.hpp"
+#include "fsi/coupling/structure_endpoint.hpp"
+#include "fsi/error.hpp"
+#include "fsi/output.hpp"
+#include "fsi/point_frames.hpp"
+#include "motion.hpp"
+#include "shapes.hpp"
+#include "voxel_body.hpp"
+
+namespace {
+
+const char* kHelp = R"(usage: structure_rigid CASE.toml [--out DIR] [--set key=value ...] [--endpoint URL]
+
+A rigid body coupled to a fluid solver over ZeroMQ (interface/PROTOCOL.md). It connects to the
+fluid at --endpoint (default [coupling] endpoint), declares its voxelised interface cells, then
+each exchange sends node positions and velocities and applies the fluid's nodal forces.
+
+[structure] keys (SI units):
+  solver = "rigid"
+  cell_size       voxel edge, m (multiplied by the top-level coarsen)
+  shell_depth     interface cells: voxels within this depth of the surface, m (0: all; default 0)
+  motion          "free" (default) or "prescribed"
+  density         kg/m^3 (free: required; mass = density x voxel volume)
+  free_dofs       free degrees of freedom, e.g. "z" or "x y z rx ry rz" (default "all")
+  pivot           [x, y, z]: rotate about this fixed point instead of the centre of mass
+  stiffness       [kx, ky, kz] N/m spring towards the initial position (default 0)
+  damping         [cx, cy, cz] N s/m (default 0)
+  max_substep     longest integration step, s (default: none, or period/50 with a spring)
+  [structure.prescribed]  amplitude = [ax, ay, az] m, frequency Hz, phase rad,
+                          rotation_amplitude rad, rotation_axis = [ , , ] (about the pivot)
+  [[structure.shape]]     type = "box": center, size | type = "cylinder": center, radius,
+                          length, axis = "x" | "y" | "z"
+[output] frame_interval   s between HDF5/XDMF frames (default end_time / 50)
+
+Output in DIR: timeseries.csv, summary.json, cells.xdmf + nodes.xdmf (ParaView),
+case.resolved.toml, coupling_trace.csv when [coupling] trace = true.
+)";
+
+int body(int argc, char** argv) {
+  using namespace fsi;
+  CommandLine cl = parse_command_line(argc, argv, {"--endpoint"});
+  if (cl.help) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+
+  // ---- case file ----
+  CaseFile c = CaseFile::load(cl.case_path, cl.overrides);
+  const double coarsen = c.get_positive("coarsen", 1.0);
+  const auto g = c.get_vector("gravity", 3, {0.0, 0.0, -9.8});
+  const Eigen::Vector3d gravity(g[0], g[1], g[2]);
+  const std::string solver = c.get_string("structure.solver");
+  c.require(solver == "rigid", "structure.solver", "structure_rigid runs solver = \"rigid\" only");
+  const double h = c.get_positive("structure.cell_size") * coarsen;
+  const double shell = c.get_double("structure.shell_depth", 0.0);
+  c.require(shell >= 0, "structure.shell_depth", "must be >= 0");
+  const std::size_t nshapes = c.count("structure.shape");
+  if (nshapes == 0) throw InputError(c.path() + ": [structure] needs at least one [[structure.shape]]");
+  std::vector<std::unique_ptr<rigid::Shape>> shapes;
+  for (std::size_t i = 0; i < nshapes; ++i) shapes.push_back(rigid::read_shape(c, i));
+  const auto endpoint = cl.opts.count("--endpoint") ? cl.opts.at("--endpoint") : std::string();
+  const coupling::Settings settings = coupling::read_settings(c, endpoint);
+  const double frame_dt = c.get_positive("output.frame_interval", settings.end_time / 50);
+
+  // ---- the body: voxels, interface cells, mass, motion ----
+  const rigid::VoxelBody vb = rigid::voxelise(shapes, h, shell);
+  rigid::MassProperties mass;
+  Eigen::Vector3d point;
+  std::unique_ptr<rigid::Motion> motion = rigid::read_motion(c, vb, gravity, &mass, &point);
+  c.mark_used("fluid");   // fluid_mps's
+  c.mark_used("output");  // shared: other keys belong to the fluid
+  c.check_all_used();
+  double geometric_volume = 0;
+  for (const auto& s : shapes) geometric_volume += s->volume();
+  std::vector<double> offsets(vb.nodes.size());
+  for (std::size_t i = 0; i < offsets.size(); ++i) offsets[i] = vb.nodes[i] - point[i % 3];
+
+  make_output_dir(cl.out_dir);
+  write_file_atomic(cl.out_dir + "/case.resolved.toml", c.resolved_toml());
+  std::fprintf(stderr,
+               "structure_rigid: %zu voxels of %g m (volume %.6g m^3, shapes %.6g m^3), mass %.6g kg, "
+               "%u interface nodes, %u cells\n",
+               vb.voxels.size(), h, vb.volume(), geometric_volume, mass.mass, vb.layout.node_count,
+               vb.layout.cell_count());
+
+  // ---- handshake ----
+  coupling::StructureEndpoint ep(settings, "structure_rigid", motion->max_substep(),
+                                 cl.out_dir + "/coupling_trace.csv");
+  const coupling::PeerInfo peer = ep.handshake(vb.layout);
+  std::fprintf(stderr, "structure_rigid: coupled with %s at %s\n", peer.solver.c_str(),
+               settings.endpoint.c_str());
+
+  // ---- the staggered loop (PROTOCOL.md "Time stepping"; seed Fig. 5) ----
+  CsvWriter ts(cl.out_dir + "/timeseries.csv",
+               {"t", "x", "y", "z", "vx", "vy", "vz", "Fx", "Fy", "Fz", "Tx", "Ty", "Tz", "angle",
+                "wx", "wy", "wz", "step", "fluid_steps"});
+  PointFrameWriter cells(cl.out_dir, "cells"), nodes(cl.out_dir, "nodes");
+  std::vector<double> x, v, f(3 * std::size_t(vb.layout.node_count), 0.0);
+  Eigen::Vector3d F = Eigen::Vector3d::Zero(), T = Eigen::Vector3d::Zero();
+  double max_force = 0, next_frame = 0;
+  const Eigen::Vector3d p0 = motion->point();
+  auto row = [&](double t, std::uint32_t fluid_steps) {
+    const Eigen::Vector3d& p = motion->point();
+    const Eigen::Vector3d& vp = motion->point_velocity();
+    const Eigen::Vector3d& w = motion->omega();
+    ts.row({t, p[0], p[1], p[2], vp[0], vp[1], vp[2], F[0], F[1], F[2], T[0], T[1], T[2],
+            motion->angle(), w[0], w[1], w[2], static_cast<double>(ep.step()),
+            static_cast<double>(fluid_steps)});
+  };
+  auto frame = [&](double t) {
+    std::vector<double> cx, cv;
+    for (std::size_t k = 0; k < vb.interface_voxel.size(); ++k) {
+      for (int d = 0; d < 3; ++d) {
+        double sx = 0, sv = 0;
+        for (int j = 0; j < 8; ++j) {
+          const std::size_t n = vb.layout.cells[8 * k + j];
+          sx += x[3 * n + d], sv += v[3 * n + d];
+        }
+        cx.push_back(sx / 8), cv.push_back(sv / 8);
+      }
+    }
+    cells.write(t, cx, {{"velocity", 3, cv}});
+    nodes.write(t, x, {{"velocity", 3, v}, {"force", 3, f}});
+  };
+  Progress progress("structure_rigid", settings.end_time);
+  const double t_start = wall_seconds();
+  motion->nodes(offsets, x, v);
+  row(0.0, 0);
+  try {
+    for (;;) {
+      const double t = ep.time();
+      if (t >= next_frame) frame(t), next_frame += frame_dt;
+      ep.send_state(x, v);
+      double dt = 0;
+      if (!ep.receive_forces(f, dt)) break;
+      // Total fluid force and moment about the reference point, summed in node order (the
+      // order in which the fluid sums what it sends, so the totals agree bit for bit).
+      F.setZero();
+      T.setZero();
+      const Eigen::Vector3d& p = motion->point();
+      for (std::size_t i = 0; i < f.size(); i += 3) {
+        const Eigen::Vector3d fi(f[i], f[i + 1], f[i + 2]);
+        F += fi;
+        T += (Eigen::Vector3d(x[i], x[i + 1], x[i + 2]) - p).cross(fi);
+      }
+      max_force = std::max(max_force, F.norm());
+      motion->advance(t, dt, F, T);
+      motion->nodes(offsets, x, v);
+      if (!motion->point().allFinite() || !motion->point_velocity().allFinite() ||
+          !motion->omega().allFinite())
+        throw RunError("non-finite rigid-body state at t = " + std::to_string(ep.time()));
+      row(ep.time(), ep.fluid_steps_last());
+      progress.update(static_cast<std::int64_t>(ep.step()), ep.time());
+    }
+    frame(ep.time());
+    ep.goodbye();
+  } catch (const std::exception& e) {
+    ep.fail(e.what());
+    throw;
+  }
+
+  // ---- summary ----
+  const Eigen::Vector3d& p = motion->point();
+  const Eigen::Vector3d& vp = motion->point_velocity();
+  const coupling::ChannelStats st = ep.stats();
+  Json s;
+  s.set("program", std::string("structure_rigid"));
+  s.set("motion", c.get_string("structure.motion", "free"));
+  s.set("fluid_solver", peer.solver);
+  s.set("endpoint", settings.endpoint);
+  s.set("exchanges", static_cast<std::int64_t>(ep.step()));
+  s.set("substeps", static_cast<std::int64_t>(motion->substeps()));
+  s.set("end_time_reached", ep.time());
+  s.set("voxels", static_cast<std::int64_t>(vb.voxels.size()));
+  s.set("cell_size_m", h);
+  s.set("interface_nodes", static_cast<std::int64_t>(vb.layout.node_count));
+  s.set("interface_cells", static_cast<std::int64_t>(vb.layout.cell_count()));
+  s.set("volume_m3", vb.volume());
+  s.set("geometric_volume_m3", geometric_volume);
+  s.set("mass_kg", mass.mass);
+  s.set("initial_point", std::vector<double>{p0[0], p0[1], p0[2]});
+  s.set("final_point", std::vector<double>{p[0], p[1], p[2]});
+  s.set("final_velocity", std::vector<double>{vp[0], vp[1], vp[2]});
+  s.set("displacement", std::vector<double>{p[0] - p0[0], p[1] - p0[1], p[2] - p0[2]});
+  s.set("final_angle_rad", motion->angle());
+  s.set("max_fluid_force_N", max_force);
+  s.set("coupling_wait_s", st.wait_s);
+  s.set("coupling_bytes_sent", static_cast<std::int64_t>(st.bytes_sent));
+  s.set("coupling_bytes_received", static_cast<std::int64_t>(st.bytes_received));
+  s.set("wall_time_s", wall_seconds() - t_start);
+  write_summary(cl.out_dir, s);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return fsi::run_main("structure_rigid", body, argc, argv); }

@@ -1,0 +1,255 @@
+// The wire contract (interface/PROTOCOL.md): byte layout, round trips, and decoders that reject
+// every malformed buffer with FormatError and nothing worse.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "fsi/case_file.hpp"
+#include "fsi/coupling/force_window.hpp"
+#include "fsi/coupling/layout.hpp"
+#include "fsi/coupling/settings.hpp"
+#include "fsi/error.hpp"
+#include "fsi_interface/wire.hpp"
+
+using namespace fsi;
+using namespace fsi::wire;
+
+TEST(Wire, HeaderBytesAreLittleEndianAtDocumentedOffsets) {
+  Header h;
+  h.type = static_cast<std::uint16_t>(MessageType::forces);
+  h.step = 0x0102030405060708ull;
+  h.time = 1.5;
+  h.dt = -2.0;
+  h.payload_bytes = 0;
+  h.sequence = 0x1122334455667788ull;
+  unsigned char b[kHeaderBytes];
+  encode_header(b, h);
+  EXPECT_EQ(std::string(reinterpret_cast<char*>(b), 4), "FSIC");
+  EXPECT_EQ(b[4], kProtocolVersion & 0xff);
+  EXPECT_EQ(b[5], kProtocolVersion >> 8);
+  EXPECT_EQ(b[6], 4);  // forces
+  EXPECT_EQ(b[7], 0);
+  EXPECT_EQ(b[8], 0x08);  // step, least significant byte first
+  EXPECT_EQ(b[15], 0x01);
+  // 1.5 = 0x3FF8000000000000
+  EXPECT_EQ(b[16 + 7], 0x3f);
+  EXPECT_EQ(b[16 + 6], 0xf8);
+  EXPECT_EQ(b[40], 0x88);
+  EXPECT_EQ(b[47], 0x11);
+  Header d = decode_header(b, kHeaderBytes);
+  EXPECT_EQ(d.step, h.step);
+  EXPECT_EQ(d.time, 1.5);
+  EXPECT_EQ(d.dt, -2.0);
+  EXPECT_EQ(d.sequence, h.sequence);
+}
+
+TEST(Wire, HeaderRejectsTruncationBadMagicLengthTypeAndNaN) {
+  Header h;
+  h.type = static_cast<std::uint16_t>(MessageType::heartbeat);
+  auto m = encode_empty(h);
+  for (std::size_t n = 0; n < kHeaderBytes; ++n) EXPECT_THROW(decode_header(m.data(), n), FormatError);
+  auto bad = m;
+  bad[0] = 'X';
+  EXPECT_THROW(decode_header(bad.data(), bad.size()), FormatError);
+  bad = m;
+  bad.push_back(0);  // one byte more than announced
+  EXPECT_THROW(decode_header(bad.data(), bad.size()), FormatError);
+  bad = m;
+  bad[6] = 99;
+  EXPECT_THROW(decode_header(bad.data(), bad.size()), FormatError);
+  Header nan = h;
+  nan.time = std::nan("");
+  auto n = encode_empty(nan);
+  EXPECT_THROW(decode_header(n.data(), n.size()), FormatError);
+  try {
+    decode_header(m.data(), 10);
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Wire, HandshakeRoundTripAndEveryTruncationRefused) {
+  Handshake hs;
+  hs.node_count = 27;
+  hs.cell_count = 2;
+  hs.exchange_every = 4;
+  hs.case_hash = 0xdeadbeefcafef00dull;
+  hs.own_dt = 1e-4;
+  hs.end_time = 2.5;
+  hs.solver = "structure_rigid";
+  hs.cells = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 26};
+  hs.layout_hash = layout_hash(hs.node_count, hs.cells);
+  Header h;
+  h.type = static_cast<std::uint16_t>(MessageType::hello);
+  auto m = encode_handshake(h, hs, true);
+  Header d = decode_header(m.data(), m.size());
+  Handshake r = decode_handshake(m.data() + kHeaderBytes, d.payload_bytes, true);
+  EXPECT_EQ(r.node_count, 27u);
+  EXPECT_EQ(r.cell_count, 2u);
+  EXPECT_EQ(r.exchange_every, 4u);
+  EXPECT_EQ(r.case_hash, hs.case_hash);
+  EXPECT_EQ(r.layout_hash, hs.layout_hash);
+  EXPECT_EQ(r.own_dt, 1e-4);
+  EXPECT_EQ(r.end_time, 2.5);
+  EXPECT_EQ(r.solver, "structure_rigid");
+  EXPECT_EQ(r.cells, hs.cells);
+  for (std::size_t n = 0; n < d.payload_bytes; ++n)
+    EXPECT_THROW(decode_handshake(m.data() + kHeaderBytes, n, true), FormatError) << n;
+  // A welcome carries no connectivity: decoding it as a hello (or the reverse) fails.
+  auto w = encode_handshake(h, hs, false);
+  EXPECT_THROW(decode_handshake(w.data() + kHeaderBytes, w.size() - kHeaderBytes, true), FormatError);
+  EXPECT_NO_THROW(decode_handshake(w.data() + kHeaderBytes, w.size() - kHeaderBytes, false));
+}
+
+TEST(Wire, StateAndForcesRoundTripBitForBit) {
+  const std::uint32_t n = 100;
+  std::vector<double> x(3 * n), v(3 * n), f(3 * n);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1e3, 1e3);
+  for (auto* a : {&x, &v, &f})
+    for (double& e : *a) e = u(rng);
+  x[5] = -0.0;
+  x[6] = 4.9e-324;  // a denormal survives too
+  Header h;
+  h.type = static_cast<std::uint16_t>(MessageType::state);
+  h.step = 41;
+  h.time = 0.123;
+  std::vector<unsigned char> m(state_message_bytes(n));
+  encode_state(m.data(), h, x.data(), v.data(), n);
+  Header d = decode_header(m.data(), m.size());
+  EXPECT_EQ(d.step, 41u);
+  std::vector<double> x2(3 * n), v2(3 * n);
+  decode_state(m.data() + kHeaderBytes, d.payload_bytes, n, x2.data(), v2.data());
+  EXPECT_EQ(0, std::memcmp(x.data(), x2.data(), 8 * x.size()));
+  EXPECT_EQ(0, std::memcmp(v.data(), v2.data(), 8 * v.size()));
+  EXPECT_THROW(decode_state(m.data() + kHeaderBytes, d.payload_bytes, n + 1, x2.data(), v2.data()),
+               FormatError);
+  EXPECT_THROW(decode_state(m.data() + kHeaderBytes, d.payload_bytes - 8, n, x2.data(), v2.data()),
+               FormatError);
+
+  h.type = static_cast<std::uint16_t>(MessageType::forces);
+  std::vector<unsigned char> fm(forces_message_bytes(n));
+  encode_forces(fm.data(), h, f.data(), n, 5);
+  std::vector<double> f2(3 * n);
+  EXPECT_EQ(decode_forces(fm.data() + kHeaderBytes, fm.size() - kHeaderBytes, n, f2.data()), 5u);
+  EXPECT_EQ(0, std::memcmp(f.data(), f2.data(), 8 * f.size()));
+  EXPECT_THROW(decode_forces(fm.data() + kHeaderBytes, fm.size() - kHeaderBytes - 1, n, f2.data()),
+               FormatError);
+}
+
+TEST(Wire, TextMessages) {
+  Header h;
+  h.type = static_cast<std::uint16_t>(MessageType::error);
+  auto m = encode_text(h, 3, "fluid: NaN at particle 7");
+  std::uint32_t code = 0;
+  EXPECT_EQ(decode_text(m.data() + kHeaderBytes, m.size() - kHeaderBytes, &code),
+            "fluid: NaN at particle 7");
+  EXPECT_EQ(code, 3u);
+  EXPECT_THROW(decode_text(m.data() + kHeaderBytes, m.size() - kHeaderBytes - 1, &code), FormatError);
+}
+
+// Random buffers, some with a valid header in front: every decoder either succeeds or throws
+// FormatError; nothing else escapes and (under the sanitizers too) nothing reads out of bounds.
+TEST(Wire, DecoderFuzz) {
+  std::mt19937_64 rng(12345);
+  std::vector<double> scratch(3 * 64);
+  int accepted = 0;
+  for (int iter = 0; iter < 20000; ++iter) {
+    std::vector<unsigned char> b(rng() % 200);
+    for (auto& c : b) c = static_cast<unsigned char>(rng());
+    if (b.size() >= kHeaderBytes && rng() % 2) {
+      Header h;
+      h.type = static_cast<std::uint16_t>(1 + rng() % 8);
+      h.payload_bytes = rng() % 3 ? b.size() - kHeaderBytes : rng();
+      encode_header(b.data(), h);
+    }
+    try {
+      Header h = decode_header(b.data(), b.size());
+      const unsigned char* p = b.data() + kHeaderBytes;
+      const std::size_t n = b.size() - kHeaderBytes;
+      const std::uint32_t nodes = static_cast<std::uint32_t>(rng() % 4);
+      switch (static_cast<MessageType>(h.type)) {
+        case MessageType::hello: decode_handshake(p, n, true); break;
+        case MessageType::welcome: decode_handshake(p, n, false); break;
+        case MessageType::state: decode_state(p, n, nodes, scratch.data(), scratch.data() + 96); break;
+        case MessageType::forces: decode_forces(p, n, nodes, scratch.data()); break;
+        default: decode_text(p, n, nullptr);
+      }
+      ++accepted;
+    } catch (const FormatError&) {
+    }
+  }
+  EXPECT_LT(accepted, 20000);
+}
+
+TEST(Layout, HashSeesEveryIndexAndCheckNamesBadNodes) {
+  coupling::InterfaceLayout l;
+  l.node_count = 12;
+  l.cells = {0, 1, 2, 3, 4, 5, 6, 7, 1, 8, 9, 2, 5, 10, 11, 6};
+  const auto h0 = l.hash();
+  for (std::size_t i = 0; i < l.cells.size(); ++i) {
+    auto m = l;
+    m.cells[i] = (m.cells[i] + 1) % 12;
+    EXPECT_NE(m.hash(), h0) << i;
+  }
+  auto m = l;
+  m.node_count = 13;
+  EXPECT_NE(m.hash(), h0);
+  EXPECT_NO_THROW(l.check("structure"));
+  m = l;
+  m.cells[3] = 12;
+  try {
+    m.check("structure");
+    FAIL();
+  } catch (const RunError& e) {
+    EXPECT_NE(std::string(e.what()).find("node 12"), std::string::npos) << e.what();
+  }
+  m = l;
+  m.cells.pop_back();
+  EXPECT_THROW(m.check("structure"), RunError);
+}
+
+TEST(ForceWindow, AverageKeepsTheImpulseAndOneStepIsExact) {
+  coupling::ForceWindow w(3);
+  w.add(0.1, {1.0, 2.0, 3.0});
+  EXPECT_EQ(w.mean(), (std::vector<double>{1.0, 2.0, 3.0}));
+  const std::vector<double> single = {0.1 * 3, 1.0 / 3, 7e-9};
+  w.reset();
+  w.add(0.37, single);
+  EXPECT_EQ(w.mean(), single);  // bit for bit
+  w.add(0.2, {-1.0, 5.0, 0.0});
+  w.add(0.05, {2.0, 0.0, 1.0});
+  EXPECT_EQ(w.steps(), 3u);
+  EXPECT_DOUBLE_EQ(w.dt(), 0.62);
+  const auto& m = w.mean();
+  const double imp0 = 0.37 * single[0] + 0.2 * -1.0 + 0.05 * 2.0;
+  EXPECT_NEAR(m[0] * w.dt(), imp0, 1e-15);
+  EXPECT_NEAR(m[1] * w.dt(), 0.37 * single[1] + 1.0, 1e-15);
+  w.reset();
+  EXPECT_THROW(w.mean(), RunError);
+  EXPECT_THROW(w.add(0.0, {1, 2, 3}), RunError);
+  EXPECT_THROW(w.add(0.1, {1, 2}), RunError);
+}
+
+TEST(Settings, DefaultsOverridesAndBadValues) {
+  auto c = CaseFile::parse("end_time = 2.0\n[coupling]\nexchange_every = 3\n", "t.toml");
+  auto s = coupling::read_settings(c);
+  EXPECT_EQ(s.exchange_every, 3);
+  EXPECT_EQ(s.endpoint, "tcp://127.0.0.1:5555");
+  EXPECT_EQ(s.end_time, 2.0);
+  EXPECT_EQ(s.case_hash, c.hash());
+  EXPECT_EQ(coupling::read_settings(c, "ipc:///tmp/x.ipc").endpoint, "ipc:///tmp/x.ipc");
+  EXPECT_THROW(coupling::read_settings(c, "http://x"), InputError);
+  auto bad = CaseFile::parse("end_time = 1.0\n[coupling]\nendpoint = \"localhost:5\"\n", "b.toml");
+  try {
+    coupling::read_settings(bad);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("b.toml:3"), std::string::npos) << e.what();
+  }
+  auto hb = CaseFile::parse("end_time = 1.0\n[coupling]\nheartbeat_interval = 2.0\npeer_timeout = 3.0\n",
+                            "h.toml");
+  EXPECT_THROW(coupling::read_settings(hb), InputError);
+  auto k = CaseFile::parse("end_time = 1.0\n[coupling]\nexchange_every = 0\n", "k.toml");
+  EXPECT_THROW(coupling::read_settings(k), InputError);
+}

@@ -1,0 +1,21 @@
+# structure_fem tests. Most include only the deal.II-free headers, so they compile quickly.
+fsi_add_gtest(test_structure_fem_unit
+  SOURCES test_material.cc test_beam_theory.cc test_time_integrator.cc test_structure_config.cc
+          test_interface_selection.cc
+  LIBS structure_fem_core
+  LABELS unit)
+fsi_add_gtest(test_structure_fem_body
+  SOURCES test_elastic_body.cc
+  LIBS structure_fem_core
+  LABELS unit)
+# The issue's verification against beam theory (frequencies, static tip load, elastica, energy).
+fsi_add_gtest(test_structure_fem_verification
+  SOURCES test_verification.cc
+  LIBS structure_fem_core
+  LABELS integration
+  TIMEOUT 600)
+# The executable end to end: exit codes, one-line errors, summary.json, HDF5 + XDMF frames.
+fsi_add_gtest(test_structure_fem_cli
+  SOURCES test_cli.cc
+  LIBS fsi_runtime
+  LABELS integration)

@@ -1,0 +1,130 @@
+// structure_fem end to end as a user runs it: the cantilever scene, its summary.json and its
+// HDF5 + XDMF frames, and bad input as one line on stderr with exit status 2.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+const std::string kExe = std::string(FSI_BINARY_DIR) + "/bin/structure_fem";
+const std::string kCase = std::string(FSI_SOURCE_DIR) + "/cases/cantilever/cantilever.toml";
+const std::string kOut = std::string(FSI_BINARY_DIR) + "/test_structure_fem_cli";
+
+struct Result {
+  int status;
+  std::string err;
+};
+
+Result run(const std::string& args) {
+  fs::create_directories(kOut);
+  const std::string err = kOut + "/stderr.txt";
+  const int rc = std::system((kExe + " " + args + " > /dev/null 2> " + err).c_str());
+  std::ifstream in(err);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
+}
+
+std::string read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+double json_number(const std::string& json, const std::string& key) {
+  const auto p = json.find("\"" + key + "\":");
+  if (p == std::string::npos) return NAN;
+  return std::strtod(json.c_str() + p + key.size() + 3, nullptr);
+}
+
+// Error lines: "structure_fem: error: ..." once, nothing else but progress lines.
+std::string error_line(const std::string& err) {
+  std::istringstream in(err);
+  std::string line, found;
+  int n = 0;
+  while (std::getline(in, line))
+    if (line.rfind("structure_fem: error:", 0) == 0) found = line, ++n;
+  return n == 1 ? found : "";
+}
+}  // namespace
+
+TEST(StructureFemCli, CantileverSceneWritesSummaryAndFrames) {
+  const std::string out = kOut + "/cantilever";
+  fs::remove_all(out);
+  // A coarser mesh than the scene's, so that the test stays short.
+  const auto r = run(kCase + " --out " + out +
+                     " --set structure.geometry.cells=[3,2,20] --set end_time=0.55");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string s = read(out + "/summary.json");
+  const double f = json_number(s, "first_frequency_hz");
+  const double ref = json_number(s, "reference_frequency_hz");
+  EXPECT_NEAR(json_number(s, "euler_bernoulli_frequency_hz"), 6.058, 1e-3) << s;
+  EXPECT_NEAR(f / ref, 1.0, 0.06) << s;
+  EXPECT_GT(json_number(s, "steps"), 100);
+  EXPECT_GT(json_number(s, "wall_time_s"), 0);
+  EXPECT_LT(json_number(s, "energy_drift"), 0.01) << s;
+  EXPECT_TRUE(fs::exists(out + "/case.resolved.toml"));
+  // timeseries.csv: a header and rows every output.timeseries_interval
+  const std::string csv = read(out + "/timeseries.csv");
+  EXPECT_EQ(csv.rfind("t,tip_ux,tip_uy,tip_uz,kinetic", 0), 0u) << csv.substr(0, 80);
+  EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 500);
+  // XDMF lists HDF5 frames that exist and are HDF5 files.
+  const std::string xdmf = read(out + "/structure.xdmf");
+  EXPECT_NE(xdmf.find("frames/structure_000000.h5"), std::string::npos);
+  EXPECT_NE(xdmf.find("displacement"), std::string::npos);
+  EXPECT_NE(xdmf.find("von_mises"), std::string::npos);
+  int frames = 0;
+  for (const auto& e : fs::directory_iterator(out + "/frames")) {
+    const std::string h5 = read(e.path().string());
+    EXPECT_EQ(h5.substr(0, 4), "\x89HDF") << e.path();
+    ++frames;
+  }
+  EXPECT_EQ(frames, 12);  // t = 0 and every 0.05 s
+}
+
+TEST(StructureFemCli, StaticAnalysis) {
+  const std::string out = kOut + "/static";
+  const auto r = run(kCase + " --out " + out +
+                     " --set structure.analysis=static --set structure.geometry.cells=[3,2,20]");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string s = read(out + "/summary.json");
+  EXPECT_GE(json_number(s, "newton_iterations"), 1) << s;
+  EXPECT_TRUE(fs::exists(out + "/structure.xdmf"));
+}
+
+TEST(StructureFemCli, BadInputIsOneLineAndExitStatusTwo) {
+  const std::string out = " --out " + kOut + "/bad";
+  struct Case {
+    std::string args, expect;
+  } cases[] = {
+      {kCase + out + " --set structure.densty=1.0", "unknown key 'structure.densty'"},
+      {kCase + out + " --set structure.youngs_modulus=-1.0", "structure.youngs_modulus"},
+      {kCase + out + " --set structure.density=0.0", "structure.density"},
+      {kCase + out + " --set structure.poisson_ratio=0.5", "structure.poisson_ratio = 0.5"},
+      {kCase + out + " --set structure.fixed=[]", "no fixed face"},
+      {kCase + out + " --set structure.geometry.type=mesh --set structure.geometry.file=nope.msh",
+       "does not exist"},
+      {std::string("/no/such/case.toml") + out, "cannot open case file"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run(c.args);
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.err;
+    const std::string line = error_line(r.err);
+    EXPECT_NE(line.find(c.expect), std::string::npos) << c.args << "\n" << r.err;
+  }
+}
+
+TEST(StructureFemCli, Help) {
+  const auto r = run("--help");
+  EXPECT_EQ(r.status, 0);
+}
