@@ -173,7 +173,7 @@ void Solver::build_lists() {
   build_candidates(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n, p_.x.data(),
                    p_.y.data(), p_.z.data(), p_.l.data(), fluid_grids, prm_.radius_factor, skin_,
                    true, ff_);
-  if (cells_dirty_) {
+  if (cells_dirty_ || max_cell_shift() > 0.0) {
     cell_grids_.build(cells_.x.data(), cells_.y.data(), cells_.z.data(), cells_.l.data(),
                       cells_.size(), prm_.radius_factor, skin_);
     cells_dirty_ = false;
@@ -189,7 +189,55 @@ void Solver::build_lists() {
   bx_ = p_.x;
   by_ = p_.y;
   bz_ = p_.z;
+  cbx_ = cells_.x;
+  cby_ = cells_.y;
+  cbz_ = cells_.z;
+  cbl_ = cells_.l;
+  lists_valid_ = true;
+  ++list_builds_;
   list_s_ += fsi::wall_seconds() - t0;
+}
+
+double Solver::max_particle_shift() const {
+  double d2 = 0.0;
+  const std::size_t n = p_.size();
+#pragma omp parallel for reduction(max : d2) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = p_.x[i] - bx_[i], dy = p_.y[i] - by_[i], dz = p_.z[i] - bz_[i];
+    d2 = std::max(d2, dx * dx + dy * dy + dz * dz);
+  }
+  return std::sqrt(d2);
+}
+
+double Solver::max_cell_shift() const {
+  double d2 = 0.0;
+  if (cbx_.size() != cells_.size()) return 1e300;
+  for (std::size_t c = 0; c < cells_.size(); ++c) {
+    const double dx = cells_.x[c] - cbx_[c], dy = cells_.y[c] - cby_[c],
+                 dz = cells_.z[c] - cbz_[c];
+    // A cell that grew reaches further (cutoff k max(l_i, l_c)): count that as displacement.
+    const double dl = prm_.radius_factor * std::max(0.0, cells_.l[c] - cbl_[c]);
+    const double d = std::sqrt(dx * dx + dy * dy + dz * dz) + dl;
+    d2 = std::max(d2, d * d);
+  }
+  return std::sqrt(d2);
+}
+
+void Solver::ensure_lists(bool allow_reorder) {
+  // Verlet-list reuse: a pair missing from the lists was at least (cutoff + skin) apart when they
+  // were built; it cannot have come within the cutoff while the two largest displacements sum
+  // to less than the skin. The lists stay exact and are rebuilt only when that may fail.
+  if (lists_valid_) {
+    const double dp = max_particle_shift();
+    const double dc = cells_.size() ? max_cell_shift() : 0.0;
+    if (2.0 * dp < skin_ && dp + dc < skin_) return;
+  }
+  if (allow_reorder && prm_.reorder_interval > 0 &&
+      steps_ - last_reorder_ >= prm_.reorder_interval) {
+    reorder();
+    last_reorder_ = steps_;
+  }
+  build_lists();
 }
 
 // ---- the passes: gather form, each particle writes only its own entries ----
@@ -410,6 +458,22 @@ void Solver::reduce_cell_forces() {
   for (auto& b : bodies_) b.hex->node_forces(cell_force_.data() + 3 * b.first, b.node_force);
 }
 
+std::size_t Solver::number_density_pass() {
+  n_wall_.resize(p_.size());
+  density_pass();
+  return ff_.pairs() + fw_.pairs();
+}
+
+std::size_t Solver::pressure_gradient_pass(std::vector<double>& gx, std::vector<double>& gy,
+                                           std::vector<double>& gz) {
+  const int nt = omp_get_max_threads();
+  thread_force_.resize(nt);
+  for (auto& tf : thread_force_) tf.assign(3 * cells_.size(), 0.0);
+  gx.resize(p_.size()), gy.resize(p_.size()), gz.resize(p_.size());
+  pressure_pass(gx, gy, gz);
+  return ff_.pairs() + fw_.pairs();
+}
+
 void Solver::compute_number_density() {
   build_lists();
   density_pass();
@@ -417,10 +481,9 @@ void Solver::compute_number_density() {
 
 double Solver::step() {
   const std::size_t n = p_.size();
-  if (prm_.reorder_interval > 0 && steps_ > 0 && steps_ % prm_.reorder_interval == 0) reorder();
   dt_ = stable_dt();
   const double dt = dt_;
-  build_lists();
+  ensure_lists(true);
   const double t0 = fsi::wall_seconds();
   const int nt = omp_get_max_threads();
   thread_force_.resize(nt);
@@ -429,8 +492,7 @@ double Solver::step() {
 
   // Predictor: viscosity + gravity at x^n.
   viscosity_pass(ax, ay, az);
-  double disp2 = 0.0;
-#pragma omp parallel for reduction(max : disp2) schedule(static)
+#pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     p_.vx[i] += dt * ax[i];
     p_.vy[i] += dt * ay[i];
@@ -438,13 +500,11 @@ double Solver::step() {
     p_.x[i] += dt * p_.vx[i];
     p_.y[i] += dt * p_.vy[i];
     p_.z[i] += dt * p_.vz[i];
-    const double dx = p_.x[i] - bx_[i], dy = p_.y[i] - by_[i], dz = p_.z[i] - bz_[i];
-    disp2 = std::max(disp2, dx * dx + dy * dy + dz * dz);
   }
   pass_s_ += fsi::wall_seconds() - t0;
   std::int64_t evals = static_cast<std::int64_t>(ff_.pairs() + fw_.pairs());
-  // The lists stay exact while no particle has moved more than half the skin.
-  if (!(std::sqrt(disp2) < 0.5 * skin_)) build_lists();
+  // The passes at x* need the lists to hold there too (no reordering inside a step).
+  ensure_lists(false);
   const double t1 = fsi::wall_seconds();
   // Pressure from n* at x* (Eq. 9, 10, 16, 33).
   density_pass();

@@ -3,3 +3,11 @@
 fsi_add_gtest(test_fluid_kernel SOURCES test_kernel.cc LIBS fluid_mps_core LABELS unit)
 fsi_add_gtest(test_fluid_neighbors SOURCES test_neighbor_list.cc LIBS fluid_mps_core LABELS unit)
 fsi_add_gtest(test_fluid_wall_density SOURCES test_wall_density.cc LIBS fluid_mps_core LABELS unit)
+fsi_add_gtest(test_fluid_hex_body SOURCES test_hex_body.cc LIBS fluid_mps_core LABELS unit)
+# The executable's input checking and failure paths (seconds).
+fsi_add_gtest(test_fluid_cli SOURCES test_fluid_cli.cc LIBS fluid_mps_core LABELS integration)
+add_dependencies(test_fluid_cli fluid_mps)
+# Reduced hydrostatic tanks, 1 s of simulated time each (about a minute in all on 2 cores).
+fsi_add_gtest(test_fluid_hydrostatic SOURCES test_fluid_hydrostatic.cc LIBS fluid_mps_core
+  LABELS integration TIMEOUT 600)
+add_dependencies(test_fluid_hydrostatic fluid_mps)

@@ -63,7 +63,7 @@ TEST(StructureFemCli, CantileverSceneWritesSummaryAndFrames) {
   fs::remove_all(out);
   // A coarser mesh than the scene's, so that the test stays short.
   const auto r = run(kCase + " --out " + out +
-                     " --set structure.geometry.cells=[3,2,20] --set end_time=0.55");
+                     " --set structure.geometry.cells=[3,2,20]");
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string s = read(out + "/summary.json");
   const double f = json_number(s, "first_frequency_hz");
@@ -89,7 +89,8 @@ TEST(StructureFemCli, CantileverSceneWritesSummaryAndFrames) {
     EXPECT_EQ(h5.substr(0, 4), "\x89HDF") << e.path();
     ++frames;
   }
-  EXPECT_EQ(frames, 12);  // t = 0 and every 0.05 s
+  EXPECT_GE(frames, 14);  // t = 0 and every 0.05 s up to 0.7 s
+  EXPECT_LE(frames, 15);
 }
 
 TEST(StructureFemCli, StaticAnalysis) {

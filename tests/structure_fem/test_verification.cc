@@ -73,7 +73,7 @@ TEST(Verification, FirstFrequencyQ2WithinTwoPercentOfBeamTheory) {
   o.nx = 2;
   o.nz = 10;
   o.preload = 0.05;  // tip bend ~0.4 mm: linear regime
-  o.end_time = 0.55;
+  o.end_time = 0.7;
   const auto r = free_vibration(o);
   const double f_t = fsi::fem::timoshenko_frequency(beam());
   const double f_eb = fsi::fem::euler_bernoulli_frequency(beam());
@@ -95,7 +95,7 @@ TEST(Verification, FirstFrequencyQ1OnTheSeedMeshReportsItsLockingError) {
   o.ny = 37;
   o.nz = 20;
   o.preload = 0.05;
-  o.end_time = 0.55;
+  o.end_time = 0.7;
   const auto r = free_vibration(o);
   const double f_t = fsi::fem::timoshenko_frequency(beam());
   std::printf("[ measured  ] Q1 3x37x20 (seed): f1 = %.4f Hz over %d periods, %+.2f%% vs "
@@ -167,11 +167,11 @@ TEST(Verification, UndampedEnergyWithinOnePercentOverTenPeriods) {
   o.nz = 20;
   o.preload = 1.0;
   o.load_steps = 4;
-  o.end_time = 10.5 / 6.0;
+  o.end_time = 11.5 / 6.0;
   const auto r = free_vibration(o, 10);
   std::printf("[ measured  ] energy: max |E - E0| / E0 = %.2e over %d periods (%ld steps)\n",
               r.max_energy_error, r.periods, r.steps);
-  EXPECT_GE(r.periods, 9);
+  EXPECT_GE(r.periods, 10);
   EXPECT_LT(r.max_energy_error, 0.01);
   // Under gravity the balance includes the work of the weight.
   o.gravity_z = -9.8;

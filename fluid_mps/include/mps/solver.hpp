@@ -41,7 +41,7 @@ struct SolverParams {
   /// Gravity rises smoothly from 0 over this time (s), g (1 - cos(pi t / T)) / 2, so that a tank
   /// released from a regular lattice settles without an impact wave (0 = full gravity at once).
   double gravity_ramp_time = 0.0;
-  double skin_fraction = 0.1;      // candidate-list skin in units of l_min
+  double skin_fraction = 0.15;     // candidate-list skin in units of l_min
   double r_floor_fraction = 0.05;  // kernel distance floor in units of l_i (singular kernel)
   bool clamp_negative_pressure = true;  // P = max(P, 0) after Eq. 10
   /// Artificial viscosity alpha: fluid-fluid pairs use nu + alpha c l_i in Eq. 7 (0 = off).
@@ -108,6 +108,8 @@ class Solver {
   double total_mass() const;
   /// Pair evaluations (fluid-fluid + fluid-wall list entries visited, all passes) so far.
   std::int64_t pair_evaluations() const { return pair_evals_; }
+  /// How often the candidate lists were built (they are kept while exact, see ensure_lists).
+  std::int64_t list_builds() const { return list_builds_; }
   /// Seconds spent in the pair passes and in list building so far.
   double pass_seconds() const { return pass_s_; }
   double list_seconds() const { return list_s_; }
@@ -116,6 +118,13 @@ class Solver {
   const NeighborList& wall_list() const { return fw_; }
   /// Builds the candidate lists at the current positions (normally done inside step()).
   void build_lists();
+  /// One number-density pass (Eq. 16 + 33, then Eq. 9-10) over the current lists, for
+  /// benchmarks; returns the pair entries visited.
+  std::size_t number_density_pass();
+  /// One pressure-gradient pass (Eq. 22 + 39) into g (3 arrays of n), for benchmarks; returns
+  /// the pair entries visited.
+  std::size_t pressure_gradient_pass(std::vector<double>& gx, std::vector<double>& gy,
+                                     std::vector<double>& gz);
 
  private:
   struct Body {
@@ -149,6 +158,14 @@ class Solver {
   std::vector<double> cell_force_;                  // 3 per cell
   std::vector<std::vector<double>> thread_force_;   // per-thread accumulation buffers
   std::vector<double> bx_, by_, bz_;                // positions at list build
+  std::vector<double> cbx_, cby_, cbz_, cbl_;       // ghost-cell positions, sizes at list build
+  bool lists_valid_ = false;
+  std::int64_t last_reorder_ = 0, list_builds_ = 0;
+  /// Largest particle and ghost-cell displacement since the lists were built.
+  double max_particle_shift() const;
+  double max_cell_shift() const;
+  /// Rebuilds the lists unless every pair within k max(l_i, l_j) is still in them.
+  void ensure_lists(bool allow_reorder);
   double t_ = 0.0, dt_ = 0.0;
   std::int64_t steps_ = 0, pair_evals_ = 0;
   double pass_s_ = 0.0, list_s_ = 0.0;

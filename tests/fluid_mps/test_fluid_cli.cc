@@ -1,0 +1,140 @@
+// Bad input and run-time failures of the fluid_mps executable: one line naming what is wrong and
+// a non-zero exit, with what was written so far readable.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "run_helpers.hpp"
+
+using mps_test::run_fluid;
+
+namespace {
+const std::string kBase = R"(end_time = 0.01
+[fluid]
+sound_speed = 10.0
+artificial_viscosity = 0.05
+[[fluid.region]]
+min = [0.0, 0.0, 0.0]
+max = [0.1, 0.06, 0.1]
+spacing = 0.02
+[[fluid.wall]]
+name = "tank"
+shape = "tank"
+min = [0.0, 0.0, 0.0]
+max = [0.1, 0.06, 0.2]
+[output]
+frame_interval = 0.0
+)";
+
+std::string write_case(const std::string& tag, const std::string& text) {
+  const std::string path = std::string(FSI_BINARY_DIR) + "/fluid_test_" + tag + ".toml";
+  mps_test::write_text(path, text);
+  return path;
+}
+
+std::string out_dir(const std::string& tag) {
+  return std::string(FSI_BINARY_DIR) + "/fluid_test_out_" + tag;
+}
+
+int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+}  // namespace
+
+TEST(FluidCli, HelpAndAGoodCaseSucceed) {
+  EXPECT_EQ(run_fluid("--help", "help").rc, 0);
+  const auto r = run_fluid(write_case("good", kBase) + " --out " + out_dir("good"), "good");
+  EXPECT_EQ(r.rc, 0) << r.err;
+  const auto summary = mps_test::read_text(out_dir("good") + "/summary.json");
+  EXPECT_NE(summary.find("\"status\": \"ok\""), std::string::npos);
+  EXPECT_NE(mps_test::read_text(out_dir("good") + "/case.resolved.toml").find("sound_speed"),
+            std::string::npos);
+  EXPECT_NE(mps_test::read_text(out_dir("good") + "/particles.xdmf").find("Xdmf"),
+            std::string::npos);
+}
+
+TEST(FluidCli, UnknownKeyIsNamed) {
+  auto text = kBase;
+  text.replace(text.find("sound_speed"), 0, "sound_sped = 3.0\n");
+  const auto r = run_fluid(write_case("unknown", text) + " --out " + out_dir("unknown"), "unknown");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("fluid.sound_sped"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(".toml:3:"), std::string::npos) << r.err;  // file:line
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+}
+
+TEST(FluidCli, NegativeSpacingIsNamed) {
+  const auto r = run_fluid(write_case("neg", kBase) + " --out " + out_dir("neg") +
+                               " --set fluid.region[0].spacing=-0.02",
+                           "neg");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("fluid.region[0].spacing"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("-0.02"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+}
+
+TEST(FluidCli, ParticlesOverlappingAWallAreRejected) {
+  auto text = kBase;
+  text.replace(text.find("max = [0.1, 0.06, 0.1]"), 22, "max = [0.14, 0.06, 0.1]");
+  const auto r = run_fluid(write_case("overlap", text) + " --out " + out_dir("overlap"), "overlap");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("overlaps wall fluid.wall[0]"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+}
+
+TEST(FluidCli, EmptyFluidRegionIsRejected) {
+  // Thinner than one spacing: no particle fits.
+  const auto r = run_fluid(write_case("empty", kBase) + " --out " + out_dir("empty") +
+                               " --set fluid.region[0].max=[0.1,0.01,0.1]",
+                           "empty");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("fluid.region[0]: the region holds no particles"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+}
+
+TEST(FluidCli, MissingFilesAreNamed) {
+  auto r = run_fluid("/nonexistent/case.toml --out " + out_dir("missing"), "missing");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("/nonexistent/case.toml"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  // A missing reference file of the dam break analysis.
+  auto text = kBase + "analysis = \"dam_break\"\nlength_scale = 0.1\n[[output.reference]]\n"
+                      "name = \"exp\"\nfile = \"no_such_reference.csv\"\n";
+  r = run_fluid(write_case("noref", text) + " --out " + out_dir("noref"), "noref");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("no_such_reference.csv"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+}
+
+TEST(FluidCli, NaNInTheStateStopsTheRunAndKeepsTheOutput) {
+  // A NaN in the input is bad input...
+  auto text = kBase;
+  text.replace(0, 0, "gravity = [0.0, 0.0, nan]\n");
+  auto r = run_fluid(write_case("naninput", text) + " --out " + out_dir("naninput"), "naninput");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("gravity"), std::string::npos) << r.err;
+  // ... and one that arises in the state (c^2 overflows: P = inf * 0) is a run-time failure.
+  r = run_fluid(write_case("nan", kBase) + " --out " + out_dir("nan") +
+                    " --set fluid.sound_speed=1e200",
+                "nan");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("non-finite state"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  const auto summary = mps_test::read_text(out_dir("nan") + "/summary.json");
+  EXPECT_NE(summary.find("\"status\": \"failed: non-finite"), std::string::npos) << summary;
+  EXPECT_NE(mps_test::read_text(out_dir("nan") + "/timeseries.csv").find("t,dt"),
+            std::string::npos);
+}
+
+TEST(FluidCli, AParticleLeavingTheDomainStopsTheRun) {
+  auto text = kBase;
+  text.replace(text.find("spacing = 0.02"), 0, "velocity = [0.0, 0.0, 20.0]\n");
+  const auto r = run_fluid(write_case("leave", text) + " --out " + out_dir("leave") +
+                               " --set fluid.domain_max=[0.2,0.2,0.25] --set end_time=0.1",
+                           "leave");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("left the domain"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(mps_test::read_text(out_dir("leave") + "/summary.json").find("left the domain"),
+            std::string::npos);
+}

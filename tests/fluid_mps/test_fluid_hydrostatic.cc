@@ -1,0 +1,112 @@
+// Reduced hydrostatic tanks (0.3 m of water; seed section 5.1 scaled down), single, 2- and
+// 3-level, and a block held still under water (Archimedes). Each runs the executable for 1 s of
+// simulated time and reads summary.json.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "run_helpers.hpp"
+
+namespace {
+const char* kTank = R"(end_time = 1.0
+[fluid]
+sound_speed = 15.0
+artificial_viscosity = 0.05
+gravity_ramp_time = 0.3
+%REGIONS%
+[[fluid.wall]]
+name = "tank"
+shape = "tank"
+min = [0.0, 0.0, 0.0]
+max = [0.3, 0.09, 0.4]
+condition = "no_slip"
+cell_size = %CELL%
+%EXTRA%
+[output]
+analysis = "hydrostatic"
+frame_interval = 0.5
+average_last = 0.2
+)";
+
+std::string region(const char* lo, const char* hi, double spacing, bool carve = false) {
+  return std::string("[[fluid.region]]\nmin = ") + lo + "\nmax = " + hi +
+         "\nspacing = " + std::to_string(spacing) + (carve ? "\ncarve_walls = true\n" : "\n");
+}
+
+std::string tank(const std::string& regions, double cell, const std::string& extra = "") {
+  std::string t = kTank;
+  t.replace(t.find("%REGIONS%"), 9, regions);
+  t.replace(t.find("%CELL%"), 6, std::to_string(cell));
+  t.replace(t.find("%EXTRA%"), 7, extra);
+  return t;
+}
+
+struct Figures {
+  int rc;
+  std::string summary;
+  double bottom, ke_final, ke_max;
+};
+
+Figures run_tank(const std::string& tag, const std::string& text) {
+  const std::string dir = std::string(FSI_BINARY_DIR) + "/fluid_test_hydro_" + tag;
+  const std::string path = dir + ".toml";
+  mps_test::write_text(path, text);
+  const auto r = mps_test::run_fluid(path + " --out " + dir, "hydro_" + tag);
+  Figures f{r.rc, mps_test::read_text(dir + "/summary.json"), 0, 0, 0};
+  f.bottom = mps_test::json_number(f.summary, "bottom_pressure_rel_error");
+  f.ke_final = mps_test::json_number(f.summary, "kinetic_energy_final_over_MgH");
+  f.ke_max = mps_test::json_number(f.summary, "kinetic_energy_max_over_MgH");
+  std::printf("%s: bottom pressure %+.4f, KE final/max %.3g / %.3g (x MgH)\n", tag.c_str(),
+              f.bottom, f.ke_final, f.ke_max);
+  return f;
+}
+
+void expect_settled(const Figures& f) {
+  ASSERT_EQ(f.rc, 0) << f.summary;  // no particle left the tank, no NaN
+  EXPECT_NE(f.summary.find("\"status\": \"ok\""), std::string::npos);
+  EXPECT_LT(std::fabs(f.bottom), 0.03);
+  EXPECT_LT(f.ke_final, 0.5 * f.ke_max);  // the kinetic energy decays
+  // The tank carries the water's weight (Eq. 41 summed over the tank's cells).
+  const double w = mps_test::json_number(f.summary, "water_weight_N");
+  const double fz = mps_test::json_array_item(f.summary, "tank", "force_avg_N", 2);
+  EXPECT_NEAR(-fz / w, 1.0, 0.02) << "tank force " << fz << " N, weight " << w << " N";
+}
+}  // namespace
+
+TEST(HydrostaticTank, SingleResolution) {
+  expect_settled(run_tank("single", tank(region("[0.0, 0.0, 0.0]", "[0.3, 0.09, 0.3]", 0.015),
+                                         0.015)));
+}
+
+TEST(HydrostaticTank, TwoLevels) {
+  // Fine (15 mm) in the upper centre, coarse (30 mm) elsewhere: ratio 2:1, cells of 30 mm.
+  expect_settled(run_tank("two", tank(region("[0.09, 0.0, 0.18]", "[0.21, 0.09, 0.3]", 0.015) +
+                                          region("[0.0, 0.0, 0.0]", "[0.3, 0.09, 0.3]", 0.03),
+                                      0.03)));
+}
+
+TEST(HydrostaticTank, ThreeLevels) {
+  // 15 / 22.5 / 30 mm as the seed's 10 / 15 / 20 mm (ratios 1.5:1 and 2:1).
+  expect_settled(
+      run_tank("three", tank(region("[0.12, 0.0, 0.21]", "[0.18, 0.09, 0.3]", 0.015) +
+                                 region("[0.075, 0.0, 0.165]", "[0.225, 0.09, 0.3]", 0.0225) +
+                                 region("[0.0, 0.0, 0.0]", "[0.3, 0.09, 0.3]", 0.03),
+                             0.03)));
+}
+
+TEST(HydrostaticTank, BlockHeldStillFeelsTheBuoyancy) {
+  const std::string block = R"([[fluid.wall]]
+name = "block"
+shape = "box"
+min = [0.09, 0.0, 0.09]
+max = [0.21, 0.09, 0.18]
+)";
+  const auto f = run_tank(
+      "block", tank(region("[0.0, 0.0, 0.0]", "[0.3, 0.09, 0.3]", 0.015, true), 0.015, block));
+  ASSERT_EQ(f.rc, 0) << f.summary;
+  const double b = mps_test::json_array_item(f.summary, "block", "force_avg_N", 2);
+  const double rgv = mps_test::json_number(f.summary.substr(f.summary.find("\"block\"")),
+                                           "rho_g_volume_N");
+  std::printf("block: buoyancy %.4f N, rho g V %.4f N (%+.2f %%)\n", b, rgv, 100 * (b / rgv - 1));
+  EXPECT_NEAR(b / rgv, 1.0, 0.02);
+}
