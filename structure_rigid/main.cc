@@ -21,7 +21,8 @@
 
 namespace {
 
-const char* kHelp = R"(usage: structure_rigid CASE.toml [--out DIR] [--set key=value ...] [--endpoint URL]
+const char* kHelp =
+    R"(usage: structure_rigid CASE.toml [--out DIR] [--set key=value ...] [--endpoint URL]
 
 A rigid body coupled to a fluid solver over ZeroMQ (interface/PROTOCOL.md). It connects to the
 fluid at --endpoint (default [coupling] endpoint), declares its voxelised interface cells, then
@@ -67,7 +68,8 @@ int body(int argc, char** argv) {
   const double shell = c.get_double("structure.shell_depth", 0.0);
   c.require(shell >= 0, "structure.shell_depth", "must be >= 0");
   const std::size_t nshapes = c.count("structure.shape");
-  if (nshapes == 0) throw InputError(c.path() + ": [structure] needs at least one [[structure.shape]]");
+  if (nshapes == 0)
+    throw InputError(c.path() + ": [structure] needs at least one [[structure.shape]]");
   std::vector<std::unique_ptr<rigid::Shape>> shapes;
   for (std::size_t i = 0; i < nshapes; ++i) shapes.push_back(rigid::read_shape(c, i));
   const auto endpoint = cl.opts.count("--endpoint") ? cl.opts.at("--endpoint") : std::string();
@@ -89,11 +91,12 @@ int body(int argc, char** argv) {
 
   make_output_dir(cl.out_dir);
   write_file_atomic(cl.out_dir + "/case.resolved.toml", c.resolved_toml());
-  std::fprintf(stderr,
-               "structure_rigid: %zu voxels of %g m (volume %.6g m^3, shapes %.6g m^3), mass %.6g kg, "
-               "%u interface nodes, %u cells\n",
-               vb.voxels.size(), h, vb.volume(), geometric_volume, mass.mass, vb.layout.node_count,
-               vb.layout.cell_count());
+  std::fprintf(
+      stderr,
+      "structure_rigid: %zu voxels of %g m (volume %.6g m^3, shapes %.6g m^3), mass %.6g kg, "
+      "%u interface nodes, %u cells\n",
+      vb.voxels.size(), h, vb.volume(), geometric_volume, mass.mass, vb.layout.node_count,
+      vb.layout.cell_count());
 
   // ---- handshake ----
   coupling::StructureEndpoint ep(settings, "structure_rigid", motion->max_substep(),

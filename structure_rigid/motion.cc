@@ -21,14 +21,16 @@ void Motion::nodes(const std::vector<double>& offsets, std::vector<double>& x,
   }
 }
 
-MassProperties mass_properties(const VoxelBody& body, double density, const Eigen::Vector3d& about) {
+MassProperties mass_properties(const VoxelBody& body, double density,
+                               const Eigen::Vector3d& about) {
   MassProperties m;
   const double h = body.h, mv = density * h * h * h;
   m.mass = mv * static_cast<double>(body.voxels.size());
   m.com = body.centroid();
   for (const auto& c : body.voxels) {
     const Eigen::Vector3d d = c - about;
-    m.inertia += mv * ((h * h / 6 + d.squaredNorm()) * Eigen::Matrix3d::Identity() - d * d.transpose());
+    m.inertia +=
+        mv * ((h * h / 6 + d.squaredNorm()) * Eigen::Matrix3d::Identity() - d * d.transpose());
   }
   return m;
 }
@@ -51,7 +53,9 @@ Eigen::Vector3d FreeMotion::acceleration(const Eigen::Vector3d& p, const Eigen::
 }
 
 void FreeMotion::advance(double, double dt, const Eigen::Vector3d& F, const Eigen::Vector3d& T) {
-  const long n = prm_.max_substep > 0 ? std::max(1L, static_cast<long>(std::ceil(dt / prm_.max_substep - 1e-9))) : 1;
+  const long n = prm_.max_substep > 0
+                     ? std::max(1L, static_cast<long>(std::ceil(dt / prm_.max_substep - 1e-9)))
+                     : 1;
   const double h = dt / static_cast<double>(n);
   std::vector<int> free_r;
   for (int d = 0; d < 3; ++d)
@@ -108,7 +112,8 @@ void PrescribedMotion::set(double t) {
   w_ = prm_.rotation_amplitude * om * co * prm_.axis;
 }
 
-void PrescribedMotion::advance(double t, double dt, const Eigen::Vector3d&, const Eigen::Vector3d&) {
+void PrescribedMotion::advance(double t, double dt, const Eigen::Vector3d&,
+                               const Eigen::Vector3d&) {
   set(t + dt);
 }
 
@@ -139,8 +144,8 @@ void parse_dofs(const CaseFile& c, const std::string& text, bool t[3], bool r[3]
 }  // namespace
 
 std::unique_ptr<Motion> read_motion(const CaseFile& c, const VoxelBody& body,
-                                    const Eigen::Vector3d& gravity,
-                                    MassProperties* mass_out, Eigen::Vector3d* point_out) {
+                                    const Eigen::Vector3d& gravity, MassProperties* mass_out,
+                                    Eigen::Vector3d* point_out) {
   const std::string kind = c.get_string("structure.motion", "free");
   const bool pivot = c.has("structure.pivot");
   const Eigen::Vector3d point = pivot ? vec3(c.get_vector("structure.pivot", 3)) : body.centroid();
@@ -162,8 +167,10 @@ std::unique_ptr<Motion> read_motion(const CaseFile& c, const VoxelBody& body,
     c.require(p.damping.minCoeff() >= 0, "structure.damping", "must be >= 0");
     // A spring sets a time scale: 50 substeps per period keep velocity Verlet well resolved.
     const double kmax = p.stiffness.maxCoeff();
-    const double fallback = kmax > 0 ? 2 * 3.14159265358979323846 * std::sqrt(p.mass.mass / kmax) / 50 : 0;
-    p.max_substep = c.has("structure.max_substep") ? c.get_positive("structure.max_substep") : fallback;
+    const double fallback =
+        kmax > 0 ? 2 * 3.14159265358979323846 * std::sqrt(p.mass.mass / kmax) / 50 : 0;
+    p.max_substep =
+        c.has("structure.max_substep") ? c.get_positive("structure.max_substep") : fallback;
     *mass_out = p.mass;
     return std::make_unique<FreeMotion>(p);
   }

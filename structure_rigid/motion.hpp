@@ -38,7 +38,8 @@ class Motion {
   /// Rotation angle from the initial orientation, rad.
   double angle() const { return 2 * std::atan2(q_.vec().norm(), std::abs(q_.w())); }
   /// Positions and velocities (3N) of nodes with body-frame offsets `offsets` (3N).
-  void nodes(const std::vector<double>& offsets, std::vector<double>& x, std::vector<double>& v) const;
+  void nodes(const std::vector<double>& offsets, std::vector<double>& x,
+             std::vector<double>& v) const;
 
  protected:
   Eigen::Vector3d p_ = Eigen::Vector3d::Zero(), vp_ = Eigen::Vector3d::Zero(),
@@ -56,9 +57,9 @@ struct MassProperties {
 MassProperties mass_properties(const VoxelBody& body, double density, const Eigen::Vector3d& about);
 
 struct FreeMotionParams {
-  MassProperties mass;                  // inertia about `point`
-  Eigen::Vector3d point;                // reference point: centre of mass or pivot
-  bool pivot = false;                   // true: rotation about a fixed pivot, no translation
+  MassProperties mass;    // inertia about `point`
+  Eigen::Vector3d point;  // reference point: centre of mass or pivot
+  bool pivot = false;     // true: rotation about a fixed pivot, no translation
   Eigen::Vector3d gravity{0, 0, -9.8};
   bool free_translation[3] = {false, false, false};
   bool free_rotation[3] = {false, false, false};
@@ -105,7 +106,7 @@ class PrescribedMotion : public Motion {
 
 /// Reads structure.motion and its keys; `gravity` from the case, lengths already scaled.
 std::unique_ptr<Motion> read_motion(const CaseFile& c, const VoxelBody& body,
-                                    const Eigen::Vector3d& gravity,
-                                    MassProperties* mass_out, Eigen::Vector3d* point_out);
+                                    const Eigen::Vector3d& gravity, MassProperties* mass_out,
+                                    Eigen::Vector3d* point_out);
 
 }  // namespace fsi::rigid

@@ -21,7 +21,8 @@ std::unique_ptr<Shape> read_shape(const CaseFile& c, std::size_t index) {
     const double r = c.get_positive(key + ".radius");
     const double l = c.get_positive(key + ".length");
     const std::string axis = c.get_string(key + ".axis", "z");
-    c.require(axis == "x" || axis == "y" || axis == "z", key + ".axis", "must be \"x\", \"y\" or \"z\"");
+    c.require(axis == "x" || axis == "y" || axis == "z", key + ".axis",
+              "must be \"x\", \"y\" or \"z\"");
     return std::make_unique<Cylinder>(vec("center"), r, l, axis[0] - 'x');
   }
   c.require(false, key + ".type", "unknown shape (box, cylinder)");

@@ -18,7 +18,7 @@ class Shape {
   virtual bool contains(const Eigen::Vector3d& p) const = 0;
   virtual Eigen::Vector3d lower() const = 0;  // axis-aligned bounds
   virtual Eigen::Vector3d upper() const = 0;
-  virtual double volume() const = 0;           // exact, m^3
+  virtual double volume() const = 0;  // exact, m^3
 };
 
 /// type = "box": center = [x, y, z], size = [lx, ly, lz] (m).

@@ -14,12 +14,14 @@ Eigen::Vector3d VoxelBody::centroid() const {
   return s / static_cast<double>(voxels.size());
 }
 
-VoxelBody voxelise(const std::vector<std::unique_ptr<Shape>>& shapes, double h, double shell_depth) {
+VoxelBody voxelise(const std::vector<std::unique_ptr<Shape>>& shapes, double h,
+                   double shell_depth) {
   if (shapes.empty()) throw InputError("structure: no [[structure.shape]] to voxelise");
   Eigen::Vector3d lo = shapes[0]->lower(), hi = shapes[0]->upper();
   for (const auto& s : shapes) lo = lo.cwiseMin(s->lower()), hi = hi.cwiseMax(s->upper());
   long n[3];
-  for (int d = 0; d < 3; ++d) n[d] = std::max(1L, static_cast<long>(std::ceil((hi[d] - lo[d]) / h - 1e-9)));
+  for (int d = 0; d < 3; ++d)
+    n[d] = std::max(1L, static_cast<long>(std::ceil((hi[d] - lo[d]) / h - 1e-9)));
   const double cells = double(n[0]) * double(n[1]) * double(n[2]);
   if (cells > 2e8)
     throw InputError("structure.cell_size = " + std::to_string(h) + " gives " +
@@ -61,9 +63,11 @@ VoxelBody voxelise(const std::vector<std::unique_ptr<Shape>>& shapes, double h, 
           if (dist[r] < 0) dist[r] = dist[q] + 1, queue.push_back(r);
         }
   }
-  const int layers = shell_depth > 0 ? std::max(1, static_cast<int>(std::ceil(shell_depth / h - 1e-9)))
-                                     : std::numeric_limits<int>::max();
-  std::vector<std::int64_t> node_id(static_cast<std::size_t>((n[0] + 1) * (n[1] + 1) * (n[2] + 1)), -1);
+  const int layers = shell_depth > 0
+                         ? std::max(1, static_cast<int>(std::ceil(shell_depth / h - 1e-9)))
+                         : std::numeric_limits<int>::max();
+  std::vector<std::int64_t> node_id(static_cast<std::size_t>((n[0] + 1) * (n[1] + 1) * (n[2] + 1)),
+                                    -1);
   auto node = [&](long i, long j, long k) -> std::uint32_t {
     const long key = (k * (n[1] + 1) + j) * (n[0] + 1) + i;
     if (node_id[key] < 0) {

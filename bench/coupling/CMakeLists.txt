@@ -1,5 +1,6 @@
 # bench_coupling: round trip of one exchange (3,200 and 30,000 nodes, tcp:// and ipc://).
 #   build/bin/bench_coupling --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 add_executable(bench_coupling bench_coupling.cc)
-target_link_libraries(bench_coupling PRIVATE fsi_coupling benchmark::benchmark)
+target_link_libraries(bench_coupling PRIVATE fsi_coupling benchmark::benchmark PkgConfig::ZMQ)
+target_include_directories(bench_coupling SYSTEM PRIVATE ${CPPZMQ_INCLUDE_DIR})
 fsi_warnings(bench_coupling)

@@ -2,13 +2,16 @@
 // the fluid answers with nodal forces (StructureEndpoint::send_state + receive_forces against a
 // FluidEndpoint in another thread that answers at once), over tcp:// (127.0.0.1) and ipc://.
 // This is the coupling's own cost per exchange: fluid work is zero here. Issue 5's target is
-// under 200 us for 3,200 interface nodes.
+// under 200 us for 3,200 interface nodes. BM_RawZmq* measure the same traffic between bare ZeroMQ
+// sockets in the same run: the difference is what the protocol layer costs.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <zmq.hpp>
 
 #include "fsi/coupling/fluid_endpoint.hpp"
 #include "fsi/coupling/structure_endpoint.hpp"
@@ -55,11 +58,47 @@ void round_trip(benchmark::State& state, bool tcp) {
   state.counters["nodes"] = n;
 }
 
+// The floor: the same two messages (state out, forces back) between two bare ZeroMQ PAIR
+// sockets, no protocol, no checks, no copies into solver arrays.
+void raw_round_trip(benchmark::State& state, bool tcp) {
+  static int counter = 5;
+  const std::size_t n = static_cast<std::size_t>(state.range(0));
+  const std::string ep = endpoint(tcp, counter++);
+  zmq::context_t c1(1), c2(1);
+  std::thread peer([&] {
+    zmq::socket_t s(c2, zmq::socket_type::pair);
+    s.bind(ep);
+    std::vector<unsigned char> forces(56 + 24 * n);
+    for (;;) {
+      zmq::message_t m;
+      (void)s.recv(m);
+      if (m.size() == 1) break;
+      s.send(zmq::buffer(forces), zmq::send_flags::none);
+    }
+  });
+  zmq::socket_t s(c1, zmq::socket_type::pair);
+  s.connect(ep);
+  std::vector<unsigned char> st(56 + 48 * n);
+  for (auto _ : state) {
+    s.send(zmq::buffer(st), zmq::send_flags::none);
+    zmq::message_t m;
+    (void)s.recv(m);
+  }
+  s.send(zmq::buffer("x", 1), zmq::send_flags::none);
+  peer.join();
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) *
+                          static_cast<std::int64_t>(72 * n));
+}
+
 void BM_RoundTripTcp(benchmark::State& state) { round_trip(state, true); }
 void BM_RoundTripIpc(benchmark::State& state) { round_trip(state, false); }
+void BM_RawZmqTcp(benchmark::State& state) { raw_round_trip(state, true); }
+void BM_RawZmqIpc(benchmark::State& state) { raw_round_trip(state, false); }
 
 }  // namespace
 
 BENCHMARK(BM_RoundTripTcp)->Arg(3200)->Arg(30000)->UseRealTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RoundTripIpc)->Arg(3200)->Arg(30000)->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RawZmqTcp)->Arg(3200)->Arg(30000)->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RawZmqIpc)->Arg(3200)->Arg(30000)->UseRealTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

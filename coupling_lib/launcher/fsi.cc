@@ -25,7 +25,8 @@
 
 namespace {
 
-const char* kHelp = R"(usage: fsi run CASE.toml [--out DIR] [--set key=value ...] [--transport ipc|tcp]
+const char* kHelp =
+    R"(usage: fsi run CASE.toml [--out DIR] [--set key=value ...] [--transport ipc|tcp]
                 [--endpoint URL]
 
 Starts the processes a scene needs and watches them:
@@ -73,8 +74,8 @@ std::string find_exe(const std::string& dir, const std::string& name, const char
   }
   std::string path = dir + "/" + name;
   if (access(path.c_str(), X_OK) != 0)
-    throw fsi::InputError(name + " not found beside fsi (" + path + "): build it (-DFSI_PARTS) or set " +
-                          env);
+    throw fsi::InputError(name + " not found beside fsi (" + path +
+                          "): build it (-DFSI_PARTS) or set " + env);
   return path;
 }
 
@@ -138,8 +139,8 @@ int run(int argc, char** argv) {
   const std::string fluid_exe = find_exe(dir, "fluid_mps", "FSI_FLUID_EXE");
   std::string structure_exe;
   if (!solver.empty())
-    structure_exe = find_exe(dir, solver == "fem" ? "structure_fem" : "structure_rigid",
-                             "FSI_STRUCTURE_EXE");
+    structure_exe =
+        find_exe(dir, solver == "fem" ? "structure_fem" : "structure_rigid", "FSI_STRUCTURE_EXE");
 
   std::string endpoint;
   bool ipc_file = false;
@@ -201,7 +202,8 @@ int run(int argc, char** argv) {
     }
     bool all_done = true;
     for (auto* ch : children) {
-      if (ch->running() && ch->poll_exit() && ch->exit_code() != 0 && failure.empty() && !forwarded) {
+      if (ch->running() && ch->poll_exit() && ch->exit_code() != 0 && failure.empty() &&
+          !forwarded) {
         failure = ch->label() + " (" + (ch == children[0] ? fluid_exe : structure_exe) + ") " +
                   ch->describe();
         bool others = false;
@@ -247,7 +249,8 @@ int body(int argc, char** argv) {
     return 0;
   }
   if (argc < 2 || std::string(argv[1]) != "run")
-    throw fsi::InputError("usage: fsi run CASE.toml [--out DIR] [--set key=value ...] (see --help)");
+    throw fsi::InputError(
+        "usage: fsi run CASE.toml [--out DIR] [--set key=value ...] (see --help)");
   return run(argc - 1, argv + 1);
 }
 

@@ -17,7 +17,8 @@ namespace fsi::launcher {
 ChildProcess::ChildProcess(std::string label, const std::vector<std::string>& argv)
     : label_(std::move(label)) {
   int out[2], err[2];
-  if (pipe(out) != 0 || pipe(err) != 0) throw RunError(std::string("pipe: ") + std::strerror(errno));
+  if (pipe(out) != 0 || pipe(err) != 0)
+    throw RunError(std::string("pipe: ") + std::strerror(errno));
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
@@ -61,7 +62,8 @@ void ChildProcess::flush(std::string& buf, bool to_stderr, bool all) {
   for (;;) {
     std::size_t nl = buf.find_first_of("\n\r", start);
     if (nl == std::string::npos) break;
-    if (nl > start) std::fprintf(f, "[%s] %.*s\n", label_.c_str(), int(nl - start), buf.data() + start);
+    if (nl > start)
+      std::fprintf(f, "[%s] %.*s\n", label_.c_str(), int(nl - start), buf.data() + start);
     start = nl + 1;
   }
   buf.erase(0, start);
@@ -131,7 +133,8 @@ void ChildProcess::signal(int sig) {
 
 std::string ChildProcess::describe() const {
   if (running_) return "is running";
-  if (signal_) return "was killed by signal " + std::to_string(signal_) + " (" + strsignal(signal_) + ")";
+  if (signal_)
+    return "was killed by signal " + std::to_string(signal_) + " (" + strsignal(signal_) + ")";
   return "exited with status " + std::to_string(code_);
 }
 

@@ -4,7 +4,11 @@
 
 namespace mps {
 
-void GhostCells::add(double cx, double cy, double cz, double vol, std::int32_t wall_id) {
+void GhostCells::add(double cx, double cy, double cz, double vol, std::int32_t wall_id,
+                     double nxc, double nyc, double nzc) {
+  nx.push_back(nxc);
+  ny.push_back(nyc);
+  nz.push_back(nzc);
   x.push_back(cx);
   y.push_back(cy);
   z.push_back(cz);
@@ -18,7 +22,7 @@ void GhostCells::add(double cx, double cy, double cz, double vol, std::int32_t w
 
 void GhostCells::append(const GhostCells& o, std::int32_t wall_offset) {
   for (std::size_t c = 0; c < o.size(); ++c) {
-    add(o.x[c], o.y[c], o.z[c], o.volume[c], o.wall[c] + wall_offset);
+    add(o.x[c], o.y[c], o.z[c], o.volume[c], o.wall[c] + wall_offset, o.nx[c], o.ny[c], o.nz[c]);
     vx.back() = o.vx[c];
     vy.back() = o.vy[c];
     vz.back() = o.vz[c];

@@ -16,8 +16,12 @@ double tet_volume(const double* a, const double* b, const double* c, const doubl
 }
 }  // namespace
 
-HexBody::HexBody(std::vector<double> nodes, std::vector<std::uint32_t> hexes)
-    : x_(std::move(nodes)), v_(x_.size(), 0.0), hex_(std::move(hexes)) {
+HexBody::HexBody(std::vector<double> nodes, std::vector<std::uint32_t> hexes,
+                 std::vector<double> normals)
+    : x_(std::move(nodes)), v_(x_.size(), 0.0), hex_(std::move(hexes)),
+      normals_(std::move(normals)) {
+  if (!normals_.empty() && normals_.size() != hex_.size() / 8 * 3)
+    throw std::invalid_argument("cell normals are not M x 3");
   if (x_.size() % 3 != 0) throw std::invalid_argument("node positions are not N x 3");
   if (hex_.size() % 8 != 0) throw std::invalid_argument("cell list is not M x 8 node ids");
   for (auto id : hex_)
@@ -65,6 +69,10 @@ void HexBody::fill_cells(GhostCells& cells, std::size_t first, std::int32_t wall
     cells.volume[c] = vol;
     cells.l[c] = std::cbrt(vol);
     cells.wall[c] = wall;
+    const bool has = !normals_.empty();
+    cells.nx[c] = has ? normals_[3 * h] : 0.0;
+    cells.ny[c] = has ? normals_[3 * h + 1] : 0.0;
+    cells.nz[c] = has ? normals_[3 * h + 2] : 0.0;
   }
 }
 

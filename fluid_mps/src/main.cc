@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -106,6 +107,9 @@ int run(int argc, char** argv) {
       const std::string k = "output.reference[" + std::to_string(r) + "]";
       std::string file = cf.get_string(k + ".file");
       if (file.empty() || file[0] != '/') file = dir_of(cf.path()) + "/" + file;
+      std::error_code ec;
+      const auto canon = std::filesystem::weakly_canonical(std::filesystem::absolute(file), ec);
+      if (!ec) file = canon.string();
       try {
         dam->add_reference(cf.get_string(k + ".name"), file);
       } catch (const fsi::InputError& e) {

@@ -90,9 +90,11 @@ Scene build_scene(const fsi::CaseFile& cf) {
   cf.require(prm.artificial_viscosity >= 0.0 && prm.artificial_viscosity < 1.0,
              "fluid.artificial_viscosity", "must lie in [0, 1)");
   const std::string wp = cf.get_string("fluid.wall_pressure", "hydrostatic");
-  cf.require(wp == "hydrostatic" || wp == "particle", "fluid.wall_pressure",
-             "choose \"hydrostatic\" or \"particle\" (Eq. 35 as printed)");
-  prm.wall_pressure_hydrostatic = wp == "hydrostatic";
+  cf.require(wp == "mirror" || wp == "hydrostatic" || wp == "particle", "fluid.wall_pressure",
+             "choose \"mirror\", \"hydrostatic\" or \"particle\" (Eq. 35 as printed)");
+  prm.wall_pressure = wp == "mirror"        ? SolverParams::WallPressure::Mirror
+                      : wp == "hydrostatic" ? SolverParams::WallPressure::Hydrostatic
+                                            : SolverParams::WallPressure::Particle;
   const std::string grad = cf.get_string("fluid.pressure_gradient", "sum");
   cf.require(grad == "sum" || grad == "min_shift", "fluid.pressure_gradient",
              "choose \"sum\" (Eq. 6) or \"min_shift\"");
@@ -256,8 +258,18 @@ Scene build_scene(const fsi::CaseFile& cf) {
     std::vector<double> nodes;
     std::vector<std::uint32_t> hexes;
     box_hexahedra(mb.lo, mb.size, n, nodes, hexes);
+    // The box's face normals for the mirror wall pressure (constant under translation).
+    std::vector<double> normals;
+    const Vec3 hi{mb.lo[0] + mb.size[0], mb.lo[1] + mb.size[1], mb.lo[2] + mb.size[2]};
+    for (std::size_t h = 0; h < hexes.size(); h += 8) {
+      Vec3 c{0, 0, 0};
+      for (int q = 0; q < 8; ++q)
+        for (int a = 0; a < 3; ++a) c[a] += 0.125 * nodes[3 * hexes[h + q] + a];
+      const auto nrm = box_face_normal(mb.lo, hi, c);
+      normals.insert(normals.end(), nrm.begin(), nrm.end());
+    }
     mb.motion.x0 = nodes;
-    mb.motion.body = sc.solver->add_hex_body(mb.name, mb.no_slip, nodes, hexes);
+    mb.motion.body = sc.solver->add_hex_body(mb.name, mb.no_slip, nodes, hexes, normals);
     sc.motions.push_back(mb.motion);
   }
   sc.wall_volume.assign(sc.solver->walls().size(), 0.0);

@@ -12,9 +12,11 @@ std::string fmt(const Vec3& v) {
   s << "[" << v[0] << ", " << v[1] << ", " << v[2] << "]";
   return s.str();
 }
-// Fills [lo, lo + size] with n_a = round(size_a / cell) cells per axis.
+// Fills [lo, lo + size] with n_a = round(size_a / cell) cells per axis; normal(p) gives each
+// cell's wetted-surface normal.
+template <class N>
 void fill_box(const Vec3& lo, const Vec3& size, double cell, std::int32_t wall_id,
-              GhostCells& out) {
+              GhostCells& out, N&& normal) {
   int n[3];
   double h[3];
   for (int a = 0; a < 3; ++a) {
@@ -25,9 +27,13 @@ void fill_box(const Vec3& lo, const Vec3& size, double cell, std::int32_t wall_i
   for (int k = 0; k < n[2]; ++k)
     for (int j = 0; j < n[1]; ++j)
       for (int i = 0; i < n[0]; ++i)
-        out.add(lo[0] + (i + 0.5) * h[0], lo[1] + (j + 0.5) * h[1], lo[2] + (k + 0.5) * h[2], vol,
-                wall_id);
+      {
+        const Vec3 p{lo[0] + (i + 0.5) * h[0], lo[1] + (j + 0.5) * h[1], lo[2] + (k + 0.5) * h[2]};
+        const Vec3 n = normal(p);
+        out.add(p[0], p[1], p[2], vol, wall_id, n[0], n[1], n[2]);
+      }
 }
+
 // Strict interior overlap of two boxes (touching faces do not count).
 bool boxes_overlap(const Vec3& alo, const Vec3& ahi, const Vec3& blo, const Vec3& bhi) {
   const double eps = 1e-9;
@@ -37,8 +43,20 @@ bool boxes_overlap(const Vec3& alo, const Vec3& ahi, const Vec3& blo, const Vec3
 }
 }  // namespace
 
+Vec3 box_face_normal(const Vec3& lo, const Vec3& hi, const Vec3& p) {
+  double best = 1e300;
+  Vec3 n{0, 0, 0};
+  for (int a = 0; a < 3; ++a) {
+    if (p[a] - lo[a] < best) best = p[a] - lo[a], n = {0, 0, 0}, n[a] = -1;
+    if (hi[a] - p[a] < best) best = hi[a] - p[a], n = {0, 0, 0}, n[a] = 1;
+  }
+  return n;
+}
+
 void BoxShape::voxelise(double cell, std::int32_t wall_id, GhostCells& out) const {
-  fill_box(lo_, size_, cell, wall_id, out);
+  const Vec3 hi{lo_[0] + size_[0], lo_[1] + size_[1], lo_[2] + size_[2]};
+  fill_box(lo_, size_, cell, wall_id, out,
+           [&](const Vec3& p) { return box_face_normal(lo_, hi, p); });
 }
 bool BoxShape::overlaps_cube(const Vec3& p, double half) const {
   const Vec3 clo{p[0] - half, p[1] - half, p[2] - half}, chi{p[0] + half, p[1] + half, p[2] + half};
@@ -53,14 +71,26 @@ void TankShape::voxelise(double cell, std::int32_t wall_id, GhostCells& out) con
   const int nt = std::max(1, static_cast<int>(std::ceil(t_ / cell - 1e-9)));
   const double t = nt * cell;
   const Vec3 hi{lo_[0] + size_[0], lo_[1] + size_[1], lo_[2] + size_[2]};
+  // Normal: towards the nearest point of the water box (diagonal at edges and corners).
+  auto normal = [&](const Vec3& p) {
+    Vec3 d;
+    double len2 = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double top = a == 2 ? 1e300 : hi[a];
+      d[a] = std::min(std::max(p[a], lo_[a]), top) - p[a];
+      len2 += d[a] * d[a];
+    }
+    const double len = std::sqrt(len2);
+    return len > 0 ? Vec3{d[0] / len, d[1] / len, d[2] / len} : Vec3{0, 0, 0};
+  };
   // Floor: under the inner box and under the side walls.
   fill_box({lo_[0] - t, lo_[1] - t, lo_[2] - t}, {size_[0] + 2 * t, size_[1] + 2 * t, t}, cell,
-           wall_id, out);
+           wall_id, out, normal);
   // Side walls x-, x+ (full y extent including corners), then y-, y+ (between them).
-  fill_box({lo_[0] - t, lo_[1] - t, lo_[2]}, {t, size_[1] + 2 * t, size_[2]}, cell, wall_id, out);
-  fill_box({hi[0], lo_[1] - t, lo_[2]}, {t, size_[1] + 2 * t, size_[2]}, cell, wall_id, out);
-  fill_box({lo_[0], lo_[1] - t, lo_[2]}, {size_[0], t, size_[2]}, cell, wall_id, out);
-  fill_box({lo_[0], hi[1], lo_[2]}, {size_[0], t, size_[2]}, cell, wall_id, out);
+  fill_box({lo_[0] - t, lo_[1] - t, lo_[2]}, {t, size_[1] + 2 * t, size_[2]}, cell, wall_id, out, normal);
+  fill_box({hi[0], lo_[1] - t, lo_[2]}, {t, size_[1] + 2 * t, size_[2]}, cell, wall_id, out, normal);
+  fill_box({lo_[0], lo_[1] - t, lo_[2]}, {size_[0], t, size_[2]}, cell, wall_id, out, normal);
+  fill_box({lo_[0], hi[1], lo_[2]}, {size_[0], t, size_[2]}, cell, wall_id, out, normal);
 }
 bool TankShape::overlaps_cube(const Vec3& p, double half) const {
   // Inside the inner box (open to the top) means no overlap.
@@ -96,7 +126,16 @@ void CylinderShape::voxelise(double cell, std::int32_t wall_id, GhostCells& out)
         p[a] = base_[a] + (q + 0.5) * hl;
         p[b] = base_[b] + u;
         p[c] = base_[c] + v;
-        out.add(p[0], p[1], p[2], vol, wall_id);
+        // Normal of the nearest surface: the mantle (radial) or an end face (axial).
+        Vec3 n{0, 0, 0};
+        const double rr = std::sqrt(u * u + v * v), s0 = (q + 0.5) * hl, s1 = len_ - s0;
+        if (r_ - rr <= std::min(s0, s1) && rr > 0) {
+          n[b] = u / rr;
+          n[c] = v / rr;
+        } else {
+          n[a] = s0 < s1 ? -1.0 : 1.0;
+        }
+        out.add(p[0], p[1], p[2], vol, wall_id, n[0], n[1], n[2]);
       }
 }
 bool CylinderShape::overlaps_cube(const Vec3& p, double half) const {

@@ -107,9 +107,9 @@ Solver::Solver(const SolverParams& params, Particles particles, std::vector<Wall
 }
 
 int Solver::add_hex_body(const std::string& name, bool no_slip, std::vector<double> nodes,
-                         std::vector<std::uint32_t> hexes) {
+                         std::vector<std::uint32_t> hexes, std::vector<double> normals) {
   Body b;
-  b.hex = std::make_unique<HexBody>(std::move(nodes), std::move(hexes));
+  b.hex = std::make_unique<HexBody>(std::move(nodes), std::move(hexes), std::move(normals));
   b.wall = static_cast<int>(walls_.size());
   walls_.push_back({name, no_slip, true});
   b.first = cells_.size();
@@ -371,7 +371,8 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
   const double k = prm_.radius_factor, rho = prm_.density;
   const Vec3 g = gravity_now();
   const int nt = omp_get_max_threads();
-  const bool hydro = prm_.wall_pressure_hydrostatic, clamp = prm_.clamp_negative_pressure;
+  const auto mode = prm_.wall_pressure;
+  const bool clamp = prm_.clamp_negative_pressure;
 #pragma omp parallel num_threads(nt)
   {
     double* tf = thread_force_[omp_get_thread_num()].data();
@@ -424,15 +425,22 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
       for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
         const std::int32_t c = fw_.idx[q];
         double cx = 0, cy = 0, cz = 0;
+        const double ncx = cells_.nx[c], ncy = cells_.ny[c], ncz = cells_.nz[c];
+        const double gn = g[0] * ncx + g[1] * ncy + g[2] * ncz;
+        const bool mirror = mode == SolverParams::WallPressure::Mirror &&
+                            (ncx != 0.0 || ncy != 0.0 || ncz != 0.0);
+        const bool particle = mode == SolverParams::WallPressure::Particle;
         for_each_wall_point(prm_, cells_.x[c] - xi, cells_.y[c] - yi, cells_.z[c] - zi, li, rei,
                             rfloor, inv_vi, cells_.l[c], cells_.volume[c],
                             [&](double ex, double ey, double ez, double inv_r2, double w,
                                 double ox, double oy, double oz) {
-                              // Offset of the integration point from the particle (hydrostatic
-                              // wall pressure) or from the cell centre (Eq. 36 only).
-                              const double hx = hydro ? ex : ox, hy = hydro ? ey : oy,
-                                           hz = hydro ? ez : oz;
-                              double pc = pw + rho * (g[0] * hx + g[1] * hy + g[2] * hz);
+                              double pc;
+                              if (mirror)
+                                pc = pw + rho * gn * (ncx * ex + ncy * ey + ncz * ez);
+                              else if (particle)
+                                pc = pw + rho * (g[0] * ox + g[1] * oy + g[2] * oz);
+                              else
+                                pc = pw + rho * (g[0] * ex + g[1] * ey + g[2] * ez);
                               if (clamp && pc < 0.0) pc = 0.0;
                               const double f = (pi + pc) * w * inv_r2;
                               cx += f * ex, cy += f * ey, cz += f * ez;

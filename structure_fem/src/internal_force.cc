@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "stress_kernels.hpp"
+
 namespace fsi::fem {
 
 double FeMesh::volume() const {
@@ -41,15 +43,16 @@ void for_each_gauss_point(const FeMesh& m, const double* u, Op&& op) {
   }
 }
 
-template <int NPC>
+// Stress is any callable (H, P): the inline kernels, or the virtual Material as a fallback.
+template <int NPC, class Stress>
 struct ForceOp {
-  const Material& mat;
+  Stress stress;
   double* f;
   double fe[NPC * 3];
   void begin_cell(std::size_t, const std::uint32_t*) { std::fill(fe, fe + NPC * 3, 0.0); }
   void gauss_point(const double* H, const double* g, double jxw) {
     double P[9];
-    mat.first_piola(H, P);
+    stress(H, P);
     for (int k = 0; k < 9; ++k) P[k] *= jxw;
     for (int a = 0; a < NPC; ++a)
       for (int i = 0; i < 3; ++i)
@@ -60,6 +63,11 @@ struct ForceOp {
     for (int a = 0; a < NPC; ++a)
       for (int d = 0; d < 3; ++d) f[3 * nodes[a] + d] += fe[3 * a + d];
   }
+};
+
+struct VirtualStress {
+  const Material* m;
+  void operator()(const double* H, double* P) const { m->first_piola(H, P); }
 };
 
 struct EnergyOp {
@@ -104,16 +112,13 @@ struct VonMisesOp {
   void end_cell(std::size_t c, const std::uint32_t*) { vm[c] = w > 0 ? acc / w : 0.0; }
 };
 
-template <class Op>
-void dispatch(const FeMesh& m, const double* u, Op& op);
-
-template <template <int> class OpT>
-void dispatch_force(const FeMesh& m, const Material& mat, const double* u, double* f) {
+template <class Stress>
+void force_loop(const FeMesh& m, const Stress& stress, const double* u, double* f) {
   if (m.nodes_per_cell == 8) {
-    OpT<8> op{mat, f, {}};
+    ForceOp<8, Stress> op{stress, f, {}};
     for_each_gauss_point<8>(m, u, op);
   } else {
-    OpT<27> op{mat, f, {}};
+    ForceOp<27, Stress> op{stress, f, {}};
     for_each_gauss_point<27>(m, u, op);
   }
 }
@@ -130,7 +135,13 @@ void dispatch(const FeMesh& m, const double* u, Op& op) {
 
 void internal_force(const FeMesh& mesh, const Material& material, const double* u, double* f) {
   std::fill(f, f + 3 * mesh.n_nodes, 0.0);
-  dispatch_force<ForceOp>(mesh, material, u, f);
+  // The two built-in models run their inline kernels; any other through the virtual call.
+  if (dynamic_cast<const SaintVenantKirchhoff*>(&material))
+    force_loop(mesh, kernels::SvkStress{material.lambda(), material.mu()}, u, f);
+  else if (dynamic_cast<const LinearElastic*>(&material))
+    force_loop(mesh, kernels::LinearStress{material.lambda(), material.mu()}, u, f);
+  else
+    force_loop(mesh, VirtualStress{&material}, u, f);
 }
 
 double strain_energy(const FeMesh& mesh, const Material& material, const double* u) {

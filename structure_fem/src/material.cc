@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "fsi/error.hpp"
+#include "stress_kernels.hpp"
 
 namespace fsi::fem {
 
@@ -18,10 +19,7 @@ Material::Material(double youngs_modulus, double poisson_ratio)
 // ---- linear elastic ----
 
 void LinearElastic::first_piola(const double* H, double* P) const {
-  const double tr = H[0] + H[4] + H[8];
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) P[3 * i + j] = mu_ * (H[3 * i + j] + H[3 * j + i]);
-  for (int i = 0; i < 3; ++i) P[4 * i] += lambda_ * tr;
+  kernels::LinearStress{lambda_, mu_}(H, P);
 }
 
 double LinearElastic::energy_density(const double* H) const {
@@ -58,15 +56,7 @@ void svk_stress(const double* H, double lambda, double mu, double* E, double* S)
 }  // namespace
 
 void SaintVenantKirchhoff::first_piola(const double* H, double* P) const {
-  double E[9], S[9];
-  svk_stress(H, lambda_, mu_, E, S);
-  for (int i = 0; i < 3; ++i)
-    for (int J = 0; J < 3; ++J) {
-      // P = F S = S + H S
-      double p = S[3 * i + J];
-      for (int M = 0; M < 3; ++M) p += H[3 * i + M] * S[3 * M + J];
-      P[3 * i + J] = p;
-    }
+  kernels::SvkStress{lambda_, mu_}(H, P);
 }
 
 double SaintVenantKirchhoff::energy_density(const double* H) const {

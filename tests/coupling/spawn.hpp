@@ -24,8 +24,12 @@ inline double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-inline std::string bin(const std::string& name) { return std::string(FSI_BINARY_DIR) + "/bin/" + name; }
-inline std::string source(const std::string& rel) { return std::string(FSI_SOURCE_DIR) + "/" + rel; }
+inline std::string bin(const std::string& name) {
+  return std::string(FSI_BINARY_DIR) + "/bin/" + name;
+}
+inline std::string source(const std::string& rel) {
+  return std::string(FSI_SOURCE_DIR) + "/" + rel;
+}
 
 /// A fresh output folder under the build tree.
 inline std::string out_dir(const std::string& name) {

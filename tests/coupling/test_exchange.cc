@@ -23,7 +23,8 @@ void expect_traces_mirror(const std::string& a_path, const std::string& b_path, 
     ASSERT_EQ(fa.size(), 7u);
     ASSERT_EQ(fb.size(), 7u);
     EXPECT_NE(fa[0], fb[0]) << "line " << i;  // sent <-> received
-    for (int k = 1; k < 7; ++k) EXPECT_EQ(fa[k], fb[k]) << "line " << i << ": " << a[i] << " | " << b[i];
+    for (int k = 1; k < 7; ++k)
+      EXPECT_EQ(fa[k], fb[k]) << "line " << i << ": " << a[i] << " | " << b[i];
     if (fa[1] == "state") {
       EXPECT_EQ(std::stoi(fa[2]), states) << "states in order";
       ++states;
@@ -90,7 +91,8 @@ TEST(ExchangeWindows, FreeFallIsExactAcrossAdaptiveStepsWindowsAndSubsteps) {
   EXPECT_EQ(json_number(s, "final_point", 0), 0.0);  // x is not free
   const std::string f = slurp(p.fluid_out() + "/summary.json");
   const double exchanges = json_number(s, "exchanges"), fluid_steps = json_number(f, "fluid_steps");
-  EXPECT_NEAR(fluid_steps / exchanges, 4.0, 0.05);  // exchange_every = 4 (the last window is cut at end_time)
+  EXPECT_NEAR(fluid_steps / exchanges, 4.0,
+              0.05);  // exchange_every = 4 (the last window is cut at end_time)
   EXPECT_GT(json_number(s, "substeps"), exchanges);  // windows of ~2.8 ms in 1 ms substeps
   expect_traces_mirror(p.structure_out() + "/coupling_trace.csv",
                        p.fluid_out() + "/coupling_trace.csv", static_cast<int>(exchanges));

@@ -24,7 +24,8 @@ constexpr double kPeerTimeout = 2.0;
 std::vector<std::string> long_run() { return {"end_time=1000.0"}; }
 
 TEST(PeerLoss, KillingTheFluidStopsTheStructureWithinTheTimeout) {
-  Pair p = start_pair("kill_fluid", plate_case(), ipc_endpoint("kf"), {"--work", "0.002"}, long_run());
+  Pair p =
+      start_pair("kill_fluid", plate_case(), ipc_endpoint("kf"), {"--work", "0.002"}, long_run());
   sleep_s(1.0);
   ASSERT_EQ(waitpid(p.fluid.pid, nullptr, WNOHANG), 0) << slurp(p.fluid.log);
   const double t0 = now_s();
@@ -55,8 +56,8 @@ TEST(PeerLoss, KillingTheStructureStopsTheFluidWithinTheTimeout) {
 }
 
 TEST(PeerLoss, AHungFluidIsReportedToo) {
-  Pair p = start_pair("hung_fluid", plate_case(), ipc_endpoint("hung"), {"--work", "0.002"},
-                      long_run());
+  Pair p =
+      start_pair("hung_fluid", plate_case(), ipc_endpoint("hung"), {"--work", "0.002"}, long_run());
   sleep_s(1.0);
   const double t0 = now_s();
   kill(p.fluid.pid, SIGSTOP);  // alive but silent: no heartbeat any more
@@ -114,7 +115,8 @@ TEST(Handshake, AnotherLayoutIsRefusedNamingBoth) {
   EXPECT_EQ(wait(p.structure, 10), 1);
   EXPECT_EQ(wait(p.fluid, 10), 1);
   const std::string t = slurp(p.structure.log);
-  EXPECT_TRUE(contains(t, "interface layout: structure (structure_rigid) declares 882 nodes, 400 cells"))
+  EXPECT_TRUE(
+      contains(t, "interface layout: structure (structure_rigid) declares 882 nodes, 400 cells"))
       << t;
   EXPECT_TRUE(contains(t, "expects 5 nodes")) << t;
 }
@@ -174,7 +176,8 @@ TEST(Fuzz, RandomMessagesToTheStructureGiveErrors) {
     const int mode = iter % 5;
     auto b = garbage(rng, mode);
     sock.send(zmq::buffer(b.data(), b.size()), zmq::send_flags::none);
-    expect_clean_error(s, 8, "mode " + std::to_string(mode) + ", " + std::to_string(b.size()) + " bytes");
+    expect_clean_error(s, 8,
+                       "mode " + std::to_string(mode) + ", " + std::to_string(b.size()) + " bytes");
   }
 }
 
@@ -192,7 +195,8 @@ TEST(Fuzz, RandomMessagesToTheFluidGiveErrors) {
     const int mode = iter % 5;
     auto b = garbage(rng, mode);
     sock.send(zmq::buffer(b.data(), b.size()), zmq::send_flags::none);
-    expect_clean_error(f, 8, "mode " + std::to_string(mode) + ", " + std::to_string(b.size()) + " bytes");
+    expect_clean_error(f, 8,
+                       "mode " + std::to_string(mode) + ", " + std::to_string(b.size()) + " bytes");
   }
 }
 
@@ -207,8 +211,8 @@ TEST(Fuzz, RawBytesOnTheTcpPortGiveAnErrorOrNothing) {
     const std::string dir = out_dir("fuzz_raw_" + std::to_string(iter));
     const std::vector<std::string> sets = {"--set", "end_time=0.05", "--set",
                                            "coupling.connect_timeout=2.0"};
-    std::vector<std::string> fa = {bin("fsi_fluid_peer"), plate_case(), "--out", dir + "/fluid",
-                                   "--endpoint", ep};
+    std::vector<std::string> fa = {bin("fsi_fluid_peer"), plate_case(), "--out",
+                                   dir + "/fluid",        "--endpoint", ep};
     fa.insert(fa.end(), sets.begin(), sets.end());
     Process f = start(fa, dir + "/fluid.log");
     sleep_s(0.3);
@@ -225,7 +229,7 @@ TEST(Fuzz, RawBytesOnTheTcpPortGiveAnErrorOrNothing) {
     sleep_s(0.2);
     close(s);
     std::vector<std::string> sa = {bin("structure_rigid"), plate_case(), "--out",
-                                   dir + "/structure", "--endpoint", ep};
+                                   dir + "/structure",     "--endpoint", ep};
     sa.insert(sa.end(), sets.begin(), sets.end());
     Process st = start(sa, dir + "/structure.log");
     const int fc = wait(f, 15), sc = wait(st, 15);

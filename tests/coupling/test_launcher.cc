@@ -55,8 +55,10 @@ TEST_F(Launcher, AFailingFluidStopsTheRunWithItsMessage) {
   EXPECT_EQ(wait(p, 30), 1) << slurp(p.log);
   EXPECT_LT(p.exited_at - t0, 10);
   const std::string log = slurp(p.log);
-  EXPECT_TRUE(contains(log, "[fluid] fsi_fluid_peer: error: injected failure at exchange 50")) << log;
-  EXPECT_TRUE(contains(log, "[structure] structure_rigid: error: the fluid stopped with an error")) << log;
+  EXPECT_TRUE(contains(log, "[fluid] fsi_fluid_peer: error: injected failure at exchange 50"))
+      << log;
+  EXPECT_TRUE(contains(log, "[structure] structure_rigid: error: the fluid stopped with an error"))
+      << log;
   EXPECT_TRUE(contains(log, "fsi: error: fluid (")) << log;
 }
 

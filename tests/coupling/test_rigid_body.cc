@@ -102,7 +102,8 @@ TEST(FreeMotion, ConstantForceIsExactWithAnyWindowsAndSubsteps) {
   FreeMotion m(p);
   const Vector3d F(4.0, 10.0, 0.0);  // a = (2, [fixed], -9.8)
   double t = 0;
-  for (double dt : {0.01, 0.0137, 0.002, 0.05, 0.0251}) m.advance(t, dt, F, Vector3d::Zero()), t += dt;
+  for (double dt : {0.01, 0.0137, 0.002, 0.05, 0.0251})
+    m.advance(t, dt, F, Vector3d::Zero()), t += dt;
   EXPECT_NEAR(m.point()[0], 0.5 * 2 * t * t, 1e-13);
   EXPECT_EQ(m.point()[1], 0.0);
   EXPECT_NEAR(m.point()[2], 1 - 0.5 * 9.8 * t * t, 1e-13);
@@ -136,7 +137,8 @@ TEST(FreeMotion, ConstantTorqueSpinsAboutAFreeAxisOnly) {
   FreeMotion m(p);
   const double I = 0.01, tau = 0.02;  // alpha = 2 rad/s^2
   double t = 0;
-  for (int i = 0; i < 50; ++i) m.advance(t, 0.01, Vector3d::Zero(), Vector3d(0.5, 0.0, tau)), t += 0.01;
+  for (int i = 0; i < 50; ++i)
+    m.advance(t, 0.01, Vector3d::Zero(), Vector3d(0.5, 0.0, tau)), t += 0.01;
   EXPECT_NEAR(m.omega()[2], tau / I * t, 1e-12);
   EXPECT_EQ(m.omega()[0], 0.0);  // the x moment meets a fixed axis
   EXPECT_NEAR(m.angle(), 0.5 * tau / I * t * t, 1e-3 * 0.25);

@@ -60,13 +60,13 @@ inline Pair start_pair(const std::string& name, const std::string& case_file,
                        const std::vector<std::string>& structure_sets = {}) {
   Pair p;
   p.dir = out_dir(name);
-  std::vector<std::string> f = {bin("fsi_fluid_peer"), case_file, "--out", p.fluid_out(),
-                                "--endpoint", endpoint};
+  std::vector<std::string> f = {bin("fsi_fluid_peer"), case_file,    "--out",
+                                p.fluid_out(),         "--endpoint", endpoint};
   for (const auto& s : sets) f.push_back("--set"), f.push_back(s);
   for (const auto& a : peer_args) f.push_back(a);
   p.fluid = start(f, p.dir + "/fluid.log");
-  std::vector<std::string> s = {bin("structure_rigid"), case_file, "--out", p.structure_out(),
-                                "--endpoint", endpoint};
+  std::vector<std::string> s = {bin("structure_rigid"), case_file,    "--out",
+                                p.structure_out(),      "--endpoint", endpoint};
   for (const auto& x : sets) s.push_back("--set"), s.push_back(x);
   for (const auto& x : structure_sets) s.push_back("--set"), s.push_back(x);
   p.structure = start(s, p.dir + "/structure.log");

@@ -47,7 +47,8 @@ TEST(Wire, HeaderRejectsTruncationBadMagicLengthTypeAndNaN) {
   Header h;
   h.type = static_cast<std::uint16_t>(MessageType::heartbeat);
   auto m = encode_empty(h);
-  for (std::size_t n = 0; n < kHeaderBytes; ++n) EXPECT_THROW(decode_header(m.data(), n), FormatError);
+  for (std::size_t n = 0; n < kHeaderBytes; ++n)
+    EXPECT_THROW(decode_header(m.data(), n), FormatError);
   auto bad = m;
   bad[0] = 'X';
   EXPECT_THROW(decode_header(bad.data(), bad.size()), FormatError);
@@ -97,7 +98,8 @@ TEST(Wire, HandshakeRoundTripAndEveryTruncationRefused) {
     EXPECT_THROW(decode_handshake(m.data() + kHeaderBytes, n, true), FormatError) << n;
   // A welcome carries no connectivity: decoding it as a hello (or the reverse) fails.
   auto w = encode_handshake(h, hs, false);
-  EXPECT_THROW(decode_handshake(w.data() + kHeaderBytes, w.size() - kHeaderBytes, true), FormatError);
+  EXPECT_THROW(decode_handshake(w.data() + kHeaderBytes, w.size() - kHeaderBytes, true),
+               FormatError);
   EXPECT_NO_THROW(decode_handshake(w.data() + kHeaderBytes, w.size() - kHeaderBytes, false));
 }
 
@@ -145,7 +147,8 @@ TEST(Wire, TextMessages) {
   EXPECT_EQ(decode_text(m.data() + kHeaderBytes, m.size() - kHeaderBytes, &code),
             "fluid: NaN at particle 7");
   EXPECT_EQ(code, 3u);
-  EXPECT_THROW(decode_text(m.data() + kHeaderBytes, m.size() - kHeaderBytes - 1, &code), FormatError);
+  EXPECT_THROW(decode_text(m.data() + kHeaderBytes, m.size() - kHeaderBytes - 1, &code),
+               FormatError);
 }
 
 // Random buffers, some with a valid header in front: every decoder either succeeds or throws
@@ -169,11 +172,20 @@ TEST(Wire, DecoderFuzz) {
       const std::size_t n = b.size() - kHeaderBytes;
       const std::uint32_t nodes = static_cast<std::uint32_t>(rng() % 4);
       switch (static_cast<MessageType>(h.type)) {
-        case MessageType::hello: decode_handshake(p, n, true); break;
-        case MessageType::welcome: decode_handshake(p, n, false); break;
-        case MessageType::state: decode_state(p, n, nodes, scratch.data(), scratch.data() + 96); break;
-        case MessageType::forces: decode_forces(p, n, nodes, scratch.data()); break;
-        default: decode_text(p, n, nullptr);
+        case MessageType::hello:
+          decode_handshake(p, n, true);
+          break;
+        case MessageType::welcome:
+          decode_handshake(p, n, false);
+          break;
+        case MessageType::state:
+          decode_state(p, n, nodes, scratch.data(), scratch.data() + 96);
+          break;
+        case MessageType::forces:
+          decode_forces(p, n, nodes, scratch.data());
+          break;
+        default:
+          decode_text(p, n, nullptr);
       }
       ++accepted;
     } catch (const FormatError&) {
@@ -247,8 +259,8 @@ TEST(Settings, DefaultsOverridesAndBadValues) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("b.toml:3"), std::string::npos) << e.what();
   }
-  auto hb = CaseFile::parse("end_time = 1.0\n[coupling]\nheartbeat_interval = 2.0\npeer_timeout = 3.0\n",
-                            "h.toml");
+  auto hb = CaseFile::parse(
+      "end_time = 1.0\n[coupling]\nheartbeat_interval = 2.0\npeer_timeout = 3.0\n", "h.toml");
   EXPECT_THROW(coupling::read_settings(hb), InputError);
   auto k = CaseFile::parse("end_time = 1.0\n[coupling]\nexchange_every = 0\n", "k.toml");
   EXPECT_THROW(coupling::read_settings(k), InputError);

@@ -11,14 +11,14 @@ namespace {
 const char* kTank = R"(end_time = 1.0
 [fluid]
 sound_speed = 15.0
-artificial_viscosity = 0.05
+artificial_viscosity = 0.1
 gravity_ramp_time = 0.3
 %REGIONS%
 [[fluid.wall]]
 name = "tank"
 shape = "tank"
 min = [0.0, 0.0, 0.0]
-max = [0.3, 0.09, 0.4]
+max = [0.3, %Y%, 0.4]
 condition = "no_slip"
 cell_size = %CELL%
 %EXTRA%
@@ -33,8 +33,10 @@ std::string region(const char* lo, const char* hi, double spacing, bool carve = 
          "\nspacing = " + std::to_string(spacing) + (carve ? "\ncarve_walls = true\n" : "\n");
 }
 
-std::string tank(const std::string& regions, double cell, const std::string& extra = "") {
+std::string tank(const std::string& regions, double cell, const std::string& extra = "",
+                 const char* thickness = "0.09") {
   std::string t = kTank;
+  t.replace(t.find("%Y%"), 3, thickness);
   t.replace(t.find("%REGIONS%"), 9, regions);
   t.replace(t.find("%CELL%"), 6, std::to_string(cell));
   t.replace(t.find("%EXTRA%"), 7, extra);
@@ -86,12 +88,13 @@ TEST(HydrostaticTank, TwoLevels) {
 }
 
 TEST(HydrostaticTank, ThreeLevels) {
-  // 15 / 22.5 / 30 mm as the seed's 10 / 15 / 20 mm (ratios 1.5:1 and 2:1).
-  expect_settled(
-      run_tank("three", tank(region("[0.12, 0.0, 0.21]", "[0.18, 0.09, 0.3]", 0.015) +
-                                 region("[0.075, 0.0, 0.165]", "[0.225, 0.09, 0.3]", 0.0225) +
-                                 region("[0.0, 0.0, 0.0]", "[0.3, 0.09, 0.3]", 0.03),
-                             0.03)));
+  // The seed's 10 / 15 / 20 mm (ratios 1.5:1 and 2:1) in a 60 mm thick tank that every lattice
+  // tiles exactly (nested regions aligned to 30 and 60 mm), cells of 20 mm.
+  expect_settled(run_tank("three",
+                          tank(region("[0.12, 0.0, 0.24]", "[0.18, 0.06, 0.3]", 0.01) +
+                                   region("[0.06, 0.0, 0.18]", "[0.24, 0.06, 0.3]", 0.015) +
+                                   region("[0.0, 0.0, 0.0]", "[0.3, 0.06, 0.3]", 0.02),
+                               0.02, "", "0.06")));
 }
 
 TEST(HydrostaticTank, BlockHeldStillFeelsTheBuoyancy) {

@@ -5,6 +5,7 @@
 #include <cinttypes>
 #include <condition_variable>
 #include <cstdio>
+#include <cstring>
 #include <deque>
 #include <fstream>
 #include <mutex>
@@ -49,7 +50,7 @@ struct Channel::Impl {
   // Everything below is guarded by `mutex`, held by whichever thread uses the socket.
   std::mutex mutex;
   std::deque<std::shared_ptr<zmq::message_t>> inbox;  // data messages read, not yet received
-  std::string fault;                                   // the first fault found
+  std::string fault;                                  // the first fault found
   double start = now_s(), last_recv = 0, last_sent = 0;
   bool got_any = false, closing = false, peer_closed = false;
   std::uint64_t seq_out = 0, seq_in = 0;
@@ -130,6 +131,7 @@ void Channel::Impl::watch() {
 bool Channel::Impl::send_now(zmq::message_t& msg, bool wait) {
   auto* data = static_cast<unsigned char*>(msg.data());
   wire::detail::store<std::uint64_t>(data + 40, seq_out);
+  const bool final = is_final(wire::detail::load<std::uint16_t>(data + 6));  // msg empties on send
   for (;;) {
     try {
       if (!net.send(msg, wait ? zmq::send_flags::none : zmq::send_flags::dontwait)) return false;
@@ -140,7 +142,7 @@ bool Channel::Impl::send_now(zmq::message_t& msg, bool wait) {
   }
   ++seq_out;
   last_sent = now_s();
-  if (is_final(wire::detail::load<std::uint16_t>(data + 6))) closing = true;
+  if (final) closing = true;
   return true;
 }
 
@@ -172,8 +174,9 @@ void Channel::Impl::incoming(std::shared_ptr<zmq::message_t> msg, double t) {
     return;
   }
   if (h.version != opt.version) {
-    fail("protocol version mismatch: " + opt.self + " speaks version " + std::to_string(opt.version) +
-         ", " + opt.peer + " speaks version " + std::to_string(h.version));
+    fail("protocol version mismatch: " + opt.self + " speaks version " +
+         std::to_string(opt.version) + ", " + opt.peer + " speaks version " +
+         std::to_string(h.version));
     return;
   }
   if (h.sequence != seq_in) {
@@ -223,18 +226,21 @@ void Channel::Impl::pump(double t) {
 }
 
 void Channel::send(std::vector<unsigned char>&& message) {
+  const std::size_t n = message.size();
+  send(n, [&](unsigned char* dst) { std::memcpy(dst, message.data(), n); });
+}
+
+void Channel::send(std::size_t bytes, const std::function<void(unsigned char*)>& encode) {
   Impl& m = *impl_;
   std::lock_guard<std::mutex> lock(m.mutex);
   if (!m.fault.empty()) throw RunError(m.fault);
-  const wire::Header h = wire::decode_header(message.data(), message.size());
-  m.trace_row("sent", h, message.data() + wire::kHeaderBytes, message.size() - wire::kHeaderBytes);
+  zmq::message_t msg(bytes);
+  auto* data = static_cast<unsigned char*>(msg.data());
+  encode(data);
+  const wire::Header h = wire::decode_header(data, bytes);
+  m.trace_row("sent", h, data + wire::kHeaderBytes, bytes - wire::kHeaderBytes);
   ++m.stats.messages_sent;
-  m.stats.bytes_sent += message.size();
-  // Zero-copy: ZeroMQ frees the buffer when it is done with it.
-  auto* heap = new std::vector<unsigned char>(std::move(message));
-  zmq::message_t msg(
-      heap->data(), heap->size(),
-      [](void*, void* hint) { delete static_cast<std::vector<unsigned char>*>(hint); }, heap);
+  m.stats.bytes_sent += bytes;
   try {
     if (!m.send_now(msg, true))
       m.fail("could not send a " + std::string(type_name(h.type)) + " message to " + m.opt.peer +

@@ -101,8 +101,8 @@ InterfaceLayout FluidEndpoint::handshake() {
   const std::uint64_t computed = layout_.hash();
   if (computed != hello.layout_hash)
     problems.push_back("interface layout: " + peer + " declares layout hash " +
-                       hex64(hello.layout_hash) + ", its connectivity hashes to " + hex64(computed) +
-                       " (corrupted hello)");
+                       hex64(hello.layout_hash) + ", its connectivity hashes to " +
+                       hex64(computed) + " (corrupted hello)");
   try {
     layout_.check(peer);
   } catch (const RunError& e) {
@@ -112,12 +112,11 @@ InterfaceLayout FluidEndpoint::handshake() {
   if ((expect_.node_count && expect_.node_count != hello.node_count) ||
       (expect_.cell_count && expect_.cell_count != cells) ||
       (expect_.layout_hash && expect_.layout_hash != computed))
-    problems.push_back("interface layout: " + peer + " declares " +
-                       detail::layout_text(hello.node_count, cells, computed) + ", " + me +
-                       " expects " +
-                       detail::layout_text(expect_.node_count, expect_.cell_count,
-                                           expect_.layout_hash) +
-                       " (0 = any)");
+    problems.push_back(
+        "interface layout: " + peer + " declares " +
+        detail::layout_text(hello.node_count, cells, computed) + ", " + me + " expects " +
+        detail::layout_text(expect_.node_count, expect_.cell_count, expect_.layout_hash) +
+        " (0 = any)");
   if (!problems.empty()) refuse("handshake refused: " + detail::join(problems));
   peer_ = PeerInfo{hello.solver, hello.own_dt, hello.exchange_every};
 
@@ -138,9 +137,9 @@ bool FluidEndpoint::receive_state(std::vector<double>& x, std::vector<double>& v
   if (state_received_)
     throw RunError("receive_state: the state of step " + std::to_string(step_) +
                    " was already received; send its forces first");
-  Received r = channel_->receive(settings_.step_timeout,
-                                 "the state of step " + std::to_string(step_) +
-                                     " (coupling.step_timeout)");
+  Received r =
+      channel_->receive(settings_.step_timeout,
+                        "the state of step " + std::to_string(step_) + " (coupling.step_timeout)");
   auto refuse = [&](const std::string& msg) {
     fail(msg);
     throw RunError(msg);
@@ -199,15 +198,15 @@ void FluidEndpoint::send_forces(double dt, const std::vector<double>& forces,
     if (!std::isfinite(forces[i]))
       refuse("non-finite force at interface node " + std::to_string(i / 3) + " at step " +
              std::to_string(step_));
-  std::vector<unsigned char> msg(wire::forces_message_bytes(layout_.node_count));
   wire::Header h;
   h.version = version_;
   h.type = static_cast<std::uint16_t>(MessageType::forces);
   h.step = step_;
   h.time = time_;
   h.dt = dt;
-  wire::encode_forces(msg.data(), h, forces.data(), layout_.node_count, fluid_steps);
-  channel_->send(std::move(msg));
+  channel_->send(wire::forces_message_bytes(layout_.node_count), [&](unsigned char* msg) {
+    wire::encode_forces(msg, h, forces.data(), layout_.node_count, fluid_steps);
+  });
   ++step_;
   time_ = time_ + dt;
   state_received_ = false;

@@ -9,7 +9,8 @@
 namespace fsi::coupling {
 
 void ForceWindow::add(double dt, const std::vector<double>& f) {
-  if (!(dt > 0) || !std::isfinite(dt)) throw RunError("force window: fluid step dt = " + std::to_string(dt));
+  if (!(dt > 0) || !std::isfinite(dt))
+    throw RunError("force window: fluid step dt = " + std::to_string(dt));
   if (f.size() != impulse_.size())
     throw RunError("force window: " + std::to_string(f.size()) + " force values, expected " +
                    std::to_string(impulse_.size()));

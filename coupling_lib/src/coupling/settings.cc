@@ -8,7 +8,8 @@
 namespace fsi::coupling {
 
 void check_endpoint(const std::string& url, const std::string& what) {
-  const bool tcp = url.rfind("tcp://", 0) == 0 && url.size() > 6 && url.find(':', 6) != std::string::npos;
+  const bool tcp =
+      url.rfind("tcp://", 0) == 0 && url.size() > 6 && url.find(':', 6) != std::string::npos;
   const bool ipc = url.rfind("ipc://", 0) == 0 && url.size() > 6;
   if (!tcp && !ipc)
     throw InputError(what + " = \"" + url +

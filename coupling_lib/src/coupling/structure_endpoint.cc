@@ -101,11 +101,10 @@ PeerInfo StructureEndpoint::handshake(const InterfaceLayout& layout) {
   auto problems = detail::compare_handshakes(hello, welcome, me, peer);
   if (welcome.node_count != hello.node_count || welcome.cell_count != hello.cell_count ||
       welcome.layout_hash != hello.layout_hash)
-    problems.push_back("interface layout: " + me + " declares " +
-                       detail::layout_text(hello.node_count, hello.cell_count, hello.layout_hash) +
-                       ", " + peer + " has " +
-                       detail::layout_text(welcome.node_count, welcome.cell_count,
-                                           welcome.layout_hash));
+    problems.push_back(
+        "interface layout: " + me + " declares " +
+        detail::layout_text(hello.node_count, hello.cell_count, hello.layout_hash) + ", " + peer +
+        " has " + detail::layout_text(welcome.node_count, welcome.cell_count, welcome.layout_hash));
   if (!problems.empty()) {
     const std::string msg = "handshake refused: " + detail::join(problems);
     fail(msg);
@@ -122,7 +121,8 @@ void StructureEndpoint::send_state(const std::vector<double>& x, const std::vect
     throw RunError("send_state: " + std::to_string(x.size()) + " positions and " +
                    std::to_string(v.size()) + " velocities, the interface needs " +
                    std::to_string(n3) + " each");
-  if (state_sent_) throw RunError("send_state: the state of step " + std::to_string(step_) + " was already sent");
+  if (state_sent_)
+    throw RunError("send_state: the state of step " + std::to_string(step_) + " was already sent");
   for (std::size_t i = 0; i < n3; ++i)
     if (!std::isfinite(x[i]) || !std::isfinite(v[i])) {
       const std::string msg = "non-finite position or velocity at interface node " +
@@ -130,21 +130,22 @@ void StructureEndpoint::send_state(const std::vector<double>& x, const std::vect
       fail(msg);
       throw RunError(msg);
     }
-  std::vector<unsigned char> msg(wire::state_message_bytes(layout_.node_count));
   wire::Header h;
   h.type = static_cast<std::uint16_t>(MessageType::state);
   h.step = step_;
   h.time = time_;
-  wire::encode_state(msg.data(), h, x.data(), v.data(), layout_.node_count);
-  channel_->send(std::move(msg));
+  channel_->send(wire::state_message_bytes(layout_.node_count), [&](unsigned char* msg) {
+    wire::encode_state(msg, h, x.data(), v.data(), layout_.node_count);
+  });
   state_sent_ = true;
 }
 
 bool StructureEndpoint::receive_forces(std::vector<double>& forces, double& dt) {
-  if (!state_sent_) throw RunError("receive_forces before send_state at step " + std::to_string(step_));
-  Received r = channel_->receive(settings_.step_timeout,
-                                 "the forces of step " + std::to_string(step_) +
-                                     " (coupling.step_timeout)");
+  if (!state_sent_)
+    throw RunError("receive_forces before send_state at step " + std::to_string(step_));
+  Received r =
+      channel_->receive(settings_.step_timeout,
+                        "the forces of step " + std::to_string(step_) + " (coupling.step_timeout)");
   auto refuse = [&](const std::string& msg) {
     fail(msg);
     throw RunError(msg);
@@ -156,8 +157,8 @@ bool StructureEndpoint::receive_forces(std::vector<double>& forces, double& dt) 
                " at t = " + detail::real(r.header.time) + ", expected step " +
                std::to_string(step_) + " at t = " + detail::real(time_));
       if (!(r.header.dt > 0))
-        refuse("forces of step " + std::to_string(step_) + " carry window dt = " +
-               detail::real(r.header.dt) + " (must be > 0)");
+        refuse("forces of step " + std::to_string(step_) +
+               " carry window dt = " + detail::real(r.header.dt) + " (must be > 0)");
       forces.resize(3 * std::size_t(layout_.node_count));
       try {
         fluid_steps_ = wire::decode_forces(r.payload, r.size, layout_.node_count, forces.data());
@@ -166,8 +167,8 @@ bool StructureEndpoint::receive_forces(std::vector<double>& forces, double& dt) 
       }
       for (std::size_t i = 0; i < forces.size(); ++i)
         if (!std::isfinite(forces[i]))
-          refuse("the fluid sent a non-finite force at node " + std::to_string(i / 3) +
-                 " (step " + std::to_string(step_) + ")");
+          refuse("the fluid sent a non-finite force at node " + std::to_string(i / 3) + " (step " +
+                 std::to_string(step_) + ")");
       dt = r.header.dt;
       ++step_;
       time_ = time_ + dt;  // T^{n+1} = T^n + dt: the fluid computes the same sum, bit for bit
@@ -179,10 +180,12 @@ bool StructureEndpoint::receive_forces(std::vector<double>& forces, double& dt) 
       return false;
     case MessageType::error:
       failed_ = true;
-      throw RunError("the fluid stopped with an error: " + wire::decode_text(r.payload, r.size, nullptr));
+      throw RunError("the fluid stopped with an error: " +
+                     wire::decode_text(r.payload, r.size, nullptr));
     default:
       refuse(std::string("unexpected ") + wire::to_string(r.type()) +
-             " message from the fluid while waiting for the forces of step " + std::to_string(step_));
+             " message from the fluid while waiting for the forces of step " +
+             std::to_string(step_));
   }
   return false;
 }

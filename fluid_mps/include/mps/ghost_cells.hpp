@@ -26,9 +26,13 @@ struct GhostCells {
   std::vector<double> volume;      // V_c
   std::vector<double> vx, vy, vz;  // wall velocity at the cell
   std::vector<std::int32_t> wall;  // index into the solver's WallInfo list
+  /// Unit normal of the wetted surface nearest to the cell, pointing into the fluid; (0, 0, 0)
+  /// where unknown. Used by the "mirror" wall pressure (SolverParams::wall_pressure).
+  std::vector<double> nx, ny, nz;
 
   std::size_t size() const { return x.size(); }
-  void add(double cx, double cy, double cz, double vol, std::int32_t wall_id);
+  void add(double cx, double cy, double cz, double vol, std::int32_t wall_id, double nxc = 0.0,
+           double nyc = 0.0, double nzc = 0.0);
   /// Appends all cells of `o` with their wall ids shifted by `wall_offset`.
   void append(const GhostCells& o, std::int32_t wall_offset = 0);
 };

@@ -18,7 +18,11 @@ class HexBody {
  public:
   /// nodes: N x 3 positions; hexes: M x 8 node indices. Throws std::invalid_argument for an index
   /// out of range or an inverted / degenerate hexahedron.
-  HexBody(std::vector<double> nodes, std::vector<std::uint32_t> hexes);
+  /// `normals` (optional, M x 3): per cell, the unit normal of the nearest wetted surface,
+  /// pointing into the fluid (the "mirror" wall pressure uses it; without it the cell gets the
+  /// isotropic hydrostatic extrapolation). Kept as given when the body moves.
+  HexBody(std::vector<double> nodes, std::vector<std::uint32_t> hexes,
+          std::vector<double> normals = {});
   std::size_t nodes() const { return x_.size() / 3; }
   std::size_t cells() const { return hex_.size() / 8; }
   /// New node positions and velocities (N x 3 each).
@@ -35,6 +39,7 @@ class HexBody {
  private:
   std::vector<double> x_, v_;
   std::vector<std::uint32_t> hex_;
+  std::vector<double> normals_;
 };
 
 /// Nodes and hexahedra of a box [lo, lo + size] split into n[0] x n[1] x n[2] cells, for

@@ -13,6 +13,9 @@ namespace mps {
 
 using Vec3 = std::array<double, 3>;
 
+/// Outward normal of the face of the box [lo, hi] nearest to the point p inside it.
+Vec3 box_face_normal(const Vec3& lo, const Vec3& hi, const Vec3& p);
+
 class Shape {
  public:
   virtual ~Shape() = default;

@@ -49,9 +49,14 @@ struct SolverParams {
   /// Pressure-gradient form: false = Eq. 6 as printed (P_i + P_j, antisymmetric pair force);
   /// true = Koshizuka's (P_j - P_min,i) with P_min,i the smallest pressure within r_e,i.
   bool gradient_min_shift = false;
-  /// Wall pressure: false = P_c = P_i (Eq. 35 as printed); true = P_c = P_i + rho g.(x_c - x_i),
-  /// the hydrostatic extrapolation the seed already applies to virtual sub-cells (Eq. 36).
-  bool wall_pressure_hydrostatic = true;
+  /// Wall pressure P_c seen by particle i (tests/fluid_mps/test_fluid_hydrostatic.cc decides):
+  ///  Particle:    P_c = P_i (Eq. 35 as printed; sub-cells + rho g.(x_cvir - x_c), Eq. 36);
+  ///  Hydrostatic: P_c = P_i + rho g.(x_c - x_i), isotropic extrapolation;
+  ///  Mirror:      P_c = P_i + rho (g.n)(n.(x_c - x_i)) with n the cell's wetted-surface normal,
+  ///               the Neumann condition dP/dn = rho g.n of a mirror particle (no vertical load
+  ///               on vertical walls); cells without a normal fall back to Hydrostatic.
+  enum class WallPressure { Particle, Hydrostatic, Mirror };
+  WallPressure wall_pressure = WallPressure::Hydrostatic;
   bool adaptive_split = true;      // m^3 virtual split, m = ceil(l_j/l_i - 0.2); false: seed's 8
   double split_offset_scale = 1.0; // 1: sub-cube centres (+/- l/4 for 8); 0.5: the seed's l/8
   int reorder_interval = 10;       // steps between sorting particles by cell (locality)
@@ -67,7 +72,7 @@ class Solver {
   /// Adds a moving wall from interface hexahedra; returns the body index. The body's wall id is
   /// body_wall(body).
   int add_hex_body(const std::string& name, bool no_slip, std::vector<double> nodes,
-                   std::vector<std::uint32_t> hexes);
+                   std::vector<std::uint32_t> hexes, std::vector<double> normals = {});
   /// Node positions and velocities (N x 3 each) of a body before the next step.
   void set_body_state(int body, const std::vector<double>& x, const std::vector<double>& v);
   /// The fluid force on each node (N x 3, N) from the last step (Eq. 41, 1/8 per node).

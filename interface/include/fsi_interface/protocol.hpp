@@ -31,13 +31,20 @@ enum class MessageType : std::uint16_t {
 
 inline const char* to_string(MessageType t) {
   switch (t) {
-    case MessageType::hello: return "hello";
-    case MessageType::welcome: return "welcome";
-    case MessageType::state: return "state";
-    case MessageType::forces: return "forces";
-    case MessageType::heartbeat: return "heartbeat";
-    case MessageType::goodbye: return "goodbye";
-    case MessageType::error: return "error";
+    case MessageType::hello:
+      return "hello";
+    case MessageType::welcome:
+      return "welcome";
+    case MessageType::state:
+      return "state";
+    case MessageType::forces:
+      return "forces";
+    case MessageType::heartbeat:
+      return "heartbeat";
+    case MessageType::goodbye:
+      return "goodbye";
+    case MessageType::error:
+      return "error";
   }
   return "unknown";
 }
@@ -53,11 +60,11 @@ struct Header {
   std::uint32_t magic = kMagic;
   std::uint16_t version = kProtocolVersion;
   std::uint16_t type = 0;
-  std::uint64_t step = 0;          // coupling step index n (exchange count, starts at 0)
-  double time = 0.0;               // T^n, s
-  double dt = 0.0;                 // forces: window length T^{n+1} - T^n; hello/welcome: own step
-  std::uint64_t payload_bytes = 0; // bytes after the header
-  std::uint64_t sequence = 0;      // per sender, 0, 1, 2, ... over all messages incl. heartbeats
+  std::uint64_t step = 0;           // coupling step index n (exchange count, starts at 0)
+  double time = 0.0;                // T^n, s
+  double dt = 0.0;                  // forces: window length T^{n+1} - T^n; hello/welcome: own step
+  std::uint64_t payload_bytes = 0;  // bytes after the header
+  std::uint64_t sequence = 0;       // per sender, 0, 1, 2, ... over all messages incl. heartbeats
 };
 
 /// Handshake payload of hello (structure -> fluid) and welcome (fluid -> structure).
@@ -90,7 +97,8 @@ inline std::uint64_t fnv1a(const void* data, std::size_t n,
 
 /// Hash of an interface layout: FNV-1a over the little-endian bytes of node_count, cell_count and
 /// the connectivity. Two sides agree on it only when they agree on every node index.
-inline std::uint64_t layout_hash(std::uint32_t node_count, const std::vector<std::uint32_t>& cells) {
+inline std::uint64_t layout_hash(std::uint32_t node_count,
+                                 const std::vector<std::uint32_t>& cells) {
   auto mix32 = [](std::uint64_t h, std::uint32_t v) {
     unsigned char b[4] = {static_cast<unsigned char>(v), static_cast<unsigned char>(v >> 8),
                           static_cast<unsigned char>(v >> 16), static_cast<unsigned char>(v >> 24)};

@@ -23,7 +23,8 @@ class FormatError : public std::runtime_error {
 };
 
 namespace detail {
-#if defined(__BYTE_ORDER__) && defined(__ORDER_BIG_ENDIAN__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+#if defined(__BYTE_ORDER__) && defined(__ORDER_BIG_ENDIAN__) && \
+    __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
 constexpr bool kBigEndianHost = true;
 #else
 constexpr bool kBigEndianHost = false;
@@ -132,7 +133,8 @@ inline std::vector<unsigned char> encode_handshake(Header h, const Handshake& hs
 
 inline Handshake decode_handshake(const unsigned char* p, std::size_t size, bool with_cells) {
   if (size < 52)
-    throw FormatError("truncated handshake: " + std::to_string(size) + " payload bytes, at least 52");
+    throw FormatError("truncated handshake: " + std::to_string(size) +
+                      " payload bytes, at least 52");
   Handshake hs;
   hs.units = detail::load<std::uint32_t>(p + 0);
   hs.node_count = detail::load<std::uint32_t>(p + 4);
@@ -163,7 +165,9 @@ inline Handshake decode_handshake(const unsigned char* p, std::size_t size, bool
 // ---- state: structure -> fluid. Payload: node_count u32, reserved u32 (0), positions 3N f64,
 // velocities 3N f64 (x0 y0 z0 x1 ...). ----
 
-inline std::size_t state_message_bytes(std::uint32_t n) { return kHeaderBytes + 8 + 48 * std::size_t(n); }
+inline std::size_t state_message_bytes(std::uint32_t n) {
+  return kHeaderBytes + 8 + 48 * std::size_t(n);
+}
 
 inline void encode_state(unsigned char* msg, Header h, const double* x, const double* v,
                          std::uint32_t n) {
@@ -194,7 +198,9 @@ inline void decode_state(const unsigned char* p, std::size_t size, std::uint32_t
 // ---- forces: fluid -> structure. Payload: node_count u32, fluid_steps u32 (fluid steps in the
 // window), forces 3N f64 (N, time average over the window). ----
 
-inline std::size_t forces_message_bytes(std::uint32_t n) { return kHeaderBytes + 8 + 24 * std::size_t(n); }
+inline std::size_t forces_message_bytes(std::uint32_t n) {
+  return kHeaderBytes + 8 + 24 * std::size_t(n);
+}
 
 inline void encode_forces(unsigned char* msg, Header h, const double* f, std::uint32_t n,
                           std::uint32_t fluid_steps) {
@@ -222,7 +228,8 @@ inline std::uint32_t decode_forces(const unsigned char* p, std::size_t size, std
 
 // ---- goodbye / error: code u32 (goodbye: 0 = finished, 1 = interrupted), length u32, UTF-8 text.
 
-inline std::vector<unsigned char> encode_text(Header h, std::uint32_t code, const std::string& text) {
+inline std::vector<unsigned char> encode_text(Header h, std::uint32_t code,
+                                              const std::string& text) {
   const std::size_t len = std::min(text.size(), kMaxTextBytes);
   std::vector<unsigned char> out(kHeaderBytes + 8 + len);
   h.payload_bytes = 8 + len;

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,14 +20,14 @@
 namespace fsi::coupling {
 
 struct ChannelOptions {
-  std::string endpoint;        // tcp://... or ipc://...
-  bool bind = false;           // bind (fluid) or connect (structure)
-  std::string self = "self";   // names for messages: "structure (structure_rigid)"
-  std::string peer = "peer";   // "fluid"
+  std::string endpoint;       // tcp://... or ipc://...
+  bool bind = false;          // bind (fluid) or connect (structure)
+  std::string self = "self";  // names for messages: "structure (structure_rigid)"
+  std::string peer = "peer";  // "fluid"
   double heartbeat_interval = 0.5;
   double peer_timeout = 5.0;
   double connect_timeout = 30.0;
-  std::string trace_path;      // coupling_trace.csv, empty: no trace
+  std::string trace_path;                          // coupling_trace.csv, empty: no trace
   std::uint16_t version = wire::kProtocolVersion;  // spoken and expected (tests may lie)
 };
 
@@ -56,6 +57,9 @@ class Channel {
   /// Queues a complete message (header + payload, as wire.hpp encodes it); the I/O thread stamps
   /// the sequence number. Throws RunError if the channel has already failed.
   void send(std::vector<unsigned char>&& message);
+  /// Same, for the bulk messages: `encode` writes the `bytes` of the message straight into the
+  /// transport's buffer (no zero-fill, no copy).
+  void send(std::size_t bytes, const std::function<void(unsigned char*)>& encode);
   /// The next data message. Throws RunError naming the peer when the I/O thread found a fault
   /// (malformed message, version mismatch, lost message, silent peer, no peer at all) or when
   /// nothing arrives within `timeout_s` ("waiting for <what>").

@@ -21,8 +21,8 @@ struct InterfaceLayout {
 
 /// What the handshake told us about the other side.
 struct PeerInfo {
-  std::string solver;              // its program name
-  double own_dt = 0.0;             // its nominal step (s), 0 = not limited
+  std::string solver;   // its program name
+  double own_dt = 0.0;  // its nominal step (s), 0 = not limited
   std::uint32_t exchange_every = 1;
 };
 

@@ -10,8 +10,9 @@ class CaseFile;
 
 namespace fsi::coupling {
 
-/// Every [coupling] key, with its default and meaning. Both solvers call read_settings() on the same
-/// case file, so both agree on every value (and the handshake compares the case hash to be sure).
+/// Every [coupling] key, with its default and meaning. Both solvers call read_settings() on the
+/// same case file, so both agree on every value (and the handshake compares the case hash to be
+/// sure).
 struct Settings {
   /// [coupling] endpoint: ZeroMQ address, "tcp://HOST:PORT" or "ipc:///path". The fluid binds it,
   /// the structure connects to it. The command-line option --endpoint overrides it (fsi run uses
