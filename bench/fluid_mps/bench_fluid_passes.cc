@@ -26,8 +26,7 @@ std::unique_ptr<mps::Solver> make_lattice(bool multires) {
     // 56 x 56 fine in the upper 28 layers, 28 x 28 coarse in the lower 14 layers (2l).
     for (int k = 0; k < 28; ++k)
       for (int j = 0; j < 56; ++j)
-        for (int i = 0; i < 56; ++i)
-          p.add((i + 0.5) * l, (j + 0.5) * l, 0.28 + (k + 0.5) * l, l);
+        for (int i = 0; i < 56; ++i) p.add((i + 0.5) * l, (j + 0.5) * l, 0.28 + (k + 0.5) * l, l);
     for (int k = 0; k < 14; ++k)
       for (int j = 0; j < 28; ++j)
         for (int i = 0; i < 28; ++i)

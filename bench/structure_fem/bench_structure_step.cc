@@ -13,10 +13,10 @@
 namespace {
 
 fsi::fem::ElasticBody obstacle(int order, const std::string& material) {
-  return fsi::fem::ElasticBody(fsi::CaseFile::load(
-      std::string(FSI_SOURCE_DIR) + "/cases/cantilever/cantilever.toml",
-      {"structure.element_order=" + std::to_string(order),
-       "structure.material=\"" + material + "\""}));
+  return fsi::fem::ElasticBody(
+      fsi::CaseFile::load(std::string(FSI_SOURCE_DIR) + "/cases/cantilever/cantilever.toml",
+                          {"structure.element_order=" + std::to_string(order),
+                           "structure.material=\"" + material + "\""}));
 }
 
 // One explicit step: internal force, lumped-mass update, work bookkeeping.

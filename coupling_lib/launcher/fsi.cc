@@ -187,35 +187,44 @@ int run(int argc, char** argv) {
                solver.empty() ? "" : (" and " + structure_exe).c_str(),
                endpoint.empty() ? "" : (" on " + endpoint).c_str());
 
-  // Watch: forward logs, notice exits and signals. A failed child stops its partner: SIGTERM,
-  // then SIGKILL after 5 s.
-  std::string failure;
+  // Watch: forward logs, notice exits and signals. When one child fails, its partner gets a
+  // second to stop on its own (it usually learns of the failure from the protocol and says why),
+  // then SIGTERM, then SIGKILL 5 s later.
+  std::vector<std::string> failures;
   int forwarded = 0;
-  double stop_since = -1;
+  double failed_at = -1, term_at = -1;
+  auto name = [&](launcher::ChildProcess* ch) {
+    return ch->label() + " (" + (ch == children[0] ? fluid_exe : structure_exe) + ")";
+  };
   for (;;) {
     launcher::ChildProcess::pump(children, 100);
+    const double now = wall_seconds();
     if (int sig = g_signal.load(); sig && !forwarded) {
       forwarded = sig;
       std::fprintf(stderr, "fsi: %s: passing it to the solvers\n", strsignal(sig));
       for (auto* ch : children) ch->signal(sig);
-      stop_since = wall_seconds();
+      term_at = now;
     }
     bool all_done = true;
     for (auto* ch : children) {
-      if (ch->running() && ch->poll_exit() && ch->exit_code() != 0 && failure.empty() &&
-          !forwarded) {
-        failure = ch->label() + " (" + (ch == children[0] ? fluid_exe : structure_exe) + ") " +
-                  ch->describe();
-        bool others = false;
-        for (auto* o : children)
-          if (o != ch && o->running()) o->signal(SIGTERM), others = true;
-        if (others) std::fprintf(stderr, "fsi: %s; stopping its partner\n", failure.c_str());
-        stop_since = wall_seconds();
+      const bool was_running = ch->running();
+      if (was_running && ch->poll_exit() && ch->exit_code() != 0 && !forwarded && term_at < 0) {
+        failures.push_back(name(ch) + " " + ch->describe());
+        if (failed_at < 0) failed_at = now;
       }
       if (ch->running() || ch->pipes_open()) all_done = false;
     }
     if (all_done) break;
-    if (stop_since >= 0 && wall_seconds() - stop_since > 5)
+    if (failed_at >= 0 && term_at < 0 && now - failed_at > 1.0) {
+      for (auto* ch : children)
+        if (ch->running()) {
+          std::fprintf(stderr, "fsi: %s; stopping %s\n", failures.front().c_str(),
+                       name(ch).c_str());
+          ch->signal(SIGTERM);
+        }
+      term_at = now;
+    }
+    if (term_at >= 0 && now - term_at > 5)
       for (auto* ch : children)
         if (ch->running()) ch->signal(SIGKILL);
   }
@@ -237,7 +246,11 @@ int run(int argc, char** argv) {
   write_summary(cl.out_dir, s);
 
   if (forwarded) throw RunError(std::string("stopped by ") + strsignal(forwarded));
-  if (!failure.empty()) throw RunError(failure);
+  if (!failures.empty()) {
+    std::string all;
+    for (const auto& f : failures) all += (all.empty() ? "" : "; ") + f;
+    throw RunError(all);
+  }
   for (auto* ch : children)
     if (ch->exit_code() != 0) throw RunError(ch->label() + " " + ch->describe());
   return 0;

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <pthread.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -22,8 +23,19 @@ ChildProcess::ChildProcess(std::string label, const std::vector<std::string>& ar
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  // Block SIGINT/SIGTERM across fork: a signal for the child that arrived before exec would
+  // otherwise run the launcher's handler in the child and be lost. The child restores the
+  // default actions, then unblocks, and a pending signal takes effect there.
+  sigset_t block, old;
+  sigemptyset(&block);
+  sigaddset(&block, SIGINT);
+  sigaddset(&block, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &block, &old);
   pid_ = fork();
-  if (pid_ < 0) throw RunError(std::string("fork: ") + std::strerror(errno));
+  if (pid_ < 0) {
+    pthread_sigmask(SIG_SETMASK, &old, nullptr);
+    throw RunError(std::string("fork: ") + std::strerror(errno));
+  }
   if (pid_ == 0) {
     setpgid(0, 0);
     dup2(out[1], 1);
@@ -31,10 +43,12 @@ ChildProcess::ChildProcess(std::string label, const std::vector<std::string>& ar
     close(out[0]), close(out[1]), close(err[0]), close(err[1]);
     ::signal(SIGINT, SIG_DFL);
     ::signal(SIGTERM, SIG_DFL);
+    sigprocmask(SIG_SETMASK, &old, nullptr);
     execv(args[0], args.data());
     std::fprintf(stderr, "cannot execute %s: %s\n", args[0], std::strerror(errno));
     _exit(127);
   }
+  pthread_sigmask(SIG_SETMASK, &old, nullptr);
   setpgid(pid_, pid_);  // also here: no race with an early signal
   close(out[1]);
   close(err[1]);

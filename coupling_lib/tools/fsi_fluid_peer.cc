@@ -40,6 +40,7 @@ options:
   --expect-nodes N        refuse a structure whose layout has another node count
   --protocol-version N    claim protocol version N (tests of the version check)
   --fail-at N             stop with an error at exchange N (tests of failure handling)
+  --nan-at N              put a NaN into the forces of exchange N (tests of the NaN check)
 )";
 
 std::uint64_t splitmix64(std::uint64_t x) {
@@ -64,10 +65,10 @@ double option(const fsi::CommandLine& cl, const std::string& name, double fallba
 
 int body(int argc, char** argv) {
   using namespace fsi;
-  CommandLine cl =
-      parse_command_line(argc, argv,
-                         {"--endpoint", "--force", "--scale", "--seed", "--dt", "--jitter",
-                          "--work", "--expect-nodes", "--protocol-version", "--fail-at"});
+  CommandLine cl = parse_command_line(
+      argc, argv,
+      {"--endpoint", "--force", "--scale", "--seed", "--dt", "--jitter", "--work", "--expect-nodes",
+       "--protocol-version", "--fail-at", "--nan-at"});
   if (cl.help) {
     std::fputs(kHelp, stdout);
     return 0;
@@ -97,6 +98,7 @@ int body(int argc, char** argv) {
   expect.node_count = static_cast<std::uint32_t>(option(cl, "--expect-nodes", 0));
   const auto version = static_cast<std::uint16_t>(option(cl, "--protocol-version", 0));
   const double fail_at = option(cl, "--fail-at", -1);
+  const double nan_at = option(cl, "--nan-at", -1);
 
   make_output_dir(cl.out_dir);
   write_file_atomic(cl.out_dir + "/case.resolved.toml", c.resolved_toml());
@@ -148,7 +150,9 @@ int body(int argc, char** argv) {
         ++fluid_step;
         if (last) break;
       }
-      const std::vector<double>& mean = window.mean();
+      std::vector<double> mean = window.mean();
+      if (nan_at >= 0 && static_cast<double>(ep.step()) >= nan_at)
+        mean[3 * (n3 / 6)] = std::nan("");
       double total[3] = {0, 0, 0};
       for (std::size_t i = 0; i < n3; ++i) total[i % 3] += mean[i];
       std::fprintf(sent, "%llu,%.17g,%.17g,%u,%.17g,%.17g,%.17g\n",

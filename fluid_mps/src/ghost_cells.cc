@@ -4,8 +4,8 @@
 
 namespace mps {
 
-void GhostCells::add(double cx, double cy, double cz, double vol, std::int32_t wall_id,
-                     double nxc, double nyc, double nzc) {
+void GhostCells::add(double cx, double cy, double cz, double vol, std::int32_t wall_id, double nxc,
+                     double nyc, double nzc) {
   nx.push_back(nxc);
   ny.push_back(nyc);
   nz.push_back(nzc);

@@ -18,15 +18,18 @@ double tet_volume(const double* a, const double* b, const double* c, const doubl
 
 HexBody::HexBody(std::vector<double> nodes, std::vector<std::uint32_t> hexes,
                  std::vector<double> normals)
-    : x_(std::move(nodes)), v_(x_.size(), 0.0), hex_(std::move(hexes)),
+    : x_(std::move(nodes)),
+      v_(x_.size(), 0.0),
+      hex_(std::move(hexes)),
       normals_(std::move(normals)) {
   if (!normals_.empty() && normals_.size() != hex_.size() / 8 * 3)
     throw std::invalid_argument("cell normals are not M x 3");
   if (x_.size() % 3 != 0) throw std::invalid_argument("node positions are not N x 3");
   if (hex_.size() % 8 != 0) throw std::invalid_argument("cell list is not M x 8 node ids");
   for (auto id : hex_)
-    if (id >= this->nodes()) throw std::invalid_argument("cell node id " + std::to_string(id) +
-                                                   " >= node count " + std::to_string(this->nodes()));
+    if (id >= this->nodes())
+      throw std::invalid_argument("cell node id " + std::to_string(id) + " >= node count " +
+                                  std::to_string(this->nodes()));
   for (std::size_t h = 0; h < cells(); ++h)
     if (!(volume(h) > 0.0))
       throw std::invalid_argument("hexahedron " + std::to_string(h) +
@@ -101,9 +104,9 @@ void box_hexahedra(const std::array<double, 3>& lo, const std::array<double, 3>&
   for (int k = 0; k < n[2]; ++k)
     for (int j = 0; j < n[1]; ++j)
       for (int i = 0; i < n[0]; ++i)
-        for (auto v : {id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k),
-                       id(i, j, k + 1), id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1),
-                       id(i, j + 1, k + 1)})
+        for (auto v :
+             {id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k), id(i, j, k + 1),
+              id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)})
           hexes.push_back(v);
 }
 

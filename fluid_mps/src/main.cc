@@ -61,9 +61,8 @@ void write_cells(fsi::PointFrameWriter& cw, const mps::Solver& s) {
   const auto& c = s.cells();
   const std::size_t n = c.size();
   std::vector<double> pos(3 * n);
-  std::vector<fsi::PointField> f = {{"wall", 1, std::vector<double>(n)},
-                                    {"volume", 1, c.volume},
-                                    {"force", 3, s.cell_forces()}};
+  std::vector<fsi::PointField> f = {
+      {"wall", 1, std::vector<double>(n)}, {"volume", 1, c.volume}, {"force", 3, s.cell_forces()}};
   if (f[2].data.size() != 3 * n) f[2].data.assign(3 * n, 0.0);
   for (std::size_t q = 0; q < n; ++q) {
     pos[3 * q] = c.x[q], pos[3 * q + 1] = c.y[q], pos[3 * q + 2] = c.z[q];

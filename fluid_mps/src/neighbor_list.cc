@@ -76,10 +76,10 @@ void build_candidates(const double* qx, const double* qy, const double* qz, cons
   }
 }
 
-void brute_force_candidates(const double* qx, const double* qy, const double* qz,
-                            const double* ql, std::size_t nq, const double* tx, const double* ty,
-                            const double* tz, const double* tl, std::size_t nt, double k,
-                            double skin, bool exclude_self, NeighborList& out) {
+void brute_force_candidates(const double* qx, const double* qy, const double* qz, const double* ql,
+                            std::size_t nq, const double* tx, const double* ty, const double* tz,
+                            const double* tl, std::size_t nt, double k, double skin,
+                            bool exclude_self, NeighborList& out) {
   out.start.assign(nq + 1, 0);
   out.idx.clear();
   for (std::size_t i = 0; i < nq; ++i) {

@@ -145,8 +145,9 @@ Scene build_scene(const fsi::CaseFile& cf) {
       const auto lo = cf.get_vector(w + ".min", 3), hi = cf.get_vector(w + ".max", 3);
       for (int a = 0; a < 3; ++a)
         cf.require(hi[a] > lo[a], w + ".max", "must exceed " + w + ".min on every axis");
-      MovingBox mb{w, name, cond == "no_slip", vec3(lo),
-                   {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]}, cell, {}};
+      MovingBox mb{
+          w,    name, cond == "no_slip", vec3(lo), {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]},
+          cell, {}};
       mb.motion.kind = motion;
       if (motion == "translate") {
         mb.motion.velocity = vec3(cf.get_vector(w + ".velocity", 3));
@@ -242,9 +243,12 @@ Scene build_scene(const fsi::CaseFile& cf) {
   // margin of the wall thickness (a leak through a wall shows as a particle leaving it).
   for (std::size_t c = 0; c < cells.size(); ++c) {
     const double h = 0.5 * cells.l[c];
-    lo_all[0] = std::min(lo_all[0], cells.x[c] - h), hi_all[0] = std::max(hi_all[0], cells.x[c] + h);
-    lo_all[1] = std::min(lo_all[1], cells.y[c] - h), hi_all[1] = std::max(hi_all[1], cells.y[c] + h);
-    lo_all[2] = std::min(lo_all[2], cells.z[c] - h), hi_all[2] = std::max(hi_all[2], cells.z[c] + h);
+    lo_all[0] = std::min(lo_all[0], cells.x[c] - h),
+    hi_all[0] = std::max(hi_all[0], cells.x[c] + h);
+    lo_all[1] = std::min(lo_all[1], cells.y[c] - h),
+    hi_all[1] = std::max(hi_all[1], cells.y[c] + h);
+    lo_all[2] = std::min(lo_all[2], cells.z[c] - h),
+    hi_all[2] = std::max(hi_all[2], cells.z[c] + h);
   }
   const auto dlo = cf.get_vector("fluid.domain_min", 3, {lo_all[0], lo_all[1], lo_all[2]});
   const auto dhi = cf.get_vector("fluid.domain_max", 3, {hi_all[0], hi_all[1], hi_all[2] + 10.0});

@@ -15,8 +15,8 @@ std::string fmt(const Vec3& v) {
 // Fills [lo, lo + size] with n_a = round(size_a / cell) cells per axis; normal(p) gives each
 // cell's wetted-surface normal.
 template <class N>
-void fill_box(const Vec3& lo, const Vec3& size, double cell, std::int32_t wall_id,
-              GhostCells& out, N&& normal) {
+void fill_box(const Vec3& lo, const Vec3& size, double cell, std::int32_t wall_id, GhostCells& out,
+              N&& normal) {
   int n[3];
   double h[3];
   for (int a = 0; a < 3; ++a) {
@@ -26,8 +26,7 @@ void fill_box(const Vec3& lo, const Vec3& size, double cell, std::int32_t wall_i
   const double vol = h[0] * h[1] * h[2];
   for (int k = 0; k < n[2]; ++k)
     for (int j = 0; j < n[1]; ++j)
-      for (int i = 0; i < n[0]; ++i)
-      {
+      for (int i = 0; i < n[0]; ++i) {
         const Vec3 p{lo[0] + (i + 0.5) * h[0], lo[1] + (j + 0.5) * h[1], lo[2] + (k + 0.5) * h[2]};
         const Vec3 n = normal(p);
         out.add(p[0], p[1], p[2], vol, wall_id, n[0], n[1], n[2]);
@@ -87,8 +86,10 @@ void TankShape::voxelise(double cell, std::int32_t wall_id, GhostCells& out) con
   fill_box({lo_[0] - t, lo_[1] - t, lo_[2] - t}, {size_[0] + 2 * t, size_[1] + 2 * t, t}, cell,
            wall_id, out, normal);
   // Side walls x-, x+ (full y extent including corners), then y-, y+ (between them).
-  fill_box({lo_[0] - t, lo_[1] - t, lo_[2]}, {t, size_[1] + 2 * t, size_[2]}, cell, wall_id, out, normal);
-  fill_box({hi[0], lo_[1] - t, lo_[2]}, {t, size_[1] + 2 * t, size_[2]}, cell, wall_id, out, normal);
+  fill_box({lo_[0] - t, lo_[1] - t, lo_[2]}, {t, size_[1] + 2 * t, size_[2]}, cell, wall_id, out,
+           normal);
+  fill_box({hi[0], lo_[1] - t, lo_[2]}, {t, size_[1] + 2 * t, size_[2]}, cell, wall_id, out,
+           normal);
   fill_box({lo_[0], lo_[1] - t, lo_[2]}, {size_[0], t, size_[2]}, cell, wall_id, out, normal);
   fill_box({lo_[0], hi[1], lo_[2]}, {size_[0], t, size_[2]}, cell, wall_id, out, normal);
 }

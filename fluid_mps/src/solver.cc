@@ -26,9 +26,9 @@ inline int wall_split_order(const SolverParams& prm, double li, double lc) {
 // or its m^3 sub-cells (Eq. 31-32). f(dx, dy, dz, inv_r2, w, ox, oy, oz) gets the vector from i
 // to the point, 1/r^2, the weight including V_c/V_i, and the point's offset from the cell centre.
 template <class F>
-inline void for_each_wall_point(const SolverParams& prm, double dx, double dy, double dz,
-                                double li, double rei, double rfloor, double inv_vi, double lc,
-                                double vc, F&& f) {
+inline void for_each_wall_point(const SolverParams& prm, double dx, double dy, double dz, double li,
+                                double rei, double rfloor, double inv_vi, double lc, double vc,
+                                F&& f) {
   const double rei2 = rei * rei;
   const int m = wall_split_order(prm, li, lc);
   const double ratio = vc * inv_vi;
@@ -60,7 +60,9 @@ inline void for_each_wall_point(const SolverParams& prm, double dx, double dy, d
 
 Solver::Solver(const SolverParams& params, Particles particles, std::vector<WallInfo> walls,
                GhostCells static_cells)
-    : prm_(params), p_(std::move(particles)), walls_(std::move(walls)),
+    : prm_(params),
+      p_(std::move(particles)),
+      walls_(std::move(walls)),
       cells_(std::move(static_cells)) {
   if (p_.size() == 0) throw std::invalid_argument("no fluid particles");
   // Resolution levels: the distinct spacings, finest first.
@@ -96,7 +98,8 @@ Solver::Solver(const SolverParams& params, Particles particles, std::vector<Wall
       split_m_[a * nl + b] = m;
       if (m > 1) {
         const auto vs = VirtualSplit::make(m, prm_.split_offset_scale);
-        for (const auto& o : vs.off) split_off_[a * nl + b].push_back({o[0] * lj, o[1] * lj, o[2] * lj});
+        for (const auto& o : vs.off)
+          split_off_[a * nl + b].push_back({o[0] * lj, o[1] * lj, o[2] * lj});
       }
     }
   for (std::size_t c = 0; c < cells_.size(); ++c)
@@ -170,9 +173,8 @@ void Solver::build_lists() {
   LevelGrids fluid_grids;
   fluid_grids.build(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n, prm_.radius_factor,
                     skin_);
-  build_candidates(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n, p_.x.data(),
-                   p_.y.data(), p_.z.data(), p_.l.data(), fluid_grids, prm_.radius_factor, skin_,
-                   true, ff_);
+  build_candidates(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n, p_.x.data(), p_.y.data(),
+                   p_.z.data(), p_.l.data(), fluid_grids, prm_.radius_factor, skin_, true, ff_);
   if (cells_dirty_ || max_cell_shift() > 0.0) {
     cell_grids_.build(cells_.x.data(), cells_.y.data(), cells_.z.data(), cells_.l.data(),
                       cells_.size(), prm_.radius_factor, skin_);
@@ -213,8 +215,7 @@ double Solver::max_cell_shift() const {
   double d2 = 0.0;
   if (cbx_.size() != cells_.size()) return 1e300;
   for (std::size_t c = 0; c < cells_.size(); ++c) {
-    const double dx = cells_.x[c] - cbx_[c], dy = cells_.y[c] - cby_[c],
-                 dz = cells_.z[c] - cbz_[c];
+    const double dx = cells_.x[c] - cbx_[c], dy = cells_.y[c] - cby_[c], dz = cells_.z[c] - cbz_[c];
     // A cell that grew reaches further (cutoff k max(l_i, l_c)): count that as displacement.
     const double dl = prm_.radius_factor * std::max(0.0, cells_.l[c] - cbl_[c]);
     const double d = std::sqrt(dx * dx + dy * dy + dz * dz) + dl;
@@ -293,10 +294,10 @@ void Solver::viscosity_pass(std::vector<double>& ax, std::vector<double>& ay,
         const std::int32_t c = fw_.idx[q];
         if (!walls_[cells_.wall[c]].no_slip) continue;
         double wsum = 0.0;
-        for_each_wall_point(prm_, cells_.x[c] - xi, cells_.y[c] - yi, cells_.z[c] - zi, li, rei,
-                            rfloor, inv_vi, cells_.l[c], cells_.volume[c],
-                            [&](double, double, double, double, double w, double, double,
-                                double) { wsum += w; });
+        for_each_wall_point(
+            prm_, cells_.x[c] - xi, cells_.y[c] - yi, cells_.z[c] - zi, li, rei, rfloor, inv_vi,
+            cells_.l[c], cells_.volume[c],
+            [&](double, double, double, double, double w, double, double, double) { wsum += w; });
         const double fx = (cells_.vx[c] - ui) * wsum, fy = (cells_.vy[c] - vi) * wsum,
                      fz = (cells_.vz[c] - wi) * wsum;
         wx += fx, wy += fy, wz += fz;
@@ -347,11 +348,10 @@ void Solver::density_pass() {
     const double inv_vi = 1.0 / (li * li * li);
     for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
       const std::int32_t c = fw_.idx[q];
-      for_each_wall_point(prm_, cells_.x[c] - xi, cells_.y[c] - yi, cells_.z[c] - zi, li, rei,
-                          rfloor, inv_vi, cells_.l[c], cells_.volume[c],
-                          [&](double, double, double, double, double w, double, double, double) {
-                            nw += w;
-                          });
+      for_each_wall_point(
+          prm_, cells_.x[c] - xi, cells_.y[c] - yi, cells_.z[c] - zi, li, rei, rfloor, inv_vi,
+          cells_.l[c], cells_.volume[c],
+          [&](double, double, double, double, double w, double, double, double) { nw += w; });
     }
     n_wall_[i] = nw;
     const double ntot = ni + nw, n0 = n0_[lev];
@@ -427,13 +427,13 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
         double cx = 0, cy = 0, cz = 0;
         const double ncx = cells_.nx[c], ncy = cells_.ny[c], ncz = cells_.nz[c];
         const double gn = g[0] * ncx + g[1] * ncy + g[2] * ncz;
-        const bool mirror = mode == SolverParams::WallPressure::Mirror &&
-                            (ncx != 0.0 || ncy != 0.0 || ncz != 0.0);
+        const bool mirror =
+            mode == SolverParams::WallPressure::Mirror && (ncx != 0.0 || ncy != 0.0 || ncz != 0.0);
         const bool particle = mode == SolverParams::WallPressure::Particle;
         for_each_wall_point(prm_, cells_.x[c] - xi, cells_.y[c] - yi, cells_.z[c] - zi, li, rei,
                             rfloor, inv_vi, cells_.l[c], cells_.volume[c],
-                            [&](double ex, double ey, double ez, double inv_r2, double w,
-                                double ox, double oy, double oz) {
+                            [&](double ex, double ey, double ez, double inv_r2, double w, double ox,
+                                double oy, double oz) {
                               double pc;
                               if (mirror)
                                 pc = pw + rho * gn * (ncx * ex + ncy * ey + ncz * ez);
@@ -547,9 +547,8 @@ void Solver::check_state() const {
   for (std::size_t i = 0; i < n; ++i) {
     const double s = p_.x[i] + p_.y[i] + p_.z[i] + p_.vx[i] + p_.vy[i] + p_.vz[i] + p_.p[i];
     if (!std::isfinite(s)) bad = std::min(bad, i);
-    if (p_.x[i] < prm_.domain_lo[0] || p_.x[i] > prm_.domain_hi[0] ||
-        p_.y[i] < prm_.domain_lo[1] || p_.y[i] > prm_.domain_hi[1] ||
-        p_.z[i] < prm_.domain_lo[2] || p_.z[i] > prm_.domain_hi[2])
+    if (p_.x[i] < prm_.domain_lo[0] || p_.x[i] > prm_.domain_hi[0] || p_.y[i] < prm_.domain_lo[1] ||
+        p_.y[i] > prm_.domain_hi[1] || p_.z[i] < prm_.domain_lo[2] || p_.z[i] > prm_.domain_hi[2])
       out = std::min(out, i);
   }
   std::ostringstream msg;
@@ -560,11 +559,10 @@ void Solver::check_state() const {
     throw fsi::RunError(msg.str());
   }
   if (out < n) {
-    msg << "particle " << p_.id[out] << " left the domain at t = " << t_ << " s, step "
-        << steps_ << ": position (" << p_.x[out] << ", " << p_.y[out] << ", " << p_.z[out]
-        << ") outside [" << prm_.domain_lo[0] << ", " << prm_.domain_hi[0] << "] x ["
-        << prm_.domain_lo[1] << ", " << prm_.domain_hi[1] << "] x [" << prm_.domain_lo[2]
-        << ", " << prm_.domain_hi[2] << "]";
+    msg << "particle " << p_.id[out] << " left the domain at t = " << t_ << " s, step " << steps_
+        << ": position (" << p_.x[out] << ", " << p_.y[out] << ", " << p_.z[out] << ") outside ["
+        << prm_.domain_lo[0] << ", " << prm_.domain_hi[0] << "] x [" << prm_.domain_lo[1] << ", "
+        << prm_.domain_hi[1] << "] x [" << prm_.domain_lo[2] << ", " << prm_.domain_hi[2] << "]";
     throw fsi::RunError(msg.str());
   }
 }

@@ -77,7 +77,8 @@ struct Discretization::Impl {
       else if (ext == ".inp")
         grid_in.read_abaqus(in);
       else
-        throw InputError(file + ": unknown mesh format '" + ext + "' (use Gmsh .msh or Abaqus .inp)");
+        throw InputError(file + ": unknown mesh format '" + ext +
+                         "' (use Gmsh .msh or Abaqus .inp)");
     } catch (const InputError&) {
       throw;
     } catch (const std::exception& e) {
@@ -132,7 +133,8 @@ struct Discretization::Impl {
       cell->get_dof_indices(idx);
       for (int a = 0; a < npc; ++a) m.cell_nodes[c * npc + a] = std::uint32_t(idx[a]);
       for (int k = 0; k < 8; ++k)
-        m.cell_corners[c * 8 + k] = std::uint32_t(cell->vertex_dof_index(kVtkFromLexicographic[k], 0));
+        m.cell_corners[c * 8 + k] =
+            std::uint32_t(cell->vertex_dof_index(kVtkFromLexicographic[k], 0));
       m.min_vertex_distance = std::min(m.min_vertex_distance, cell->minimum_vertex_distance());
       for (int q = 0; q < nq; ++q) {
         const double jxw = fev.JxW(q);
@@ -248,8 +250,8 @@ void Discretization::write_frame(const std::string& dir, const std::string& stem
   out.attach_dof_handler(*d.dofs_out);
   const std::vector<DataComponentInterpretation::DataComponentInterpretation> vec3(
       3, DataComponentInterpretation::component_is_part_of_vector);
-  out.add_data_vector(disp, std::vector<std::string>(3, "displacement"),
-                      DataOut<3>::type_dof_data, vec3);
+  out.add_data_vector(disp, std::vector<std::string>(3, "displacement"), DataOut<3>::type_dof_data,
+                      vec3);
   out.add_data_vector(vel, std::vector<std::string>(3, "velocity"), DataOut<3>::type_dof_data,
                       vec3);
   out.add_data_vector(vm, "von_mises", DataOut<3>::type_cell_data);

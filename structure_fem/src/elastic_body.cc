@@ -23,9 +23,9 @@ struct ElasticBody::Impl final : DynamicSystem {
   std::unique_ptr<Material> linear;  // K0 for stiffness-proportional damping
   std::unique_ptr<TimeIntegrator> integrator;
   std::vector<char> fixed;
-  std::vector<double> minv;       // inverse lumped mass per dof, 0 on fixed dofs
-  std::vector<double> f_body;     // gravity + dead loads (constant)
-  std::vector<double> f_iface;    // interface forces scattered to FE nodes
+  std::vector<double> minv;     // inverse lumped mass per dof, 0 on fixed dofs
+  std::vector<double> f_body;   // gravity + dead loads (constant)
+  std::vector<double> f_iface;  // interface forces scattered to FE nodes
   std::vector<double> f_int, f_damp, scratch;
   InterfaceLayout layout;
   std::vector<PointLocation> watch;
@@ -191,8 +191,8 @@ struct ElasticBody::Impl final : DynamicSystem {
     }
     for (std::size_t i = 0; i < ndof; ++i)
       if (!std::isfinite(state.u[i]) || !std::isfinite(state.v[i]))
-        throw RunError("structure state is not finite at t = " + std::to_string(t) +
-                       " s (node " + std::to_string(i / 3) +
+        throw RunError("structure state is not finite at t = " + std::to_string(t) + " s (node " +
+                       std::to_string(i / 3) +
                        "); the step is unstable or the loads are not finite");
     return n;
   }
@@ -224,7 +224,9 @@ double ElasticBody::volume() const { return impl_->mesh->volume(); }
 
 std::size_t ElasticBody::n_interface_nodes() const { return impl_->layout.nodes.size(); }
 std::size_t ElasticBody::n_interface_cells() const { return impl_->layout.fe_cells.size(); }
-const std::vector<std::uint32_t>& ElasticBody::interface_cells() const { return impl_->layout.cells; }
+const std::vector<std::uint32_t>& ElasticBody::interface_cells() const {
+  return impl_->layout.cells;
+}
 const std::vector<std::uint32_t>& ElasticBody::interface_fe_nodes() const {
   return impl_->layout.nodes;
 }
@@ -302,8 +304,8 @@ const std::vector<double>& ElasticBody::reference_positions() const { return imp
 void ElasticBody::write_frame(const std::string& dir) {
   std::vector<double> vm(impl_->mesh->n_cells);
   cell_von_mises(*impl_->mesh, *impl_->material, impl_->state.u.data(), vm.data());
-  impl_->disc->write_frame(dir, "structure", impl_->t, impl_->state.u.data(),
-                           impl_->state.v.data(), vm.data());
+  impl_->disc->write_frame(dir, "structure", impl_->t, impl_->state.u.data(), impl_->state.v.data(),
+                           vm.data());
 }
 
 }  // namespace fsi::fem

@@ -29,7 +29,9 @@ void check_ids(const FeMesh& mesh, const FaceSet& faces) {
     }
 }
 
-bool in(const FaceSet& fs, int id) { return std::find(fs.ids.begin(), fs.ids.end(), id) != fs.ids.end(); }
+bool in(const FaceSet& fs, int id) {
+  return std::find(fs.ids.begin(), fs.ids.end(), id) != fs.ids.end();
+}
 
 }  // namespace
 
@@ -87,8 +89,8 @@ double point_triangle_distance(const V3& p, const V3& a, const V3& b, const V3& 
   }
   const double denom = 1 / (va + vb + vc);
   const double v = vb * denom, w = vc * denom;
-  return dist({{a[0] + ab[0] * v + ac[0] * w, a[1] + ab[1] * v + ac[1] * w,
-                a[2] + ab[2] * v + ac[2] * w}});
+  return dist(
+      {{a[0] + ab[0] * v + ac[0] * w, a[1] + ab[1] * v + ac[1] * w, a[2] + ab[2] * v + ac[2] * w}});
 }
 
 InterfaceLayout select_interface(const FeMesh& mesh, const FaceSet& wetted, double depth) {

@@ -69,11 +69,18 @@ void add_cantilever_reference(const ElasticBody& body, Json& s, double f_measure
 
 int run(int argc, char** argv) {
   fsi::fem::MpiSession mpi(argc, argv);
-  const auto cl = fsi::parse_command_line(argc, argv);
+  const auto cl = fsi::parse_command_line(argc, argv, {"--endpoint"});
   if (cl.help) {
     std::cout << kHelp << "\n";
     return 0;
   }
+  // `fsi run` passes --endpoint to the structure of a coupled scene. The coupling of this
+  // solver (ElasticBody to fsi::coupling::StructureEndpoint) is not wired yet: say so plainly
+  // rather than run uncoupled while the fluid waits.
+  if (cl.opts.count("--endpoint"))
+    throw fsi::InputError("--endpoint " + cl.opts.at("--endpoint") +
+                          ": coupled runs of structure_fem are not connected yet; it runs "
+                          "standalone (static or free/loaded vibration) only");
   auto c = fsi::CaseFile::load(cl.case_path, cl.overrides);
   ElasticBody body(c);
   c.mark_used("fluid");
@@ -132,7 +139,7 @@ int run(int argc, char** argv) {
   const double dt = body.stable_time_step();
   s.set("time_step_s", dt);
   fsi::Progress progress("structure_fem", cfg.end_time);
-  std::vector<double> ts;                               // every step, for the frequency
+  std::vector<double> ts;  // every step, for the frequency
   std::vector<std::vector<double>> signal(3 * cfg.watch.size());
   auto sample = [&](const std::vector<double>& w) {
     ts.push_back(body.time());

@@ -35,8 +35,8 @@ void LinearElastic::tangent(const double*, double* A) const {
     for (int J = 0; J < 3; ++J)
       for (int k = 0; k < 3; ++k)
         for (int L = 0; L < 3; ++L)
-          A[(3 * i + J) * 9 + 3 * k + L] = lambda_ * (i == J) * (k == L) +
-                                           mu_ * ((i == k) * (J == L) + (i == L) * (J == k));
+          A[(3 * i + J) * 9 + 3 * k + L] =
+              lambda_ * (i == J) * (k == L) + mu_ * ((i == k) * (J == L) + (i == L) * (J == k));
 }
 
 // ---- St. Venant-Kirchhoff ----
@@ -75,15 +75,15 @@ void SaintVenantKirchhoff::tangent(const double* H, double* A) const {
   for (int k = 0; k < 9; ++k) F[k] = H[k] + (k % 4 == 0 ? 1.0 : 0.0);
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 3; ++k)
-      FFt[3 * i + k] = F[3 * i] * F[3 * k] + F[3 * i + 1] * F[3 * k + 1] + F[3 * i + 2] * F[3 * k + 2];
+      FFt[3 * i + k] =
+          F[3 * i] * F[3 * k] + F[3 * i + 1] * F[3 * k + 1] + F[3 * i + 2] * F[3 * k + 2];
   for (int i = 0; i < 3; ++i)
     for (int J = 0; J < 3; ++J)
       for (int k = 0; k < 3; ++k)
         for (int L = 0; L < 3; ++L)
-          A[(3 * i + J) * 9 + 3 * k + L] = (i == k) * S[3 * L + J] +
-                                           lambda_ * F[3 * i + J] * F[3 * k + L] +
-                                           mu_ * F[3 * i + L] * F[3 * k + J] +
-                                           mu_ * FFt[3 * i + k] * (J == L);
+          A[(3 * i + J) * 9 + 3 * k + L] =
+              (i == k) * S[3 * L + J] + lambda_ * F[3 * i + J] * F[3 * k + L] +
+              mu_ * F[3 * i + L] * F[3 * k + J] + mu_ * FFt[3 * i + k] * (J == L);
 }
 
 // ---- selection by name ----
@@ -92,7 +92,8 @@ std::vector<std::string> material_names() { return {"linear_elastic", "saint_ven
 
 std::unique_ptr<Material> make_material(const std::string& name, double youngs_modulus,
                                         double poisson_ratio) {
-  if (name == "linear_elastic") return std::make_unique<LinearElastic>(youngs_modulus, poisson_ratio);
+  if (name == "linear_elastic")
+    return std::make_unique<LinearElastic>(youngs_modulus, poisson_ratio);
   if (name == "saint_venant_kirchhoff")
     return std::make_unique<SaintVenantKirchhoff>(youngs_modulus, poisson_ratio);
   std::string known;

@@ -1,7 +1,7 @@
 #include "structure_fem/static_solver.hpp"
 
-#include <Eigen/Sparse>
 #include <Eigen/CholmodSupport>
+#include <Eigen/Sparse>
 #include <Eigen/SparseLU>
 #include <cmath>
 #include <string>
@@ -37,10 +37,10 @@ void for_each_element_tangent(const FeMesh& m, const Material& mat, const double
       for (int b = 0; b < npc; ++b)
         for (int iJ = 0; iJ < 9; ++iJ)
           for (int k = 0; k < 3; ++k)
-            T[b * 27 + iJ * 3 + k] = (A[iJ * 9 + 3 * k] * g[3 * b] +
-                                      A[iJ * 9 + 3 * k + 1] * g[3 * b + 1] +
-                                      A[iJ * 9 + 3 * k + 2] * g[3 * b + 2]) *
-                                     jxw;
+            T[b * 27 + iJ * 3 + k] =
+                (A[iJ * 9 + 3 * k] * g[3 * b] + A[iJ * 9 + 3 * k + 1] * g[3 * b + 1] +
+                 A[iJ * 9 + 3 * k + 2] * g[3 * b + 2]) *
+                jxw;
       for (int a = 0; a < npc; ++a)
         for (int i = 0; i < 3; ++i) {
           double* row = &Ke[(3 * a + i) * ne];
@@ -68,15 +68,16 @@ void apply_tangent(const FeMesh& mesh, const Material& material, const double* u
                    double* y) {
   std::fill(y, y + 3 * mesh.n_nodes, 0.0);
   const int npc = mesh.nodes_per_cell, ne = 3 * npc;
-  for_each_element_tangent(mesh, material, u,
-                           [&](std::size_t, const std::uint32_t* nodes, const std::vector<double>& Ke) {
-                             for (int r = 0; r < ne; ++r) {
-                               double s = 0;
-                               for (int col = 0; col < ne; ++col)
-                                 s += Ke[r * ne + col] * x[3 * nodes[col / 3] + col % 3];
-                               y[3 * nodes[r / 3] + r % 3] += s;
-                             }
-                           });
+  for_each_element_tangent(
+      mesh, material, u,
+      [&](std::size_t, const std::uint32_t* nodes, const std::vector<double>& Ke) {
+        for (int r = 0; r < ne; ++r) {
+          double s = 0;
+          for (int col = 0; col < ne; ++col)
+            s += Ke[r * ne + col] * x[3 * nodes[col / 3] + col % 3];
+          y[3 * nodes[r / 3] + r % 3] += s;
+        }
+      });
 }
 
 StaticResult solve_static(const FeMesh& mesh, const Material& material,
@@ -102,7 +103,7 @@ StaticResult solve_static(const FeMesh& mesh, const Material& material,
 
   for (int step = 1; step <= opt.load_steps; ++step) {
     const double lambda = double(step) / opt.load_steps;
-    double rel = 0;
+    double rel = 0, prev_rel = 0;
     int it = 0;
     for (;; ++it) {
       internal_force(mesh, material, u.data(), fint.data());
@@ -116,25 +117,33 @@ StaticResult solve_static(const FeMesh& mesh, const Material& material,
                        std::to_string(step) + " of " + std::to_string(opt.load_steps) +
                        " (relative residual " + std::to_string(rel) +
                        "); use more structure.load_steps");
-      trip.clear();
-      for_each_element_tangent(
-          mesh, material, u.data(),
-          [&](std::size_t, const std::uint32_t* nodes, const std::vector<double>& Ke) {
-            for (int a = 0; a < ne; ++a) {
-              const long ra = free_index[3 * nodes[a / 3] + a % 3];
-              if (ra < 0) continue;
-              for (int b = 0; b < ne; ++b) {
-                const long cb = free_index[3 * nodes[b / 3] + b % 3];
-                if (cb >= 0) trip.emplace_back(ra, cb, Ke[a * ne + b]);
+      // Modified Newton: the factorisation is kept while it still contracts the residual by
+      // 10x per iteration (a small load step, a mildly nonlinear state), and renewed at the
+      // start of every load step and whenever convergence slows. Assembly and factorisation
+      // dominate the cost of a solve, residuals are cheap.
+      const bool refactor = it == 0 || rel > 0.1 * prev_rel;
+      prev_rel = rel;
+      if (refactor) {
+        trip.clear();
+        for_each_element_tangent(
+            mesh, material, u.data(),
+            [&](std::size_t, const std::uint32_t* nodes, const std::vector<double>& Ke) {
+              for (int a = 0; a < ne; ++a) {
+                const long ra = free_index[3 * nodes[a / 3] + a % 3];
+                if (ra < 0) continue;
+                for (int b = 0; b < ne; ++b) {
+                  const long cb = free_index[3 * nodes[b / 3] + b % 3];
+                  if (cb >= 0) trip.emplace_back(ra, cb, Ke[a * ne + b]);
+                }
               }
-            }
-          });
-      K.setFromTriplets(trip.begin(), trip.end());
-      if (!pattern_known) {
-        ldlt.analyzePattern(K);
-        pattern_known = true;
+            });
+        K.setFromTriplets(trip.begin(), trip.end());
+        if (!pattern_known) {
+          ldlt.analyzePattern(K);
+          pattern_known = true;
+        }
+        ldlt.factorize(K);
       }
-      ldlt.factorize(K);
       for (std::size_t i = 0; i < ndof; ++i)
         if (free_index[i] >= 0) rhs[free_index[i]] = r[i];
       if (ldlt.info() == Eigen::Success) {

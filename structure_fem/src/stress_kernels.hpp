@@ -36,8 +36,8 @@ struct SvkStress {
                          2 * mu * E[4],      2 * mu * E[5],      2 * mu * E[2] + tr};
     for (int i = 0; i < 3; ++i)
       for (int J = 0; J < 3; ++J)
-        P[3 * i + J] = S[3 * i + J] + H[3 * i] * S[J] + H[3 * i + 1] * S[3 + J] +
-                       H[3 * i + 2] * S[6 + J];
+        P[3 * i + J] =
+            S[3 * i + J] + H[3 * i] * S[J] + H[3 * i + 1] * S[3 + J] + H[3 * i + 2] * S[6 + J];
   }
 };
 

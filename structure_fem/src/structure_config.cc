@@ -152,8 +152,8 @@ StructureConfig read_structure_config(const CaseFile& c) {
   c.require(s.load_steps >= 1, "structure.load_steps", "must be >= 1");
   s.integrator = c.get_string("structure.integrator", "central_difference");
   const auto ints = time_integrator_names();
-  c.require(std::find(ints.begin(), ints.end(), s.integrator) != ints.end(),
-            "structure.integrator", "unknown integrator (known: " + join(ints) + ")");
+  c.require(std::find(ints.begin(), ints.end(), s.integrator) != ints.end(), "structure.integrator",
+            "unknown integrator (known: " + join(ints) + ")");
   s.time_step_safety = c.get_positive("structure.time_step_safety", 0.9);
   c.require(s.time_step_safety <= 1.0, "structure.time_step_safety",
             "must be <= 1 (a fraction of the stability limit)");

@@ -133,6 +133,18 @@ TEST(Handshake, AnotherCaseIsRefusedNamingBothHashes) {
   }
 }
 
+TEST(BadState, ANaNForceIsRefusedWithAClearMessage) {
+  Pair p = start_pair("nan_force", plate_case(), ipc_endpoint("nan"), {"--nan-at", "20"});
+  EXPECT_EQ(wait(p.fluid, 10), 1);
+  EXPECT_EQ(wait(p.structure, 10), 1);
+  const std::string f = slurp(p.fluid.log), s = slurp(p.structure.log);
+  EXPECT_TRUE(
+      contains(f, "fsi_fluid_peer: error: non-finite force at interface node 441 at step 20"))
+      << f;
+  EXPECT_TRUE(contains(s, "structure_rigid: error: the fluid stopped with an error")) << s;
+  EXPECT_EQ(csv(p.structure_out() + "/timeseries.csv").size(), 21u);  // kept what it wrote
+}
+
 // ---- fuzz: a stranger on the socket ----
 
 std::vector<unsigned char> garbage(std::mt19937_64& rng, int mode) {

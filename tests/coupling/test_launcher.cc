@@ -59,7 +59,10 @@ TEST_F(Launcher, AFailingFluidStopsTheRunWithItsMessage) {
       << log;
   EXPECT_TRUE(contains(log, "[structure] structure_rigid: error: the fluid stopped with an error"))
       << log;
-  EXPECT_TRUE(contains(log, "fsi: error: fluid (")) << log;
+  // Both exit on their own (the structure learns of the failure through the protocol); fsi
+  // names every process that failed.
+  EXPECT_TRUE(contains(log, "fsi: error: ")) << log;
+  EXPECT_TRUE(contains(log.substr(log.find("fsi: error: ")), "fluid (")) << log;
 }
 
 TEST_F(Launcher, AFluidThatCannotStartStopsTheStructureAtOnce) {
@@ -69,7 +72,7 @@ TEST_F(Launcher, AFluidThatCannotStartStopsTheStructureAtOnce) {
   const double t0 = now_s();
   EXPECT_EQ(wait(p, 30), 1) << slurp(p.log);
   EXPECT_LT(p.exited_at - t0, 4.0);  // well before the structure's 5 s connect timeout
-  EXPECT_TRUE(contains(slurp(p.log), "stopping its partner")) << slurp(p.log);
+  EXPECT_TRUE(contains(slurp(p.log), "; stopping structure (")) << slurp(p.log);
 }
 
 TEST_F(Launcher, CtrlCReachesBothSolvers) {
@@ -85,6 +88,27 @@ TEST_F(Launcher, CtrlCReachesBothSolvers) {
   std::size_t first = s.find("signal 2"), second = s.rfind("signal 2");
   EXPECT_NE(first, std::string::npos) << s;
   EXPECT_NE(first, second) << s;  // both children got it
+}
+
+TEST_F(Launcher, AFluidAloneRunsWithoutEndpoint) {
+  // /bin/echo stands in for fluid_mps and prints the command line it was given.
+  setenv("FSI_FLUID_EXE", "/bin/echo", 1);
+  setenv("FSI_FLUID_ARGS", "", 1);
+  const std::string dir = out_dir("fsi_alone");
+  {
+    std::ofstream c(dir + "/tank.toml");
+    c << "end_time = 1.0\n[fluid]\n";
+  }
+  Process p =
+      start({bin("fsi"), "run", dir + "/tank.toml", "--out", dir + "/out", "--set", "end_time=2.0"},
+            dir + "/fsi.log");
+  EXPECT_EQ(wait(p, 10), 0) << slurp(p.log);
+  const std::string log = slurp(p.log);
+  EXPECT_TRUE(
+      contains(log, "[fluid] " + dir + "/tank.toml --out " + dir + "/out --set end_time=2.0"))
+      << log;
+  EXPECT_FALSE(contains(log, "--endpoint")) << log;
+  EXPECT_FALSE(contains(log, "[structure]")) << log;
 }
 
 TEST_F(Launcher, HelpAndBadInput) {

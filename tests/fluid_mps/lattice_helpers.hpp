@@ -33,8 +33,8 @@ inline std::size_t nearest(const mps::Particles& p, double x, double y, double z
   std::size_t best = 0;
   double bd = 1e300;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const double d = (p.x[i] - x) * (p.x[i] - x) + (p.y[i] - y) * (p.y[i] - y) +
-                     (p.z[i] - z) * (p.z[i] - z);
+    const double d =
+        (p.x[i] - x) * (p.x[i] - x) + (p.y[i] - y) * (p.y[i] - y) + (p.z[i] - z) * (p.z[i] - z);
     if (d < bd) bd = d, best = i;
   }
   return best;

@@ -1,12 +1,12 @@
 // Running the fluid_mps executable from tests and reading what it wrote.
 #pragma once
 
+#include <sys/wait.h>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 
 namespace mps_test {
 
@@ -29,7 +29,11 @@ inline void write_text(const std::string& path, const std::string& text) {
 /// Runs fluid_mps with `args`, stderr captured.
 inline RunResult run_fluid(const std::string& args, const std::string& tag) {
   const std::string err = std::string(FSI_BINARY_DIR) + "/fluid_test_" + tag + ".err";
-  const std::string cmd = std::string(FSI_BINARY_DIR) + "/bin/fluid_mps " + args + " 2> " + err;
+  // One thread unless told otherwise: the suite shares the machine (ctest -j), and OpenMP
+  // barriers on an oversubscribed machine cost more than a second thread gains on small scenes.
+  const std::string threads = std::getenv("OMP_NUM_THREADS") ? "" : "OMP_NUM_THREADS=1 ";
+  const std::string cmd =
+      threads + std::string(FSI_BINARY_DIR) + "/bin/fluid_mps " + args + " 2> " + err;
   const int st = std::system(cmd.c_str());
   RunResult r;
   r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;

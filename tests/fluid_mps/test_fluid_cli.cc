@@ -98,8 +98,9 @@ TEST(FluidCli, MissingFilesAreNamed) {
   EXPECT_NE(r.err.find("/nonexistent/case.toml"), std::string::npos) << r.err;
   EXPECT_EQ(lines(r.err), 1) << r.err;
   // A missing reference file of the dam break analysis.
-  auto text = kBase + "analysis = \"dam_break\"\nlength_scale = 0.1\n[[output.reference]]\n"
-                      "name = \"exp\"\nfile = \"no_such_reference.csv\"\n";
+  auto text = kBase +
+              "analysis = \"dam_break\"\nlength_scale = 0.1\n[[output.reference]]\n"
+              "name = \"exp\"\nfile = \"no_such_reference.csv\"\n";
   r = run_fluid(write_case("noref", text) + " --out " + out_dir("noref"), "noref");
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find("no_such_reference.csv"), std::string::npos) << r.err;
@@ -114,9 +115,9 @@ TEST(FluidCli, NaNInTheStateStopsTheRunAndKeepsTheOutput) {
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find("gravity"), std::string::npos) << r.err;
   // ... and one that arises in the state (c^2 overflows: P = inf * 0) is a run-time failure.
-  r = run_fluid(write_case("nan", kBase) + " --out " + out_dir("nan") +
-                    " --set fluid.sound_speed=1e200",
-                "nan");
+  r = run_fluid(
+      write_case("nan", kBase) + " --out " + out_dir("nan") + " --set fluid.sound_speed=1e200",
+      "nan");
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("non-finite state"), std::string::npos) << r.err;
   EXPECT_EQ(lines(r.err), 1) << r.err;
@@ -137,4 +138,75 @@ TEST(FluidCli, AParticleLeavingTheDomainStopsTheRun) {
   EXPECT_EQ(lines(r.err), 1) << r.err;
   EXPECT_NE(mps_test::read_text(out_dir("leave") + "/summary.json").find("left the domain"),
             std::string::npos);
+}
+
+TEST(FluidScenes, PrescribedMotionWallPushesTheWater) {
+  // A piston (a box moved through the hexahedral-body API) advancing into the water at 0.2 m/s:
+  // the water resists, so the fluid force on the piston points against its motion.
+  const std::string text = R"(end_time = 0.05
+[fluid]
+sound_speed = 10.0
+artificial_viscosity = 0.1
+[[fluid.region]]
+min = [0.1, 0.0, 0.0]
+max = [0.3, 0.06, 0.1]
+spacing = 0.02
+[[fluid.wall]]
+name = "tank"
+shape = "tank"
+min = [0.0, 0.0, 0.0]
+max = [0.3, 0.06, 0.2]
+[[fluid.wall]]
+name = "piston"
+shape = "box"
+min = [0.04, 0.0, 0.0]
+max = [0.1, 0.06, 0.14]
+motion = "translate"
+velocity = [0.2, 0.0, 0.0]
+[output]
+frame_interval = 0.0
+average_last = 0.5
+)";
+  const auto r = run_fluid(write_case("piston", text) + " --out " + out_dir("piston"), "piston");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto summary = mps_test::read_text(out_dir("piston") + "/summary.json");
+  const double fx = mps_test::json_array_item(summary, "piston", "force_avg_N", 0);
+  std::printf("piston force x %.3f N\n", fx);
+  EXPECT_LT(fx, 0.0);
+  // Its ghost cells moved with it: the walls frames carry every cell of both walls.
+  EXPECT_NE(mps_test::read_text(out_dir("piston") + "/walls.xdmf").find("Xdmf"), std::string::npos);
+}
+
+TEST(FluidScenes, MixingResolutionsBreaksNothing) {
+  // A two-level column (10 mm on top of 20 mm) collapses: coarse and fine particles mix
+  // (GUIDE section 2). The run must finish with every particle in the tank and no NaN.
+  const std::string text = R"(end_time = 0.25
+[fluid]
+sound_speed = 15.0
+artificial_viscosity = 0.05
+[[fluid.region]]
+min = [0.0, 0.0, 0.1]
+max = [0.1, 0.06, 0.2]
+spacing = 0.01
+[[fluid.region]]
+min = [0.0, 0.0, 0.0]
+max = [0.1, 0.06, 0.1]
+spacing = 0.02
+[[fluid.wall]]
+name = "tank"
+shape = "tank"
+min = [0.0, 0.0, 0.0]
+max = [0.4, 0.06, 0.3]
+condition = "slip"
+[output]
+analysis = "dam_break"
+length_scale = 0.1
+frame_interval = 0.0
+)";
+  const auto r = run_fluid(write_case("mixing", text) + " --out " + out_dir("mixing"), "mixing");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto summary = mps_test::read_text(out_dir("mixing") + "/summary.json");
+  const double front = mps_test::json_number(summary, "front_final_over_L");
+  std::printf("two-level collapse: front %.2f L after 0.25 s\n", front);
+  EXPECT_GT(front, 2.0);  // the surge ran out along the floor
 }

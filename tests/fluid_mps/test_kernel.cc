@@ -91,8 +91,8 @@ TEST(MultiResolution, SubCubeCentresBeatTheSeedsEighthOffset) {
   // Shift 0.5: the fine lattice is the one the coarse cubes split into.
   const auto q = interface_error(1.0, 2.0, 0.5, quarter);
   const auto e = interface_error(1.0, 2.0, 0.5, eighth);
-  EXPECT_LT(std::fabs(q.fine), 1e-9);      // l/4 reproduces the fine lattice exactly at 2:1
-  EXPECT_GT(std::fabs(e.fine), 0.01);      // l/8 misses it by more than 1 %
+  EXPECT_LT(std::fabs(q.fine), 1e-9);  // l/4 reproduces the fine lattice exactly at 2:1
+  EXPECT_GT(std::fabs(e.fine), 0.01);  // l/8 misses it by more than 1 %
   RecordProperty("fine_error_quarter", std::to_string(q.fine));
   RecordProperty("fine_error_eighth", std::to_string(e.fine));
   std::printf("2:1 interface, fine particle n/n0-1: l/4 %+.4f, l/8 %+.4f\n", q.fine, e.fine);

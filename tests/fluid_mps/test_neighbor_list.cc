@@ -37,8 +37,8 @@ TEST(NeighborList, EqualsBruteForceOnRandomThreeLevelClouds) {
     NeighborList a, b;
     build_candidates(x.data(), y.data(), z.data(), l.data(), n, x.data(), y.data(), z.data(),
                      l.data(), grids, k, skin, true, a);
-    brute_force_candidates(x.data(), y.data(), z.data(), l.data(), n, x.data(), y.data(),
-                           z.data(), l.data(), n, k, skin, true, b);
+    brute_force_candidates(x.data(), y.data(), z.data(), l.data(), n, x.data(), y.data(), z.data(),
+                           l.data(), n, k, skin, true, b);
     ASSERT_EQ(a.pairs(), b.pairs());
     EXPECT_EQ(rows(a), rows(b));
     // Symmetric: one list serves both directions (GUIDE section 2).
@@ -54,8 +54,10 @@ TEST(NeighborList, QueriesAgainstCellsOfAnotherSet) {
   std::uniform_real_distribution<double> u(0.0, 0.2), s(0.008, 0.025);
   const std::size_t nq = 800, nt = 1500;
   std::vector<double> qx(nq), qy(nq), qz(nq), ql(nq), tx(nt), ty(nt), tz(nt), tl(nt);
-  for (std::size_t i = 0; i < nq; ++i) qx[i] = u(rng), qy[i] = u(rng), qz[i] = u(rng), ql[i] = s(rng);
-  for (std::size_t i = 0; i < nt; ++i) tx[i] = u(rng), ty[i] = u(rng), tz[i] = u(rng), tl[i] = s(rng);
+  for (std::size_t i = 0; i < nq; ++i)
+    qx[i] = u(rng), qy[i] = u(rng), qz[i] = u(rng), ql[i] = s(rng);
+  for (std::size_t i = 0; i < nt; ++i)
+    tx[i] = u(rng), ty[i] = u(rng), tz[i] = u(rng), tl[i] = s(rng);
   LevelGrids grids;
   grids.build(tx.data(), ty.data(), tz.data(), tl.data(), nt, 2.9, 0.0);
   NeighborList a, b;

@@ -20,13 +20,13 @@ struct CaseOptions {
   std::string analysis = "dynamic";
   double end_time = 0.5;
   double gravity_z = 0.0;
-  double tip_force = 0.0;      // [[structure.load]] on z+, along x (dead)
-  double preload = 0.0;        // [structure.preload] on z+, along x, released at t = 0
+  double tip_force = 0.0;  // [[structure.load]] on z+, along x (dead)
+  double preload = 0.0;    // [structure.preload] on z+, along x, released at t = 0
   int load_steps = 10;
   double rayleigh_alpha = 0.0;
   std::string wetted = "[\"x-\", \"x+\", \"y-\", \"y+\", \"z+\"]";
   double interface_depth = 0.0;
-  std::string extra;           // appended to [structure]
+  std::string extra;  // appended to [structure]
 };
 
 inline std::string cantilever_case(const CaseOptions& o) {

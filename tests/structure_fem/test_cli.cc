@@ -62,8 +62,7 @@ TEST(StructureFemCli, CantileverSceneWritesSummaryAndFrames) {
   const std::string out = kOut + "/cantilever";
   fs::remove_all(out);
   // A coarser mesh than the scene's, so that the test stays short.
-  const auto r = run(kCase + " --out " + out +
-                     " --set structure.geometry.cells=[3,2,20]");
+  const auto r = run(kCase + " --out " + out + " --set structure.geometry.cells=[3,2,20]");
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string s = read(out + "/summary.json");
   const double f = json_number(s, "first_frequency_hz");

@@ -86,7 +86,7 @@ TEST(ElasticBody, InterfaceCellsAreTheCellsTouchingTheWettedFacesInVtkOrder) {
                        (e1[0] * e3[1] - e1[1] * e3[0]) * e4[2];
     EXPECT_NEAR(vol, (kS / 3) * (kB / 4) * (kH / 5), 1e-15);
     for (int i = 0; i < 4; ++i) EXPECT_LT(p(i, 2), p(i + 4, 2));  // 4-7 above 0-3
-    EXPECT_NEAR(p(2, 0), p(1, 0), 1e-15);  // 2 is across the diagonal from 0
+    EXPECT_NEAR(p(2, 0), p(1, 0), 1e-15);                         // 2 is across the diagonal from 0
     EXPECT_NEAR(p(2, 1), p(3, 1), 1e-15);
   }
   for (double vi : v) EXPECT_EQ(vi, 0.0);
@@ -137,8 +137,8 @@ TEST(ElasticBody, InterfaceForcesAreNodalLoads) {
   const auto& nodes = b.interface_fe_nodes();
   for (std::size_t k = 0; k < n; ++k)
     for (int d = 0; d < 3; ++d)
-      EXPECT_DOUBLE_EQ(x1[3 * k + d],
-                       b.reference_positions()[3 * nodes[k] + d] + b.displacement()[3 * nodes[k] + d]);
+      EXPECT_DOUBLE_EQ(x1[3 * k + d], b.reference_positions()[3 * nodes[k] + d] +
+                                          b.displacement()[3 * nodes[k] + d]);
   // A non-finite force is refused.
   f[0] = NAN;
   EXPECT_THROW(b.set_interface_forces(f.data()), fsi::RunError);
@@ -201,9 +201,9 @@ TEST(ElasticBody, ReadsAGmshMeshWithPhysicalBoundaryTags) {
   text.replace(text.find("type = \"box\""), 12, "type = \"mesh\"\nfile = \"" + path + "\"");
   text.replace(text.find("size = ["), 0, "# ");
   text.replace(text.find("cells = ["), 0, "# ");
-  auto file = ElasticBody(CaseFile::parse(text, "case.toml",
-                                          {"structure.fixed=[\"1\"]", "structure.wetted=[\"2\"]",
-                                           "structure.load[0].faces=[\"2\"]"}));
+  auto file = ElasticBody(CaseFile::parse(
+      text, "case.toml",
+      {"structure.fixed=[\"1\"]", "structure.wetted=[\"2\"]", "structure.load[0].faces=[\"2\"]"}));
   file.solve_static();
   EXPECT_EQ(file.n_cells(), 4u);
   EXPECT_EQ(file.n_interface_cells(), 1u);

@@ -70,8 +70,9 @@ TEST(StructureConfig, UnknownFaceMaterialAndIntegratorAreNamed) {
             std::string::npos);
   EXPECT_NE(error_of(kGood, {"structure.element_order=3"}).find("structure.element_order"),
             std::string::npos);
-  EXPECT_NE(error_of(kGood, {"structure.geometry.cells=[2, 0, 8]"}).find("structure.geometry.cells"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(kGood, {"structure.geometry.cells=[2, 0, 8]"}).find("structure.geometry.cells"),
+      std::string::npos);
   EXPECT_NE(error_of(kGood, {"structure.time_step_safety=1.5"}).find("time_step_safety"),
             std::string::npos);
 }
@@ -92,7 +93,8 @@ TEST(StructureConfig, UnknownKeyIsCaughtWithASuggestion) {
 }
 
 TEST(StructureConfig, CoarsenDividesTheCellCounts) {
-  auto c = CaseFile::parse(kGood, "case.toml", {"coarsen=2", "structure.geometry.cells=[3, 37, 20]"});
+  auto c =
+      CaseFile::parse(kGood, "case.toml", {"coarsen=2", "structure.geometry.cells=[3, 37, 20]"});
   const auto s = fsi::fem::read_structure_config(c);
   EXPECT_EQ(s.geometry.cells[0], 2);  // 1.5 rounds to 2
   EXPECT_EQ(s.geometry.cells[1], 19);

@@ -55,14 +55,14 @@ TEST(CentralDifference, OscillatorPeriodAndEnergyAreSecondOrderAccurate) {
   }
   const double period = (t_last - t_first) / (crossings - 1);
   EXPECT_NEAR(period, 2 * M_PI / omega, 2 * M_PI / omega * 1e-4);  // error (omega dt)^2 / 24
-  EXPECT_LT(e_max_err, 1e-3);                                        // bounded, no drift
+  EXPECT_LT(e_max_err, 1e-3);                                      // bounded, no drift
 }
 
 TEST(CentralDifference, PowerIterationFindsTheLargestFrequencyOfAChain) {
   const int n = 40;
   Chain chain(n, 1.0);
-  const double omega = estimate_max_omega(
-      [&](const double* x, double* y) { chain.apply_k(x, y); }, chain.minv, 400);
+  const double omega =
+      estimate_max_omega([&](const double* x, double* y) { chain.apply_k(x, y); }, chain.minv, 400);
   // Fixed-free chain: omega_j = 2 sin((2j-1) pi / (2(2n+1))), largest j = n.
   const double exact = 2 * std::sin((2 * n - 1) * M_PI / (2 * (2 * n + 1)));
   EXPECT_LE(omega, exact * (1 + 1e-12));

@@ -73,14 +73,16 @@ TEST(Verification, FirstFrequencyQ2WithinTwoPercentOfBeamTheory) {
   o.nx = 2;
   o.nz = 10;
   o.preload = 0.05;  // tip bend ~0.4 mm: linear regime
+  o.load_steps = 1;
   o.end_time = 0.7;
   const auto r = free_vibration(o);
   const double f_t = fsi::fem::timoshenko_frequency(beam());
   const double f_eb = fsi::fem::euler_bernoulli_frequency(beam());
-  std::printf("[ measured  ] Q2 2x1x10: f1 = %.4f Hz over %d periods, %+.2f%% vs Timoshenko "
-              "%.4f, %+.2f%% vs Euler-Bernoulli %.4f\n",
-              r.frequency, r.periods, 100 * (r.frequency / f_t - 1), f_t,
-              100 * (r.frequency / f_eb - 1), f_eb);
+  std::printf(
+      "[ measured  ] Q2 2x1x10: f1 = %.4f Hz over %d periods, %+.2f%% vs Timoshenko "
+      "%.4f, %+.2f%% vs Euler-Bernoulli %.4f\n",
+      r.frequency, r.periods, 100 * (r.frequency / f_t - 1), f_t, 100 * (r.frequency / f_eb - 1),
+      f_eb);
   ASSERT_GE(r.periods, 3);
   EXPECT_NEAR(r.frequency / f_t, 1.0, 0.02);
   EXPECT_NEAR(r.frequency / f_eb, 1.0, 0.02);
@@ -95,16 +97,18 @@ TEST(Verification, FirstFrequencyQ1OnTheSeedMeshReportsItsLockingError) {
   o.ny = 37;
   o.nz = 20;
   o.preload = 0.05;
+  o.load_steps = 1;
   o.end_time = 0.7;
   const auto r = free_vibration(o);
   const double f_t = fsi::fem::timoshenko_frequency(beam());
-  std::printf("[ measured  ] Q1 3x37x20 (seed): f1 = %.4f Hz over %d periods, %+.2f%% vs "
-              "Timoshenko, %+.2f%% vs Euler-Bernoulli; %ld steps\n",
-              r.frequency, r.periods, 100 * (r.frequency / f_t - 1),
-              100 * (r.frequency / fsi::fem::euler_bernoulli_frequency(beam()) - 1), r.steps);
+  std::printf(
+      "[ measured  ] Q1 3x37x20 (seed): f1 = %.4f Hz over %d periods, %+.2f%% vs "
+      "Timoshenko, %+.2f%% vs Euler-Bernoulli; %ld steps\n",
+      r.frequency, r.periods, 100 * (r.frequency / f_t - 1),
+      100 * (r.frequency / fsi::fem::euler_bernoulli_frequency(beam()) - 1), r.steps);
   ASSERT_GE(r.periods, 3);
-  EXPECT_GT(r.frequency, f_t);          // locking stiffens
-  EXPECT_LT(r.frequency / f_t, 1.05);   // but by a few percent only at this aspect ratio
+  EXPECT_GT(r.frequency, f_t);         // locking stiffens
+  EXPECT_LT(r.frequency / f_t, 1.05);  // but by a few percent only at this aspect ratio
 }
 
 TEST(Verification, StaticTipLoadWithinTwoPercentOfBeamTheory) {
@@ -120,9 +124,10 @@ TEST(Verification, StaticTipLoadWithinTwoPercentOfBeamTheory) {
   const double d = b.watch_displacements()[0];
   const double d_eb = fsi::fem::euler_bernoulli_tip_deflection(beam(), o.tip_force);
   const double d_t = fsi::fem::timoshenko_tip_deflection(beam(), o.tip_force);
-  std::printf("[ measured  ] static tip load, Q2 linear: %.6e m, %+.2f%% vs P h^3/(3EI), "
-              "%+.2f%% vs Timoshenko\n",
-              d, 100 * (d / d_eb - 1), 100 * (d / d_t - 1));
+  std::printf(
+      "[ measured  ] static tip load, Q2 linear: %.6e m, %+.2f%% vs P h^3/(3EI), "
+      "%+.2f%% vs Timoshenko\n",
+      d, 100 * (d / d_eb - 1), 100 * (d / d_t - 1));
   EXPECT_NEAR(d / d_eb, 1.0, 0.02);
   EXPECT_NEAR(d / d_t, 1.0, 0.01);
   // The same with St. Venant-Kirchhoff: at this load the two models agree.
@@ -150,13 +155,37 @@ TEST(Verification, ElasticaLargeDeflectionWithStVenantKirchhoff) {
     auto lin = make(o);
     lin.solve_static();
     const double dl = lin.watch_displacements()[0] / kH;
-    std::printf("[ measured  ] elastica alpha = %.0f: SVK %.4f (%+.2f%%), linear %.4f (%+.1f%%), "
-                "elastica %.4f\n",
-                alphas[k], d, 100 * (d / expected[k] - 1), dl, 100 * (dl / expected[k] - 1),
-                expected[k]);
+    std::printf(
+        "[ measured  ] elastica alpha = %.0f: SVK %.4f (%+.2f%%), linear %.4f (%+.1f%%), "
+        "elastica %.4f\n",
+        alphas[k], d, 100 * (d / expected[k] - 1), dl, 100 * (dl / expected[k] - 1), expected[k]);
     EXPECT_NEAR(d / expected[k], 1.0, 0.02);
     EXPECT_GT(std::abs(dl / expected[k] - 1), 0.08);  // the small-strain model visibly misses it
   }
+}
+
+TEST(Verification, ElasticaErrorIsTheStubbyBeamsShearAndShrinksWhenSlender) {
+  // The elastica is an inextensible, shear-rigid line. The obstacle (h/s = 6.7) adds shear
+  // deflection (+1.3% in the linear range); a beam three times slenderer comes closer.
+  CaseOptions o;
+  o.order = 2;
+  o.nx = 1;
+  o.nz = 20;
+  o.analysis = "static";
+  o.load_steps = 8;
+  const double s = kS / 3;
+  const double ei = kE * kB * s * s * s / 12;
+  o.tip_force = 2.0 * ei / (kH * kH);
+  auto c =
+      CaseFile::parse(cantilever_case(o), "case.toml",
+                      {"structure.geometry.size=[" + std::to_string(s) + ", 0.146, 0.08]",
+                       "structure.watch[0].point=[" + std::to_string(s / 2) + ", 0.073, 0.08]"});
+  ElasticBody b(c);
+  b.solve_static();
+  const double d = b.watch_displacements()[0] / kH;
+  std::printf("[ measured  ] elastica alpha = 2, h/s = 20: SVK %.4f (%+.2f%% vs 0.4935)\n", d,
+              100 * (d / 0.4935 - 1));
+  EXPECT_NEAR(d / 0.4935, 1.0, 0.01);
 }
 
 TEST(Verification, UndampedEnergyWithinOnePercentOverTenPeriods) {

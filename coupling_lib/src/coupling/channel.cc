@@ -43,6 +43,7 @@ struct Channel::Impl {
   ChannelOptions opt;
   zmq::context_t ctx{1};
   zmq::socket_t net;
+  zmq::socket_t monitor;  // ZeroMQ's connection events of `net`
   std::thread watchdog;
   std::condition_variable wake;
   bool stop = false;
@@ -51,7 +52,8 @@ struct Channel::Impl {
   std::mutex mutex;
   std::deque<std::shared_ptr<zmq::message_t>> inbox;  // data messages read, not yet received
   std::string fault;                                  // the first fault found
-  double start = now_s(), last_recv = 0, last_sent = 0;
+  double start = now_s(), last_recv = 0, last_sent = 0, lost_at = -1;
+  std::int64_t peer_fd = -1;  // the connection of our peer (first completed ZMTP handshake)
   bool got_any = false, closing = false, peer_closed = false;
   std::uint64_t seq_out = 0, seq_in = 0;
   ChannelStats stats;
@@ -61,6 +63,7 @@ struct Channel::Impl {
   void watch();
   void pump(double t);
   void incoming(std::shared_ptr<zmq::message_t> msg, double t);
+  void connection_events(double t);
   void fail(const std::string& why);
   bool send_now(zmq::message_t& msg, bool wait);
   void trace_row(const char* dir, const wire::Header& h, const unsigned char* payload,
@@ -85,6 +88,13 @@ Channel::Channel(ChannelOptions options) : impl_(std::make_unique<Impl>()) {
   m.net.set(zmq::sockopt::sndtimeo, static_cast<int>(m.opt.peer_timeout * 1000));
   // Refuse absurd sizes before allocating them (a stray or hostile sender): 1 GiB is 22 M nodes.
   m.net.set(zmq::sockopt::maxmsgsize, static_cast<std::int64_t>(1) << 30);
+  // Connection events: a peer that exits or crashes closes its connection, which we see at once
+  // rather than after peer_timeout of silence.
+  if (zmq_socket_monitor(m.net.handle(), "inproc://fsi-channel-monitor",
+                         ZMQ_EVENT_HANDSHAKE_SUCCEEDED | ZMQ_EVENT_DISCONNECTED) != 0)
+    throw RunError(m.opt.self + ": cannot monitor the ZeroMQ socket");
+  m.monitor = zmq::socket_t(m.ctx, zmq::socket_type::pair);
+  m.monitor.connect("inproc://fsi-channel-monitor");
   try {
     if (m.opt.bind)
       m.net.bind(m.opt.endpoint);
@@ -193,8 +203,28 @@ void Channel::Impl::incoming(std::shared_ptr<zmq::message_t> msg, double t) {
   inbox.push_back(std::move(msg));
 }
 
+// ZeroMQ monitor events: two frames, (u16 event, u32 value = fd) and the address.
+void Channel::Impl::connection_events(double t) {
+  for (;;) {
+    zmq::message_t ev, addr;
+    if (!monitor.recv(ev, zmq::recv_flags::dontwait)) return;
+    if (ev.more()) (void)monitor.recv(addr, zmq::recv_flags::none);
+    if (ev.size() < 6) continue;
+    const auto* d = static_cast<const unsigned char*>(ev.data());
+    std::uint16_t event;
+    std::uint32_t fd;
+    std::memcpy(&event, d, 2);  // host order: the monitor is in-process
+    std::memcpy(&fd, d + 2, 4);
+    std::fprintf(stderr, "DEBUG event %u fd %u\n", event, fd);
+    if (event == ZMQ_EVENT_HANDSHAKE_SUCCEEDED && peer_fd < 0) peer_fd = fd;
+    // A stranger's connection that PAIR turns away closes too: only our peer's counts.
+    if (event == ZMQ_EVENT_DISCONNECTED && fd == peer_fd && lost_at < 0) lost_at = t;
+  }
+}
+
 // Reads what has arrived, sends a heartbeat when one is due, checks the peer's silence.
 void Channel::Impl::pump(double t) {
+  connection_events(t);
   while (fault.empty()) {
     auto msg = std::make_shared<zmq::message_t>();
     zmq::recv_result_t r;
@@ -217,7 +247,10 @@ void Channel::Impl::pump(double t) {
     send_now(msg, false);  // no peer connected yet: skipped, the sequence number stays unused
   }
   if (peer_closed) return;
-  if (got_any && t - last_recv > opt.peer_timeout)
+  // 0.1 s of grace after the connection closed: a goodbye sent just before it is read first.
+  if (lost_at >= 0 && t - lost_at > 0.1)
+    fail("connection to " + opt.peer + " closed without a goodbye: it exited or crashed");
+  else if (got_any && t - last_recv > opt.peer_timeout)
     fail(opt.peer + " silent for " + seconds(t - last_recv) + " (coupling.peer_timeout = " +
          seconds(opt.peer_timeout) + "): it died, hangs or the connection broke");
   else if (!got_any && t - start > opt.connect_timeout)
@@ -256,7 +289,8 @@ Received Channel::receive(double timeout_s, const std::string& what) {
   Impl& m = *impl_;
   std::lock_guard<std::mutex> lock(m.mutex);
   const double t0 = now_s();
-  zmq::pollitem_t item{m.net.handle(), 0, ZMQ_POLLIN, 0};
+  zmq::pollitem_t items[] = {{m.net.handle(), 0, ZMQ_POLLIN, 0},
+                             {m.monitor.handle(), 0, ZMQ_POLLIN, 0}};
   for (;;) {
     if (!m.inbox.empty()) break;
     if (!m.fault.empty()) {
@@ -271,7 +305,7 @@ Received Channel::receive(double timeout_s, const std::string& what) {
     }
     try {
       const long ms = std::min(m.tick_ms, static_cast<long>(left * 1000) + 1);
-      zmq::poll(&item, 1, std::chrono::milliseconds(ms));
+      zmq::poll(items, 2, std::chrono::milliseconds(m.lost_at >= 0 ? std::min(ms, 20L) : ms));
       m.pump(now_s());
     } catch (const zmq::error_t& e) {
       if (e.num() == EINTR) throw RunError(m.opt.self + ": interrupted while waiting for " + what);

@@ -47,9 +47,9 @@ void build_candidates(const double* qx, const double* qy, const double* qz, cons
                       bool exclude_self, NeighborList& out);
 
 /// The same pairs by an O(n^2) search with the same criterion, for tests.
-void brute_force_candidates(const double* qx, const double* qy, const double* qz,
-                            const double* ql, std::size_t nq, const double* tx, const double* ty,
-                            const double* tz, const double* tl, std::size_t nt, double k,
-                            double skin, bool exclude_self, NeighborList& out);
+void brute_force_candidates(const double* qx, const double* qy, const double* qz, const double* ql,
+                            std::size_t nq, const double* tx, const double* ty, const double* tz,
+                            const double* tl, std::size_t nt, double k, double skin,
+                            bool exclude_self, NeighborList& out);
 
 }  // namespace mps

@@ -8,14 +8,14 @@
 namespace mps {
 
 struct Particles {
-  std::vector<double> x, y, z;     // position (m)
-  std::vector<double> vx, vy, vz;  // velocity (m/s)
-  std::vector<double> p;           // pressure (Pa), Eq. 10
-  std::vector<double> n;           // particle number density n* (Eq. 16 + Eq. 33)
-  std::vector<double> l;           // spacing l_i (m), fixed for each particle (Eq. 11-12)
-  std::vector<std::int32_t> level; // index into the solver's list of distinct spacings
+  std::vector<double> x, y, z;        // position (m)
+  std::vector<double> vx, vy, vz;     // velocity (m/s)
+  std::vector<double> p;              // pressure (Pa), Eq. 10
+  std::vector<double> n;              // particle number density n* (Eq. 16 + Eq. 33)
+  std::vector<double> l;              // spacing l_i (m), fixed for each particle (Eq. 11-12)
+  std::vector<std::int32_t> level;    // index into the solver's list of distinct spacings
   std::vector<std::uint8_t> surface;  // 1 where n* < beta n0 (Eq. 9)
-  std::vector<std::int64_t> id;    // original index, kept through reordering
+  std::vector<std::int64_t> id;       // original index, kept through reordering
 
   std::size_t size() const { return x.size(); }
   void add(double px, double py, double pz, double spacing) {

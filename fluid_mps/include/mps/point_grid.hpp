@@ -1,7 +1,8 @@
 // A uniform bucket grid over a set of points (section 3.2, "domain decomposition" and "particle
 // positioning"): points are sorted into cubic cells of size h by a counting sort, so each cell's
 // points are contiguous. The solver keeps one grid per resolution level with h sized for that
-// level, which is exact and visits fewer non-neighbours than the seed's single grid of size k l_max.
+// level, which is exact and visits fewer non-neighbours than the seed's single grid of size k
+// l_max.
 #pragma once
 
 #include <cmath>

@@ -3,10 +3,12 @@
 // One step (fractional step of section 2):
 //   1. dt from the CFL (acoustic + advective) and viscous limits;
 //   2. candidate lists (fluid-fluid and fluid-wall) built once at x^n, reused by every pass;
-//   3. predictor: u* = u^n + dt (nu <lap u>_i + g), x* = x^n + dt u*           (Eq. 7, 18, 20, 35, 37)
+//   3. predictor: u* = u^n + dt (nu <lap u>_i + g), x* = x^n + dt u*           (Eq. 7, 18, 20, 35,
+//   37)
 //   4. n* at x* (Eq. 16 + 33), P from the EOS (Eq. 10), free surface P = 0 (Eq. 9);
 //   5. corrector: u^{n+1} = u* - dt / rho <grad P>_i at x*, x^{n+1} = x^n + dt u^{n+1}
-//                                                                            (Eq. 6, 17, 19, 34, 36)
+//                                                                            (Eq. 6, 17, 19, 34,
+//                                                                            36)
 //   6. the wall force of Eq. 41 accumulated per ghost cell during 3 and 5.
 // A coupling loop drives it as: set_body_state(...) -> step() -> body_node_forces(...).
 #pragma once
@@ -29,20 +31,20 @@ namespace mps {
 using Vec3 = std::array<double, 3>;
 
 struct SolverParams {
-  double density = 1000.0;         // rho (kg/m^3)
-  double viscosity = 1.0e-6;       // kinematic nu (m^2/s)
-  double sound_speed = 20.0;       // numerical c of Eq. 10 (m/s)
+  double density = 1000.0;                      // rho (kg/m^3)
+  double viscosity = 1.0e-6;                    // kinematic nu (m^2/s)
+  double sound_speed = 20.0;                    // numerical c of Eq. 10 (m/s)
   double radius_factor = kDefaultRadiusFactor;  // k of Eq. 12
-  double surface_beta = 0.97;      // beta of Eq. 9
-  double cfl = 0.2;                // dt <= cfl l_min / (c + |v|max)
-  double viscous_number = 0.125;   // dt <= viscous_number l_min^2 / nu
+  double surface_beta = 0.97;                   // beta of Eq. 9
+  double cfl = 0.2;                             // dt <= cfl l_min / (c + |v|max)
+  double viscous_number = 0.125;                // dt <= viscous_number l_min^2 / nu
   double dt_max = std::numeric_limits<double>::infinity();
   Vec3 gravity{0.0, 0.0, -9.8};
   /// Gravity rises smoothly from 0 over this time (s), g (1 - cos(pi t / T)) / 2, so that a tank
   /// released from a regular lattice settles without an impact wave (0 = full gravity at once).
   double gravity_ramp_time = 0.0;
-  double skin_fraction = 0.15;     // candidate-list skin in units of l_min
-  double r_floor_fraction = 0.05;  // kernel distance floor in units of l_i (singular kernel)
+  double skin_fraction = 0.15;          // candidate-list skin in units of l_min
+  double r_floor_fraction = 0.05;       // kernel distance floor in units of l_i (singular kernel)
   bool clamp_negative_pressure = true;  // P = max(P, 0) after Eq. 10
   /// Artificial viscosity alpha: fluid-fluid pairs use nu + alpha c l_i in Eq. 7 (0 = off).
   double artificial_viscosity = 0.0;
@@ -57,9 +59,9 @@ struct SolverParams {
   ///               on vertical walls); cells without a normal fall back to Hydrostatic.
   enum class WallPressure { Particle, Hydrostatic, Mirror };
   WallPressure wall_pressure = WallPressure::Hydrostatic;
-  bool adaptive_split = true;      // m^3 virtual split, m = ceil(l_j/l_i - 0.2); false: seed's 8
-  double split_offset_scale = 1.0; // 1: sub-cube centres (+/- l/4 for 8); 0.5: the seed's l/8
-  int reorder_interval = 10;       // steps between sorting particles by cell (locality)
+  bool adaptive_split = true;       // m^3 virtual split, m = ceil(l_j/l_i - 0.2); false: seed's 8
+  double split_offset_scale = 1.0;  // 1: sub-cube centres (+/- l/4 for 8); 0.5: the seed's l/8
+  int reorder_interval = 10;        // steps between sorting particles by cell (locality)
   Vec3 domain_lo{-1e30, -1e30, -1e30}, domain_hi{1e30, 1e30, 1e30};  // leaving it is an error
 };
 
@@ -138,8 +140,7 @@ class Solver {
     std::size_t first = 0;  // first cell in cells_
     std::vector<double> node_force;
   };
-  void viscosity_pass(std::vector<double>& ax, std::vector<double>& ay,
-                      std::vector<double>& az);
+  void viscosity_pass(std::vector<double>& ax, std::vector<double>& ay, std::vector<double>& az);
   void density_pass();
   void pressure_pass(std::vector<double>& gx, std::vector<double>& gy, std::vector<double>& gz);
   void reduce_cell_forces();
@@ -160,10 +161,10 @@ class Solver {
   LevelGrids cell_grids_;
   bool cells_dirty_ = true;
   std::vector<double> n_wall_;
-  std::vector<double> cell_force_;                  // 3 per cell
-  std::vector<std::vector<double>> thread_force_;   // per-thread accumulation buffers
-  std::vector<double> bx_, by_, bz_;                // positions at list build
-  std::vector<double> cbx_, cby_, cbz_, cbl_;       // ghost-cell positions, sizes at list build
+  std::vector<double> cell_force_;                 // 3 per cell
+  std::vector<std::vector<double>> thread_force_;  // per-thread accumulation buffers
+  std::vector<double> bx_, by_, bz_;               // positions at list build
+  std::vector<double> cbx_, cby_, cbz_, cbl_;      // ghost-cell positions, sizes at list build
   bool lists_valid_ = false;
   std::int64_t last_reorder_ = 0, list_builds_ = 0;
   /// Largest particle and ghost-cell displacement since the lists were built.

@@ -14,7 +14,9 @@ struct CantileverBeam {
   double second_moment() const { return width * thickness * thickness * thickness / 12.0; }
   double shear_modulus() const { return youngs_modulus / (2.0 * (1.0 + poisson_ratio)); }
   /// Timoshenko's shear coefficient of a rectangle, 10(1+nu)/(12+11nu) (Cowper 1966).
-  double shear_coefficient() const { return 10.0 * (1 + poisson_ratio) / (12 + 11 * poisson_ratio); }
+  double shear_coefficient() const {
+    return 10.0 * (1 + poisson_ratio) / (12 + 11 * poisson_ratio);
+  }
 };
 
 /// Euler-Bernoulli first bending frequency (Hz): (1.8751^2 / 2 pi) sqrt(E I / (rho A)) / L^2.

@@ -20,18 +20,18 @@ struct BoundaryFace {
 };
 
 struct FeMesh {
-  int degree = 1;                  // element order: 1 (8-node) or 2 (27-node Lagrange)
-  std::size_t n_nodes = 0;         // FE nodes (vertices, and edge/face/cell nodes for Q2)
+  int degree = 1;           // element order: 1 (8-node) or 2 (27-node Lagrange)
+  std::size_t n_nodes = 0;  // FE nodes (vertices, and edge/face/cell nodes for Q2)
   std::size_t n_cells = 0;
-  int nodes_per_cell = 0;          // (degree+1)^3
-  int qp_per_cell = 0;             // (degree+1)^3 Gauss points
-  std::vector<double> X;           // reference node positions, 3 per node
+  int nodes_per_cell = 0;                   // (degree+1)^3
+  int qp_per_cell = 0;                      // (degree+1)^3 Gauss points
+  std::vector<double> X;                    // reference node positions, 3 per node
   std::vector<std::uint32_t> cell_nodes;    // nodes_per_cell per cell (deal.II's order)
   std::vector<std::uint32_t> cell_corners;  // 8 per cell: vertex nodes in VTK order
-  std::vector<double> grad;        // [cell][q][a][3]: grad_X N_a at Gauss point q
-  std::vector<double> JxW;         // [cell][q]
-  std::vector<double> node_volume; // integral of N_a over the body: row sums of the unit-density
-                                   // consistent mass matrix (the lumped mass per unit density)
+  std::vector<double> grad;                 // [cell][q][a][3]: grad_X N_a at Gauss point q
+  std::vector<double> JxW;                  // [cell][q]
+  std::vector<double> node_volume;  // integral of N_a over the body: row sums of the unit-density
+                                    // consistent mass matrix (the lumped mass per unit density)
   std::vector<BoundaryFace> boundary_faces;
   double min_vertex_distance = 0;  // smallest cell edge, for reports
 

@@ -12,15 +12,15 @@
 namespace fsi::fem {
 
 struct NewtonOptions {
-  int load_steps = 10;        // the dead load is applied in equal increments
-  int max_iterations = 25;    // per load step
-  double tolerance = 1e-10;   // on |R| / |f_ext| (free dofs)
+  int load_steps = 10;       // the dead load is applied in equal increments
+  int max_iterations = 25;   // per load step
+  double tolerance = 1e-10;  // on |R| / |f_ext| (free dofs)
 };
 
 struct StaticResult {
   int load_steps = 0;
-  int iterations = 0;       // total Newton iterations
-  double residual = 0;      // final relative residual
+  int iterations = 0;   // total Newton iterations
+  double residual = 0;  // final relative residual
 };
 
 /// Solves f_int(u) = f_ext on the free dofs (fixed[i] != 0 keeps u[i] as given, normally zero);

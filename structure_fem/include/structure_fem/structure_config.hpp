@@ -35,10 +35,10 @@ struct StructureConfig {
   std::string material = "saint_venant_kirchhoff";
   double youngs_modulus = 0, poisson_ratio = 0, density = 0;
   FaceSet fixed, wetted;
-  double interface_depth = 0;  // m: interface cells reach this deep below the wetted faces
+  double interface_depth = 0;   // m: interface cells reach this deep below the wetted faces
   std::vector<FaceLoad> loads;  // [[structure.load]]: act for the whole run
   bool has_preload = false;
-  FaceLoad preload;             // [structure.preload]: static bend, released at t = 0
+  FaceLoad preload;                  // [structure.preload]: static bend, released at t = 0
   std::string analysis = "dynamic";  // or "static"
   int load_steps = 10;
   std::string integrator = "central_difference";
