@@ -22,39 +22,16 @@ inline int wall_split_order(const SolverParams& prm, double li, double lc) {
   return m < 1 ? 1 : m;
 }
 
-// Visits the integration points of ghost cell c as seen by particle i: the cell centre (Eq. 30)
-// or its m^3 sub-cells (Eq. 31-32). f(dx, dy, dz, inv_r2, w, ox, oy, oz) gets the vector from i
-// to the point, 1/r^2, the weight including V_c/V_i, and the point's offset from the cell centre.
+// One integration point of a wall as seen by particle i (Eq. 30, or one sub-cell of Eq. 31-32:
+// the solver's wall views hold cells already split for each resolution level). f(dx, dy, dz,
+// 1/r^2, w) gets the vector from i to the point and the weight including V_point / V_i.
 template <class F>
-inline void for_each_wall_point(const SolverParams& prm, double dx, double dy, double dz, double li,
-                                double rei, double rfloor, double inv_vi, double lc, double vc,
-                                F&& f) {
-  const double rei2 = rei * rei;
-  const int m = wall_split_order(prm, li, lc);
-  const double ratio = vc * inv_vi;
-  if (m == 1) {
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    if (r2 >= rei2) return;
-    const double r = std::max(std::sqrt(r2), rfloor);
-    f(dx, dy, dz, 1.0 / (r * r), (rei / r - 1.0) * ratio, 0.0, 0.0, 0.0);
-    return;
-  }
-  const double frac = ratio / (m * m * m);
-  const double s = lc * prm.split_offset_scale;
-  for (int a = 0; a < m; ++a) {
-    const double ox = ((a + 0.5) / m - 0.5) * s;
-    for (int b = 0; b < m; ++b) {
-      const double oy = ((b + 0.5) / m - 0.5) * s;
-      for (int c = 0; c < m; ++c) {
-        const double oz = ((c + 0.5) / m - 0.5) * s;
-        const double ex = dx + ox, ey = dy + oy, ez = dz + oz;
-        const double r2 = ex * ex + ey * ey + ez * ez;
-        if (r2 >= rei2) continue;
-        const double r = std::max(std::sqrt(r2), rfloor);
-        f(ex, ey, ez, 1.0 / (r * r), (rei / r - 1.0) * frac, ox, oy, oz);
-      }
-    }
-  }
+inline void wall_point(double dx, double dy, double dz, double rei, double rfloor, double ratio,
+                       F&& f) {
+  const double r2 = dx * dx + dy * dy + dz * dz;
+  if (r2 >= rei * rei) return;
+  const double r = std::max(std::sqrt(r2), rfloor);
+  f(dx, dy, dz, 1.0 / (r * r), (rei / r - 1.0) * ratio);
 }
 }  // namespace
 
@@ -167,6 +144,84 @@ void Solver::reorder() {
   p_.permute(g.sorted_ids());
 }
 
+void Solver::build_wall_views() {
+  // For each resolution level, every ghost cell as that level's particles see it: the cell
+  // itself (l_c <= l_i, Eq. 30) or its m^3 sub-cells (l_c > l_i, Eq. 31-32) as points of their
+  // own. Splitting once per level instead of per pair lets a fine particle search only within
+  // its own radius k l_i around sub-cell points, and evaluates each sub-cell once.
+  const std::size_t nl = spacing_.size();
+  wpts_ = GhostCells{};
+  wparent_.clear();
+  view_begin_.assign(nl + 1, 0);
+  view_grids_.resize(nl);
+  for (std::size_t L = 0; L < nl; ++L) {
+    view_begin_[L] = wpts_.size();
+    const double li = spacing_[L];
+    for (std::size_t c = 0; c < cells_.size(); ++c) {
+      const int m = wall_split_order(prm_, li, cells_.l[c]);
+      if (m == 1) {
+        wpts_.add(cells_.x[c], cells_.y[c], cells_.z[c], cells_.volume[c], cells_.wall[c]);
+        wparent_.push_back(static_cast<std::int32_t>(c));
+        continue;
+      }
+      const double s = cells_.l[c] * prm_.split_offset_scale, vol = cells_.volume[c] / (m * m * m);
+      for (int a = 0; a < m; ++a)
+        for (int b = 0; b < m; ++b)
+          for (int d = 0; d < m; ++d) {
+            wpts_.add(cells_.x[c] + ((a + 0.5) / m - 0.5) * s,
+                      cells_.y[c] + ((b + 0.5) / m - 0.5) * s,
+                      cells_.z[c] + ((d + 0.5) / m - 0.5) * s, vol, cells_.wall[c]);
+            wparent_.push_back(static_cast<std::int32_t>(c));
+          }
+    }
+  }
+  view_begin_[nl] = wpts_.size();
+  for (std::size_t L = 0; L < nl; ++L) {
+    const std::size_t b = view_begin_[L], n = view_begin_[L + 1] - b;
+    view_grids_[L].build(wpts_.x.data() + b, wpts_.y.data() + b, wpts_.z.data() + b,
+                         wpts_.l.data() + b, n, prm_.radius_factor, skin_);
+  }
+}
+
+void Solver::build_wall_candidates() {
+  const std::size_t n = p_.size(), nl = spacing_.size();
+  fw_.start.assign(n + 1, 0);
+  fw_.idx.clear();
+  if (cells_.size() == 0) return;
+  // One list per level (its particles against its view), merged into per-particle rows.
+  std::vector<NeighborList> lists(nl);
+  std::vector<std::vector<std::int32_t>> members(nl);
+  for (std::size_t i = 0; i < n; ++i) members[p_.level[i]].push_back(static_cast<std::int32_t>(i));
+  std::vector<std::size_t> row_of(n);
+  for (std::size_t L = 0; L < nl; ++L) {
+    const auto& m = members[L];
+    std::vector<double> qx(m.size()), qy(m.size()), qz(m.size()), ql(m.size());
+    for (std::size_t k = 0; k < m.size(); ++k) {
+      qx[k] = p_.x[m[k]], qy[k] = p_.y[m[k]], qz[k] = p_.z[m[k]], ql[k] = p_.l[m[k]];
+      row_of[m[k]] = k;
+    }
+    const std::size_t b = view_begin_[L];
+    build_candidates(qx.data(), qy.data(), qz.data(), ql.data(), m.size(), wpts_.x.data() + b,
+                     wpts_.y.data() + b, wpts_.z.data() + b, wpts_.l.data() + b, view_grids_[L],
+                     prm_.radius_factor, skin_, false, lists[L]);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& nl_i = lists[p_.level[i]];
+    const std::size_t k = row_of[i];
+    fw_.start[i + 1] = fw_.start[i] + (nl_i.start[k + 1] - nl_i.start[k]);
+  }
+  fw_.idx.resize(fw_.start[n]);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const int L = p_.level[i];
+    const auto& nl_i = lists[L];
+    const std::size_t k = row_of[i];
+    const auto off = static_cast<std::int32_t>(view_begin_[L]);
+    std::int64_t o = fw_.start[i];
+    for (auto q = nl_i.start[k]; q < nl_i.start[k + 1]; ++q) fw_.idx[o++] = nl_i.idx[q] + off;
+  }
+}
+
 void Solver::build_lists() {
   const double t0 = fsi::wall_seconds();
   const std::size_t n = p_.size();
@@ -176,18 +231,10 @@ void Solver::build_lists() {
   build_candidates(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n, p_.x.data(), p_.y.data(),
                    p_.z.data(), p_.l.data(), fluid_grids, prm_.radius_factor, skin_, true, ff_);
   if (cells_dirty_ || max_cell_shift() > 0.0) {
-    cell_grids_.build(cells_.x.data(), cells_.y.data(), cells_.z.data(), cells_.l.data(),
-                      cells_.size(), prm_.radius_factor, skin_);
+    build_wall_views();
     cells_dirty_ = false;
   }
-  if (cells_.size() > 0) {
-    build_candidates(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n, cells_.x.data(),
-                     cells_.y.data(), cells_.z.data(), cells_.l.data(), cell_grids_,
-                     prm_.radius_factor, skin_, false, fw_);
-  } else {
-    fw_.start.assign(n + 1, 0);
-    fw_.idx.clear();
-  }
+  build_wall_candidates();
   bx_ = p_.x;
   by_ = p_.y;
   bz_ = p_.z;
@@ -291,13 +338,12 @@ void Solver::viscosity_pass(std::vector<double>& ax, std::vector<double>& ay,
       // Walls (Eq. 35, 37): slip walls take v_c = v_i and add nothing; no-slip walls v_c = v_wall.
       const double inv_vi = 1.0 / (li * li * li), mi = rho * li * li * li;
       for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
-        const std::int32_t c = fw_.idx[q];
+        const std::int32_t pt = fw_.idx[q], c = wparent_[pt];
         if (!walls_[cells_.wall[c]].no_slip) continue;
         double wsum = 0.0;
-        for_each_wall_point(
-            prm_, cells_.x[c] - xi, cells_.y[c] - yi, cells_.z[c] - zi, li, rei, rfloor, inv_vi,
-            cells_.l[c], cells_.volume[c],
-            [&](double, double, double, double, double w, double, double, double) { wsum += w; });
+        wall_point(wpts_.x[pt] - xi, wpts_.y[pt] - yi, wpts_.z[pt] - zi, rei, rfloor,
+                   wpts_.volume[pt] * inv_vi,
+                   [&](double, double, double, double, double w) { wsum += w; });
         const double fx = (cells_.vx[c] - ui) * wsum, fy = (cells_.vy[c] - vi) * wsum,
                      fz = (cells_.vz[c] - wi) * wsum;
         wx += fx, wy += fy, wz += fz;
@@ -347,11 +393,10 @@ void Solver::density_pass() {
     double nw = 0.0;
     const double inv_vi = 1.0 / (li * li * li);
     for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
-      const std::int32_t c = fw_.idx[q];
-      for_each_wall_point(
-          prm_, cells_.x[c] - xi, cells_.y[c] - yi, cells_.z[c] - zi, li, rei, rfloor, inv_vi,
-          cells_.l[c], cells_.volume[c],
-          [&](double, double, double, double, double w, double, double, double) { nw += w; });
+      const std::int32_t pt = fw_.idx[q];
+      wall_point(wpts_.x[pt] - xi, wpts_.y[pt] - yi, wpts_.z[pt] - zi, rei, rfloor,
+                 wpts_.volume[pt] * inv_vi,
+                 [&](double, double, double, double, double w) { nw += w; });
     }
     n_wall_[i] = nw;
     const double ntot = ni + nw, n0 = n0_[lev];
@@ -423,17 +468,19 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
       const double inv_vi = 1.0 / (li * li * li), mi = rho * li * li * li;
       const double coef = kDim / n0_[lev];
       for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
-        const std::int32_t c = fw_.idx[q];
+        const std::int32_t pt = fw_.idx[q], c = wparent_[pt];
         double cx = 0, cy = 0, cz = 0;
+        // Offset of the integration point from its cell's centre (Eq. 36).
+        const double ox = wpts_.x[pt] - cells_.x[c], oy = wpts_.y[pt] - cells_.y[c],
+                     oz = wpts_.z[pt] - cells_.z[c];
         const double ncx = cells_.nx[c], ncy = cells_.ny[c], ncz = cells_.nz[c];
         const double gn = g[0] * ncx + g[1] * ncy + g[2] * ncz;
         const bool mirror =
             mode == SolverParams::WallPressure::Mirror && (ncx != 0.0 || ncy != 0.0 || ncz != 0.0);
         const bool particle = mode == SolverParams::WallPressure::Particle;
-        for_each_wall_point(prm_, cells_.x[c] - xi, cells_.y[c] - yi, cells_.z[c] - zi, li, rei,
-                            rfloor, inv_vi, cells_.l[c], cells_.volume[c],
-                            [&](double ex, double ey, double ez, double inv_r2, double w, double ox,
-                                double oy, double oz) {
+        wall_point(wpts_.x[pt] - xi, wpts_.y[pt] - yi, wpts_.z[pt] - zi, rei, rfloor,
+                   wpts_.volume[pt] * inv_vi,
+                   [&](double ex, double ey, double ez, double inv_r2, double w) {
                               double pc;
                               if (mirror)
                                 pc = pw + rho * gn * (ncx * ex + ncy * ey + ncz * ez);

@@ -35,6 +35,11 @@ struct ElasticBody::Impl final : DynamicSystem {
   double t = 0;
   long n_steps = 0;
   double w_ext = 0, w_damp = 0;
+  // The tangent of St. Venant-Kirchhoff stiffens in tension (by ~50% at 15% strain), so the
+  // stable step is re-estimated every kRecheckSteps steps, warm-started from the last vector.
+  static constexpr long kRecheckSteps = 500;
+  long last_check = 0;
+  std::vector<double> power_vector;
 
   Impl(const StructureConfig& c, const Where& where) : cfg(c) {
     try {
@@ -90,7 +95,10 @@ struct ElasticBody::Impl final : DynamicSystem {
     state.u.assign(ndof, 0.0);
     state.v.assign(ndof, 0.0);
 
-    if (cfg.has_preload) {
+    if (cfg.has_preload && cfg.analysis == "static") {
+      // Without time there is no release: the preload is one more dead load.
+      with_where("structure.preload.faces", [&] { add_face_load(*mesh, cfg.preload, f_body); });
+    } else if (cfg.has_preload) {
       std::vector<double> f_pre;
       with_where("structure.preload.faces", [&] {
         f_pre = external_force();
@@ -120,7 +128,7 @@ struct ElasticBody::Impl final : DynamicSystem {
 
   // omega_max of the tangent at the current state, by power iteration on central differences of
   // the internal force (exact for the linear model, the local tangent for St. Venant-Kirchhoff).
-  void update_stable_step() {
+  void update_stable_step(int iterations = 80) {
     const std::size_t ndof = state.u.size();
     std::vector<double> up(ndof), um(ndof), fp(ndof), fm(ndof);
     double umax = 0;
@@ -142,7 +150,8 @@ struct ElasticBody::Impl final : DynamicSystem {
       internal_force(*mesh, *material, um.data(), fm.data());
       for (std::size_t i = 0; i < ndof; ++i) y[i] = (fp[i] - fm[i]) / (2 * eps);
     };
-    const double omega = estimate_max_omega(apply_k, minv, 80);
+    const double omega = estimate_max_omega(apply_k, minv, iterations * (getenv("FEM_PI") ? atoi(getenv("FEM_PI")) : 1), &power_vector);
+    last_check = n_steps;
     if (!(omega > 0)) throw RunError("cannot estimate the stable time step (no free node?)");
     dt_stable = cfg.time_step_safety * critical_time_step(omega, cfg.rayleigh_beta);
   }
@@ -170,6 +179,7 @@ struct ElasticBody::Impl final : DynamicSystem {
 
   int advance(double dt) {
     if (!(dt > 0) || !std::isfinite(dt)) throw RunError("advance: time step must be > 0");
+    if (n_steps - last_check >= kRecheckSteps) update_stable_step(12);
     const int n = std::max(1, int(std::ceil(dt / dt_stable * (1 - 1e-12))));
     const double h = dt / n;
     const std::size_t ndof = state.u.size();

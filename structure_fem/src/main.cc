@@ -136,8 +136,7 @@ int run(int argc, char** argv) {
   }
 
   // ---- dynamic run ----
-  const double dt = body.stable_time_step();
-  s.set("time_step_s", dt);
+  s.set("time_step_s", body.stable_time_step());  // at the start; re-estimated as it bends
   fsi::Progress progress("structure_fem", cfg.end_time);
   std::vector<double> ts;  // every step, for the frequency
   std::vector<std::vector<double>> signal(3 * cfg.watch.size());
@@ -154,7 +153,7 @@ int run(int argc, char** argv) {
   body.write_frame(cl.out_dir);
   double step_wall = 0;
   while (body.time() < cfg.end_time * (1 - 1e-12)) {
-    const double h = std::min(dt, cfg.end_time - body.time());
+    const double h = std::min(body.stable_time_step(), cfg.end_time - body.time());
     const double ws = fsi::wall_seconds();
     body.advance(h);
     step_wall += fsi::wall_seconds() - ws;

@@ -3,6 +3,7 @@
 #include <Eigen/CholmodSupport>
 #include <Eigen/Sparse>
 #include <Eigen/SparseLU>
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -90,9 +91,12 @@ StaticResult solve_static(const FeMesh& mesh, const Material& material,
     if (!fixed[i]) free_index[i] = nfree++;
   if (nfree == 0) return {};
 
-  const double f_norm = std::max(norm_free(f_ext, fixed), 1e-300);
-  const int npc = mesh.nodes_per_cell, ne = 3 * npc;
   std::vector<double> fint(ndof), r(ndof);
+  // Residual scale: the load, or the internal force of the start when the load is (nearly)
+  // zero (unloading to the rest state).
+  internal_force(mesh, material, u.data(), fint.data());
+  const double f_norm = std::max({norm_free(f_ext, fixed), norm_free(fint, fixed), 1e-300});
+  const int npc = mesh.nodes_per_cell, ne = 3 * npc;
   StaticResult res;
   Eigen::VectorXd rhs(nfree), du(nfree);
   std::vector<Eigen::Triplet<double>> trip;

@@ -40,7 +40,8 @@ std::unique_ptr<TimeIntegrator> make_time_integrator(const std::string& name) {
 }
 
 double estimate_max_omega(const std::function<void(const double*, double*)>& apply_k,
-                          const std::vector<double>& inv_mass, int iterations) {
+                          const std::vector<double>& inv_mass, int iterations,
+                          std::vector<double>* start) {
   const std::size_t n = inv_mass.size();
   // Iterate on the symmetric form M^-1/2 K M^-1/2 so that the Rayleigh quotient is a proper
   // lower bound of the largest eigenvalue and converges quadratically in the eigenvector error.
@@ -48,7 +49,10 @@ double estimate_max_omega(const std::function<void(const double*, double*)>& app
   for (std::size_t i = 0; i < n; ++i) s[i] = std::sqrt(inv_mass[i]);
   std::mt19937 rng(12345);  // deterministic: the same mesh gives the same step
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
-  for (std::size_t i = 0; i < n; ++i) x[i] = uni(rng) * (s[i] > 0);
+  if (start && start->size() == n)
+    x = *start;
+  else
+    for (std::size_t i = 0; i < n; ++i) x[i] = uni(rng) * (s[i] > 0);
   double lambda = 0;
   for (int it = 0; it < iterations; ++it) {
     double norm = 0;
@@ -68,6 +72,7 @@ double estimate_max_omega(const std::function<void(const double*, double*)>& app
     lambda = std::max(lambda, rq);
     x.swap(y);
   }
+  if (start) *start = x;
   return std::sqrt(lambda);
 }
 

@@ -34,7 +34,11 @@ TEST(PeerLoss, KillingTheFluidStopsTheStructureWithinTheTimeout) {
   EXPECT_EQ(wait(p.structure, 10), 1) << slurp(p.structure.log);
   EXPECT_LT(p.structure.exited_at - t0, kPeerTimeout + 1.5);
   const std::string log = slurp(p.structure.log);
-  EXPECT_TRUE(contains(log, "structure_rigid: error: fluid silent")) << log;
+  // The closed connection gives it away at once (the silence would after peer_timeout).
+  EXPECT_TRUE(
+      contains(log, "structure_rigid: error: connection to fluid closed without a goodbye") ||
+      contains(log, "structure_rigid: error: fluid silent"))
+      << log;
   // What was written so far stays readable.
   EXPECT_GT(csv(p.structure_out() + "/timeseries.csv").size(), 10u);
 }
@@ -48,10 +52,12 @@ TEST(PeerLoss, KillingTheStructureStopsTheFluidWithinTheTimeout) {
   wait(p.structure, 5);
   EXPECT_EQ(wait(p.fluid, 10), 1) << slurp(p.fluid.log);
   EXPECT_LT(p.fluid.exited_at - t0, kPeerTimeout + 1.5);
-  // Either its silence or a send it no longer takes gives it away, whichever comes first.
+  // The closed connection, its silence or a send it no longer takes: whichever comes first.
   const std::string log = slurp(p.fluid.log);
-  EXPECT_TRUE(contains(log, "fsi_fluid_peer: error: structure silent") ||
-              contains(log, "fsi_fluid_peer: error: could not send a forces message to structure"))
+  EXPECT_TRUE(
+      contains(log, "fsi_fluid_peer: error: connection to structure closed without a goodbye") ||
+      contains(log, "fsi_fluid_peer: error: structure silent") ||
+      contains(log, "fsi_fluid_peer: error: could not send a forces message to structure"))
       << log;
 }
 

@@ -210,3 +210,15 @@ frame_interval = 0.0
   std::printf("two-level collapse: front %.2f L after 0.25 s\n", front);
   EXPECT_GT(front, 2.0);  // the surge ran out along the floor
 }
+
+TEST(FluidScenes, ShippedCasesReadCleanly) {
+  // Every scene in cases/ parses, passes check_all_used() and takes a few steps (coarsened).
+  for (const char* c :
+       {"hydrostatic/case1", "hydrostatic/case2", "hydrostatic/case3", "dam_break/dam_break"}) {
+    const std::string name = std::string(c).substr(std::string(c).find('/') + 1);
+    const auto r = run_fluid(std::string(FSI_SOURCE_DIR) + "/cases/" + c + ".toml --out " +
+                                 out_dir(name) + " --set coarsen=4 --set end_time=0.002",
+                             name);
+    EXPECT_EQ(r.rc, 0) << c << ": " << r.err;
+  }
+}

@@ -224,3 +224,18 @@ TEST(ElasticBody, MeshDependentInputErrorsNameTheKey) {
   EXPECT_NE(e.find("structure.watch[0].point"), std::string::npos) << e;
   EXPECT_NE(e.find("outside the body"), std::string::npos) << e;
 }
+
+TEST(ElasticBody, StableStepFollowsTheTangentOfTheBentState) {
+  // Bent to the elastica's alpha = 2 (root strain ~15%): the tension side of St. Venant-Kirchhoff
+  // is stiffer, so the critical step is shorter than in the straight state.
+  CaseOptions o;
+  o.order = 1;
+  o.nx = 2;
+  o.nz = 10;
+  const double straight = make(o).stable_time_step();
+  o.preload = 2.0 * kE * kB * kS * kS * kS / 12 / (kH * kH);
+  o.load_steps = 8;
+  const double bent = make(o).stable_time_step();
+  EXPECT_LT(bent, 0.95 * straight);
+  EXPECT_GT(bent, 0.6 * straight);
+}

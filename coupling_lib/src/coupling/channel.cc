@@ -54,6 +54,7 @@ struct Channel::Impl {
   std::string fault;                                  // the first fault found
   double start = now_s(), last_recv = 0, last_sent = 0, lost_at = -1;
   std::int64_t peer_fd = -1;  // the connection of our peer (first completed ZMTP handshake)
+  std::int64_t last_fd = -1;  // the latest connection accepted or made
   bool got_any = false, closing = false, peer_closed = false;
   std::uint64_t seq_out = 0, seq_in = 0;
   ChannelStats stats;
@@ -91,7 +92,8 @@ Channel::Channel(ChannelOptions options) : impl_(std::make_unique<Impl>()) {
   // Connection events: a peer that exits or crashes closes its connection, which we see at once
   // rather than after peer_timeout of silence.
   if (zmq_socket_monitor(m.net.handle(), "inproc://fsi-channel-monitor",
-                         ZMQ_EVENT_HANDSHAKE_SUCCEEDED | ZMQ_EVENT_DISCONNECTED) != 0)
+                         ZMQ_EVENT_ACCEPTED | ZMQ_EVENT_CONNECTED | ZMQ_EVENT_HANDSHAKE_SUCCEEDED |
+                             ZMQ_EVENT_DISCONNECTED) != 0)
     throw RunError(m.opt.self + ": cannot monitor the ZeroMQ socket");
   m.monitor = zmq::socket_t(m.ctx, zmq::socket_type::pair);
   m.monitor.connect("inproc://fsi-channel-monitor");
@@ -215,8 +217,10 @@ void Channel::Impl::connection_events(double t) {
     std::uint32_t fd;
     std::memcpy(&event, d, 2);  // host order: the monitor is in-process
     std::memcpy(&fd, d + 2, 4);
-    std::fprintf(stderr, "DEBUG event %u fd %u\n", event, fd);
-    if (event == ZMQ_EVENT_HANDSHAKE_SUCCEEDED && peer_fd < 0) peer_fd = fd;
+    // A connection's events come in order: accepted/connected (fd), handshake succeeded (no
+    // fd), ..., disconnected (fd). Our peer is the first connection whose handshake succeeded.
+    if (event == ZMQ_EVENT_ACCEPTED || event == ZMQ_EVENT_CONNECTED) last_fd = fd;
+    if (event == ZMQ_EVENT_HANDSHAKE_SUCCEEDED && peer_fd < 0) peer_fd = last_fd;
     // A stranger's connection that PAIR turns away closes too: only our peer's counts.
     if (event == ZMQ_EVENT_DISCONNECTED && fd == peer_fd && lost_at < 0) lost_at = t;
   }

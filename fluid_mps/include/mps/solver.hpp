@@ -123,6 +123,8 @@ class Solver {
   const SolverParams& params() const { return prm_; }
   const NeighborList& fluid_list() const { return ff_; }
   const NeighborList& wall_list() const { return fw_; }
+  /// Number of wall integration points over all levels' views (cells, or sub-cells where split).
+  std::size_t wall_points() const { return wpts_.size(); }
   /// Builds the candidate lists at the current positions (normally done inside step()).
   void build_lists();
   /// One number-density pass (Eq. 16 + 33, then Eq. 9-10) over the current lists, for
@@ -157,8 +159,14 @@ class Solver {
   std::vector<int> split_m_;                    // virtual split order per level pair
   std::vector<std::vector<std::array<double, 3>>> split_off_;  // absolute offsets per pair
   double l_min_ = 0.0, skin_ = 0.0;
-  NeighborList ff_, fw_;
-  LevelGrids cell_grids_;
+  NeighborList ff_, fw_;  // fw_ indexes wpts_
+  // Wall views: per level, the ghost cells as integration points (split where l_c > l_i).
+  GhostCells wpts_;
+  std::vector<std::int32_t> wparent_;  // cell of each point
+  std::vector<std::size_t> view_begin_;
+  std::vector<LevelGrids> view_grids_;
+  void build_wall_views();
+  void build_wall_candidates();
   bool cells_dirty_ = true;
   std::vector<double> n_wall_;
   std::vector<double> cell_force_;                 // 3 per cell

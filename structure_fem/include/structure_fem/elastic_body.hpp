@@ -55,7 +55,8 @@ class ElasticBody {
   /// External (fluid) force on each interface node, 3 doubles per node, N; held until replaced.
   void set_interface_forces(const double* f);
 
-  /// The step the explicit integrator takes: safety * critical step of the lumped system.
+  /// The step the explicit integrator takes: safety * critical step of the lumped system at
+  /// the current state (re-estimated every 500 steps: St. Venant-Kirchhoff stiffens in tension).
   double stable_time_step() const;
   /// Advances by dt, in ceil(dt / stable_time_step()) equal substeps with the external forces
   /// held constant. Returns the number of substeps. Throws RunError on a non-finite state.
@@ -64,7 +65,8 @@ class ElasticBody {
   long steps() const;
 
   /// Static equilibrium under gravity, dead loads and interface forces (Newton, load steps from
-  /// structure.load_steps); leaves the body at rest there.
+  /// structure.load_steps); leaves the body at rest there. With structure.analysis = "static"
+  /// the preload counts as a dead load (there is no release without time).
   StaticResult solve_static();
 
   // ---- probes and output ----

@@ -56,8 +56,11 @@ std::unique_ptr<TimeIntegrator> make_time_integrator(const std::string& name);
 /// Largest natural circular frequency omega_max of K x = omega^2 M x by power iteration on
 /// M^-1 K. apply_k(x, y) sets y = K x (fixed dofs excluded through inv_mass = 0). Power
 /// iteration approaches omega_max from below, so callers keep a safety factor.
+/// `start` (optional, in/out): the iteration vector to start from and the one reached, so that
+/// a later estimate at a nearby state converges in a few iterations (warm start).
 double estimate_max_omega(const std::function<void(const double*, double*)>& apply_k,
-                          const std::vector<double>& inv_mass, int iterations = 60);
+                          const std::vector<double>& inv_mass, int iterations = 60,
+                          std::vector<double>* start = nullptr);
 
 /// Critical step of central difference with stiffness-proportional damping C = alpha M + beta K:
 /// dt_crit = (2 / omega_max) (sqrt(1 + xi^2) - xi), xi = beta omega_max / 2 (Belytschko et al.,
