@@ -101,7 +101,7 @@ int run(int argc, char** argv) {
   s.compute_number_density();  // n and the free-surface flags of the initial state for frame 0
   if (analysis == "hydrostatic") hydro.emplace(s, (1.0 - avg_frac) * scene.end_time);
   if (analysis == "dam_break") {
-    dam.emplace(s, scene.coarsen * 0 + cf.get_positive("output.length_scale"));
+    dam.emplace(s, cf.get_positive("output.length_scale"));
     for (std::size_t r = 0; r < cf.count("output.reference"); ++r) {
       const std::string k = "output.reference[" + std::to_string(r) + "]";
       std::string file = cf.get_string(k + ".file");

@@ -150,7 +150,7 @@ struct ElasticBody::Impl final : DynamicSystem {
       internal_force(*mesh, *material, um.data(), fm.data());
       for (std::size_t i = 0; i < ndof; ++i) y[i] = (fp[i] - fm[i]) / (2 * eps);
     };
-    const double omega = estimate_max_omega(apply_k, minv, iterations * (getenv("FEM_PI") ? atoi(getenv("FEM_PI")) : 1), &power_vector);
+    const double omega = estimate_max_omega(apply_k, minv, iterations, &power_vector);
     last_check = n_steps;
     if (!(omega > 0)) throw RunError("cannot estimate the stable time step (no free node?)");
     dt_stable = cfg.time_step_safety * critical_time_step(omega, cfg.rayleigh_beta);

@@ -2,6 +2,7 @@
 // every malformed buffer with FormatError and nothing worse.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include "fsi/case_file.hpp"
@@ -264,4 +265,15 @@ TEST(Settings, DefaultsOverridesAndBadValues) {
   EXPECT_THROW(coupling::read_settings(hb), InputError);
   auto k = CaseFile::parse("end_time = 1.0\n[coupling]\nexchange_every = 0\n", "k.toml");
   EXPECT_THROW(coupling::read_settings(k), InputError);
+}
+
+TEST(Wire, FirstNonFiniteFindsNaNAndInfinity) {
+  std::vector<double> v(100, 1.0);
+  EXPECT_EQ(first_non_finite(v.data(), v.size()), 100u);
+  v[37] = std::numeric_limits<double>::infinity();
+  v[80] = std::nan("");
+  EXPECT_EQ(first_non_finite(v.data(), v.size()), 37u);
+  EXPECT_EQ(first_non_finite(v.data() + 38, 62), 42u);
+  v[37] = -std::numeric_limits<double>::max();  // finite
+  EXPECT_EQ(first_non_finite(v.data(), v.size()), 80u);
 }

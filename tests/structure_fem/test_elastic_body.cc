@@ -227,15 +227,18 @@ TEST(ElasticBody, MeshDependentInputErrorsNameTheKey) {
 
 TEST(ElasticBody, StableStepFollowsTheTangentOfTheBentState) {
   // Bent to the elastica's alpha = 2 (root strain ~15%): the tension side of St. Venant-Kirchhoff
-  // is stiffer, so the critical step is shorter than in the straight state.
+  // is stiffer, so with cubic cells (where the axial direction takes part in the highest mode)
+  // the critical step is shorter than in the straight state; the linear model does not change.
   CaseOptions o;
   o.order = 1;
-  o.nx = 2;
-  o.nz = 10;
+  o.nx = 3;
+  o.nz = 20;
+  o.load_steps = 8;
   const double straight = make(o).stable_time_step();
   o.preload = 2.0 * kE * kB * kS * kS * kS / 12 / (kH * kH);
-  o.load_steps = 8;
   const double bent = make(o).stable_time_step();
-  EXPECT_LT(bent, 0.95 * straight);
-  EXPECT_GT(bent, 0.6 * straight);
+  EXPECT_LT(bent, 0.98 * straight);
+  EXPECT_GT(bent, 0.8 * straight);
+  o.material = "linear_elastic";
+  EXPECT_NEAR(make(o).stable_time_step() / straight, 1.0, 1e-6);
 }

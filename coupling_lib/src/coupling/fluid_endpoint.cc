@@ -1,5 +1,6 @@
 #include "fsi/coupling/fluid_endpoint.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -158,10 +159,11 @@ bool FluidEndpoint::receive_state(std::vector<double>& x, std::vector<double>& v
       } catch (const wire::FormatError& e) {
         refuse(std::string("malformed state from the structure: ") + e.what());
       }
-      for (std::size_t i = 0; i < n3; ++i)
-        if (!std::isfinite(x[i]) || !std::isfinite(v[i]))
-          refuse("the structure sent a non-finite position or velocity at node " +
-                 std::to_string(i / 3) + " (step " + std::to_string(step_) + ")");
+      const std::size_t bad =
+          std::min(wire::first_non_finite(x.data(), n3), wire::first_non_finite(v.data(), n3));
+      if (bad < n3)
+        refuse("the structure sent a non-finite position or velocity at node " +
+               std::to_string(bad / 3) + " (step " + std::to_string(step_) + ")");
       state_received_ = true;
       return true;
     }
@@ -194,10 +196,9 @@ void FluidEndpoint::send_forces(double dt, const std::vector<double>& forces,
   };
   if (!(dt > 0) || !std::isfinite(dt))
     refuse("send_forces: window dt = " + detail::real(dt) + " at step " + std::to_string(step_));
-  for (std::size_t i = 0; i < n3; ++i)
-    if (!std::isfinite(forces[i]))
-      refuse("non-finite force at interface node " + std::to_string(i / 3) + " at step " +
-             std::to_string(step_));
+  if (std::size_t i = wire::first_non_finite(forces.data(), n3); i < n3)
+    refuse("non-finite force at interface node " + std::to_string(i / 3) + " at step " +
+           std::to_string(step_));
   wire::Header h;
   h.version = version_;
   h.type = static_cast<std::uint16_t>(MessageType::forces);

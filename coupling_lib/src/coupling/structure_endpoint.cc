@@ -1,5 +1,6 @@
 #include "fsi/coupling/structure_endpoint.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -123,13 +124,14 @@ void StructureEndpoint::send_state(const std::vector<double>& x, const std::vect
                    std::to_string(n3) + " each");
   if (state_sent_)
     throw RunError("send_state: the state of step " + std::to_string(step_) + " was already sent");
-  for (std::size_t i = 0; i < n3; ++i)
-    if (!std::isfinite(x[i]) || !std::isfinite(v[i])) {
-      const std::string msg = "non-finite position or velocity at interface node " +
-                              std::to_string(i / 3) + " at step " + std::to_string(step_);
-      fail(msg);
-      throw RunError(msg);
-    }
+  const std::size_t bad =
+      std::min(wire::first_non_finite(x.data(), n3), wire::first_non_finite(v.data(), n3));
+  if (bad < n3) {
+    const std::string msg = "non-finite position or velocity at interface node " +
+                            std::to_string(bad / 3) + " at step " + std::to_string(step_);
+    fail(msg);
+    throw RunError(msg);
+  }
   wire::Header h;
   h.type = static_cast<std::uint16_t>(MessageType::state);
   h.step = step_;
@@ -165,10 +167,9 @@ bool StructureEndpoint::receive_forces(std::vector<double>& forces, double& dt) 
       } catch (const wire::FormatError& e) {
         refuse(std::string("malformed forces from the fluid: ") + e.what());
       }
-      for (std::size_t i = 0; i < forces.size(); ++i)
-        if (!std::isfinite(forces[i]))
-          refuse("the fluid sent a non-finite force at node " + std::to_string(i / 3) + " (step " +
-                 std::to_string(step_) + ")");
+      if (std::size_t i = wire::first_non_finite(forces.data(), forces.size()); i < forces.size())
+        refuse("the fluid sent a non-finite force at node " + std::to_string(i / 3) + " (step " +
+               std::to_string(step_) + ")");
       dt = r.header.dt;
       ++step_;
       time_ = time_ + dt;  // T^{n+1} = T^n + dt: the fluid computes the same sum, bit for bit
