@@ -481,17 +481,17 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
         wall_point(wpts_.x[pt] - xi, wpts_.y[pt] - yi, wpts_.z[pt] - zi, rei, rfloor,
                    wpts_.volume[pt] * inv_vi,
                    [&](double ex, double ey, double ez, double inv_r2, double w) {
-                              double pc;
-                              if (mirror)
-                                pc = pw + rho * gn * (ncx * ex + ncy * ey + ncz * ez);
-                              else if (particle)
-                                pc = pw + rho * (g[0] * ox + g[1] * oy + g[2] * oz);
-                              else
-                                pc = pw + rho * (g[0] * ex + g[1] * ey + g[2] * ez);
-                              if (clamp && pc < 0.0) pc = 0.0;
-                              const double f = (pi + pc) * w * inv_r2;
-                              cx += f * ex, cy += f * ey, cz += f * ez;
-                            });
+                     double pc;
+                     if (mirror)
+                       pc = pw + rho * gn * (ncx * ex + ncy * ey + ncz * ez);
+                     else if (particle)
+                       pc = pw + rho * (g[0] * ox + g[1] * oy + g[2] * oz);
+                     else
+                       pc = pw + rho * (g[0] * ex + g[1] * ey + g[2] * ez);
+                     if (clamp && pc < 0.0) pc = 0.0;
+                     const double f = (pi + pc) * w * inv_r2;
+                     cx += f * ex, cy += f * ey, cz += f * ez;
+                   });
         sx += cx, sy += cy, sz += cz;
         const double s = mi / rho * coef;
         tf[3 * c] += s * cx;

@@ -143,7 +143,7 @@ struct Discretization::Impl {
         m.JxW[c * nq + q] = jxw;
         for (int a = 0; a < npc; ++a) {
           const Tensor<1, 3> g = fev.shape_grad(a, q);
-          for (int d = 0; d < 3; ++d) m.grad[((c * nq + q) * npc + a) * 3 + d] = g[d];
+          for (int d = 0; d < 3; ++d) m.grad[((c * nq + q) * 3 + d) * npc + a] = g[d];
           // Row-sum lumping: sum_b M_ab = integral of N_a (the N_b sum to one).
           m.node_volume[idx[a]] += fev.shape_value(a, q) * jxw;
         }

@@ -21,21 +21,20 @@ namespace {
 template <int NPC, class Op>
 void for_each_gauss_point(const FeMesh& m, const double* u, Op&& op) {
   const int nq = m.qp_per_cell;
-  double ue[NPC * 3];
+  double ue[3 * NPC];  // [component][node]
   for (std::size_t c = 0; c < m.n_cells; ++c) {
     const std::uint32_t* nodes = &m.cell_nodes[c * NPC];
     for (int a = 0; a < NPC; ++a)
-      for (int d = 0; d < 3; ++d) ue[3 * a + d] = u[3 * nodes[a] + d];
+      for (int d = 0; d < 3; ++d) ue[d * NPC + a] = u[3 * nodes[a] + d];
     op.begin_cell(c, nodes);
     for (int q = 0; q < nq; ++q) {
-      const double* g = &m.grad[((c * nq) + q) * NPC * 3];
-      double H[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
-      for (int a = 0; a < NPC; ++a)
-        for (int i = 0; i < 3; ++i) {
-          const double ui = ue[3 * a + i];
-          H[3 * i + 0] += ui * g[3 * a + 0];
-          H[3 * i + 1] += ui * g[3 * a + 1];
-          H[3 * i + 2] += ui * g[3 * a + 2];
+      const double* g = &m.grad[((c * nq) + q) * 3 * NPC];  // g[J * NPC + a]
+      double H[9];
+      for (int i = 0; i < 3; ++i)
+        for (int J = 0; J < 3; ++J) {
+          double h = 0;
+          for (int a = 0; a < NPC; ++a) h += ue[i * NPC + a] * g[J * NPC + a];
+          H[3 * i + J] = h;
         }
       op.gauss_point(H, g, m.JxW[c * nq + q]);
     }
@@ -54,14 +53,16 @@ struct ForceOp {
     double P[9];
     stress(H, P);
     for (int k = 0; k < 9; ++k) P[k] *= jxw;
-    for (int a = 0; a < NPC; ++a)
-      for (int i = 0; i < 3; ++i)
-        fe[3 * a + i] +=
-            P[3 * i] * g[3 * a] + P[3 * i + 1] * g[3 * a + 1] + P[3 * i + 2] * g[3 * a + 2];
+    // fe[i][a] += P_iJ g_J[a]: contiguous in a
+    for (int i = 0; i < 3; ++i) {
+      const double p0 = P[3 * i], p1 = P[3 * i + 1], p2 = P[3 * i + 2];
+      for (int a = 0; a < NPC; ++a)
+        fe[i * NPC + a] += p0 * g[a] + p1 * g[NPC + a] + p2 * g[2 * NPC + a];
+    }
   }
   void end_cell(std::size_t, const std::uint32_t* nodes) {
     for (int a = 0; a < NPC; ++a)
-      for (int d = 0; d < 3; ++d) f[3 * nodes[a] + d] += fe[3 * a + d];
+      for (int d = 0; d < 3; ++d) f[3 * nodes[a] + d] += fe[d * NPC + a];
   }
 };
 

@@ -19,7 +19,7 @@ namespace {
 template <class Sink>
 void for_each_element_tangent(const FeMesh& m, const Material& mat, const double* u, Sink&& sink) {
   const int npc = m.nodes_per_cell, nq = m.qp_per_cell, ne = 3 * npc;
-  std::vector<double> ue(ne), Ke(ne * ne), T(npc * 27);
+  std::vector<double> ue(ne), Ke(ne * ne), T(npc * 27), gl(3 * npc);
   double A[81];
   for (std::size_t c = 0; c < m.n_cells; ++c) {
     const std::uint32_t* nodes = &m.cell_nodes[c * npc];
@@ -27,7 +27,11 @@ void for_each_element_tangent(const FeMesh& m, const Material& mat, const double
       for (int d = 0; d < 3; ++d) ue[3 * a + d] = u[3 * nodes[a] + d];
     std::fill(Ke.begin(), Ke.end(), 0.0);
     for (int q = 0; q < nq; ++q) {
-      const double* g = &m.grad[(c * nq + q) * npc * 3];
+      // node-major copy of the gradients, g[3 a + J] (FeMesh stores them component-major)
+      const double* gm = &m.grad[(c * nq + q) * npc * 3];
+      for (int a = 0; a < npc; ++a)
+        for (int J = 0; J < 3; ++J) gl[3 * a + J] = gm[J * npc + a];
+      const double* g = gl.data();
       double H[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
       for (int a = 0; a < npc; ++a)
         for (int i = 0; i < 3; ++i)

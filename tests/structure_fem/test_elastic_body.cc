@@ -57,45 +57,48 @@ TEST(ElasticBody, SelfWeightOfAColumnIsExactAtTheNodes) {
 }
 
 TEST(ElasticBody, InterfaceCellsAreTheCellsTouchingTheWettedFacesInVtkOrder) {
-  CaseOptions o;
-  o.order = 1;
-  o.nx = 3;
-  o.ny = 4;
-  o.nz = 5;
-  auto b = make(o);
-  // 3 x 4 x 5 cells; those with no corner on x-, x+, y-, y+ or z+: 1 x 2 x 4.
-  EXPECT_EQ(b.n_interface_cells(), 60u - 8u);
-  const std::size_t n = b.n_interface_nodes();
-  std::vector<double> x(3 * n), v(3 * n);
-  b.interface_positions(x.data());
-  b.interface_velocities(v.data());
-  const auto& cells = b.interface_cells();
-  ASSERT_EQ(cells.size(), 8 * b.n_interface_cells());
-  for (std::size_t c = 0; c < b.n_interface_cells(); ++c) {
-    const std::uint32_t* k = &cells[8 * c];
-    auto p = [&](int i, int d) { return x[3 * k[i] + d]; };
-    // VTK: 0 -> 1 along +x, 0 -> 3 along +y, 0 -> 4 along +z (bottom face counter-clockwise)
-    double e1[3], e3[3], e4[3];
-    for (int d = 0; d < 3; ++d) {
-      e1[d] = p(1, d) - p(0, d);
-      e3[d] = p(3, d) - p(0, d);
-      e4[d] = p(4, d) - p(0, d);
+  for (int order : {2, 1}) {
+    SCOPED_TRACE("element order " + std::to_string(order));
+    CaseOptions o;
+    o.order = order;
+    o.nx = 3;
+    o.ny = 4;
+    o.nz = 5;
+    auto b = make(o);
+    // 3 x 4 x 5 cells; those with no corner on x-, x+, y-, y+ or z+: 1 x 2 x 4.
+    EXPECT_EQ(b.n_interface_cells(), 60u - 8u);
+    const std::size_t n = b.n_interface_nodes();
+    std::vector<double> x(3 * n), v(3 * n);
+    b.interface_positions(x.data());
+    b.interface_velocities(v.data());
+    const auto& cells = b.interface_cells();
+    ASSERT_EQ(cells.size(), 8 * b.n_interface_cells());
+    for (std::size_t c = 0; c < b.n_interface_cells(); ++c) {
+      const std::uint32_t* k = &cells[8 * c];
+      auto p = [&](int i, int d) { return x[3 * k[i] + d]; };
+      // VTK: 0 -> 1 along +x, 0 -> 3 along +y, 0 -> 4 along +z (bottom face counter-clockwise)
+      double e1[3], e3[3], e4[3];
+      for (int d = 0; d < 3; ++d) {
+        e1[d] = p(1, d) - p(0, d);
+        e3[d] = p(3, d) - p(0, d);
+        e4[d] = p(4, d) - p(0, d);
+      }
+      const double vol = (e1[1] * e3[2] - e1[2] * e3[1]) * e4[0] +
+                         (e1[2] * e3[0] - e1[0] * e3[2]) * e4[1] +
+                         (e1[0] * e3[1] - e1[1] * e3[0]) * e4[2];
+      EXPECT_NEAR(vol, (kS / 3) * (kB / 4) * (kH / 5), 1e-15);
+      for (int i = 0; i < 4; ++i) EXPECT_LT(p(i, 2), p(i + 4, 2));  // 4-7 above 0-3
+      EXPECT_NEAR(p(2, 0), p(1, 0), 1e-15);  // 2 is across the diagonal from 0
+      EXPECT_NEAR(p(2, 1), p(3, 1), 1e-15);
     }
-    const double vol = (e1[1] * e3[2] - e1[2] * e3[1]) * e4[0] +
-                       (e1[2] * e3[0] - e1[0] * e3[2]) * e4[1] +
-                       (e1[0] * e3[1] - e1[1] * e3[0]) * e4[2];
-    EXPECT_NEAR(vol, (kS / 3) * (kB / 4) * (kH / 5), 1e-15);
-    for (int i = 0; i < 4; ++i) EXPECT_LT(p(i, 2), p(i + 4, 2));  // 4-7 above 0-3
-    EXPECT_NEAR(p(2, 0), p(1, 0), 1e-15);                         // 2 is across the diagonal from 0
-    EXPECT_NEAR(p(2, 1), p(3, 1), 1e-15);
+    for (double vi : v) EXPECT_EQ(vi, 0.0);
+    // A depth of one cell takes in every cell.
+    o.interface_depth = kS / 3;
+    EXPECT_EQ(make(o).n_interface_cells(), 60u);
+    // No wetted faces: no interface.
+    o.wetted = "[]";
+    EXPECT_EQ(make(o).n_interface_cells(), 0u);
   }
-  for (double vi : v) EXPECT_EQ(vi, 0.0);
-  // A depth of one cell takes in every cell.
-  o.interface_depth = kS / 3;
-  EXPECT_EQ(make(o).n_interface_cells(), 60u);
-  // No wetted faces: no interface.
-  o.wetted = "[]";
-  EXPECT_EQ(make(o).n_interface_cells(), 0u);
 }
 
 TEST(ElasticBody, InterfaceForcesAreNodalLoads) {

@@ -28,8 +28,9 @@ struct FeMesh {
   std::vector<double> X;                    // reference node positions, 3 per node
   std::vector<std::uint32_t> cell_nodes;    // nodes_per_cell per cell (deal.II's order)
   std::vector<std::uint32_t> cell_corners;  // 8 per cell: vertex nodes in VTK order
-  std::vector<double> grad;                 // [cell][q][a][3]: grad_X N_a at Gauss point q
-  std::vector<double> JxW;                  // [cell][q]
+  std::vector<double> grad;         // [cell][q][d][a]: component d of grad_X N_a at Gauss point q
+                                    // (contiguous in a, so that the element loops vectorise)
+  std::vector<double> JxW;          // [cell][q]
   std::vector<double> node_volume;  // integral of N_a over the body: row sums of the unit-density
                                     // consistent mass matrix (the lumped mass per unit density)
   std::vector<BoundaryFace> boundary_faces;
