@@ -180,7 +180,9 @@ struct ElasticBody::Impl final : DynamicSystem {
   int advance(double dt) {
     if (!(dt > 0) || !std::isfinite(dt)) throw RunError("advance: time step must be > 0");
     if (n_steps - last_check >= kRecheckSteps) update_stable_step(12);
-    const int n = std::max(1, int(std::ceil(dt / dt_stable * (1 - 1e-12))));
+    // A dt at most 1% above the stable step is one step (the safety factor keeps the margin);
+    // otherwise an estimate that moved by a hair would double the cost of a step.
+    const int n = std::max(1, int(std::ceil(dt / dt_stable - 0.01)));
     const double h = dt / n;
     const std::size_t ndof = state.u.size();
     const bool damped = cfg.rayleigh_alpha > 0 || cfg.rayleigh_beta > 0;

@@ -58,7 +58,8 @@ class ElasticBody {
   /// The step the explicit integrator takes: safety * critical step of the lumped system at
   /// the current state (re-estimated every 500 steps: St. Venant-Kirchhoff stiffens in tension).
   double stable_time_step() const;
-  /// Advances by dt, in ceil(dt / stable_time_step()) equal substeps with the external forces
+  /// Advances by dt, in ceil(dt / stable_time_step() - 0.01) equal substeps (a dt up to 1% over
+  /// the stable step is taken in one, within the safety factor's margin) with the external forces
   /// held constant. Returns the number of substeps. Throws RunError on a non-finite state.
   int advance(double dt);
   double time() const;
