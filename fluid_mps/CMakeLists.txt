@@ -1,15 +1,16 @@
 # fluid_mps: the explicit multi-resolution MPS solver.
 #   fluid_mps_core  the solver library (no ZeroMQ, no HDF5): particles, bucket grids, ghost-cell
 #                   walls, moving hexahedral bodies, the case-file scene builder and the probes.
-#   fluid_mps       the executable (adds HDF5/XDMF frames).
+#   fluid_mps       the executable (adds HDF5/XDMF frames and, through fsi_coupling, the coupled
+#                   run with a structure solver: src/coupling_driver.cc).
 add_library(fluid_mps_core STATIC
   src/kernel.cc src/particles.cc src/point_grid.cc src/neighbor_list.cc src/ghost_cells.cc
-  src/shapes.cc src/hex_body.cc src/solver.cc src/scene.cc src/probes.cc)
+  src/shapes.cc src/hex_body.cc src/solver.cc src/scene.cc src/probes.cc src/draft_probe.cc)
 target_include_directories(fluid_mps_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fluid_mps_core PUBLIC fsi_runtime OpenMP::OpenMP_CXX)
 target_compile_options(fluid_mps_core PRIVATE -march=native)
 fsi_warnings(fluid_mps_core)
 
-add_executable(fluid_mps src/main.cc)
-target_link_libraries(fluid_mps PRIVATE fluid_mps_core fsi_point_frames)
+add_executable(fluid_mps src/main.cc src/coupling_driver.cc)
+target_link_libraries(fluid_mps PRIVATE fluid_mps_core fsi_point_frames fsi_coupling)
 fsi_warnings(fluid_mps)

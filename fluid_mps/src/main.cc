@@ -1,8 +1,11 @@
-// fluid_mps: the explicit multi-resolution MPS fluid solver with ghost-cell walls, run on its own
-// for scenes without a structure (hydrostatic tank, dam break). Reads one TOML case file, writes
-// frames, timeseries.csv, summary.json and case.resolved.toml into --out DIR.
+// fluid_mps: the explicit multi-resolution MPS fluid solver with ghost-cell walls. Runs on its own
+// for scenes without a structure (hydrostatic tank, dam break), or coupled to a structure solver
+// over ZeroMQ when the case has a [structure] section or --endpoint is given (CouplingDriver:
+// the structure's interface hexahedra become a moving wall body, seed section 4.2). Reads one
+// TOML case file, writes frames, timeseries.csv, summary.json and case.resolved.toml into --out.
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,17 +13,20 @@
 #include <optional>
 #include <string>
 
+#include "coupling_driver.hpp"
 #include "fsi/case_file.hpp"
 #include "fsi/cli.hpp"
+#include "fsi/coupling/settings.hpp"
 #include "fsi/error.hpp"
 #include "fsi/output.hpp"
 #include "fsi/point_frames.hpp"
+#include "mps/draft_probe.hpp"
 #include "mps/probes.hpp"
 #include "mps/scene.hpp"
 
 namespace {
 
-const char* kHelp = R"(usage: fluid_mps CASE.toml --out DIR [--set key=value ...]
+const char* kHelp = R"(usage: fluid_mps CASE.toml --out DIR [--set key=value ...] [--endpoint URL]
 
 Explicit multi-resolution MPS (Zheng et al. 2023, sections 2-4.1) with multi-resolution
 ghost-cell walls. Runs the scene in CASE.toml until end_time and writes into DIR:
@@ -30,12 +36,20 @@ ghost-cell walls. Runs the scene in CASE.toml until end_time and writes into DIR
   timeseries.csv                          t, dt, energy, wall forces, the scene's figures
   summary.json                            wall time, steps, pair evaluations/s, the figures
   case.resolved.toml                      the case with all --set overrides applied
+Coupled (a [structure] section, or --endpoint): binds the endpoint, takes the structure's
+interface hexahedra as a moving wall ("structure"; [fluid] interface_condition = "no_slip"
+(default) or "slip"), exchanges every [coupling] exchange_every steps (interface/PROTOCOL.md).
+Adds forces_sent.csv (the total force sent per exchange), coupling_trace.csv ([coupling]
+trace = true) and the coupling figures in summary.json; output.analysis = "floating" measures
+the body's draft against Archimedes (draft_m, draft_expected_m in summary.json).
 Options:
   --out DIR            output folder (default out/<case name>)
   --set key=value      override a case key, e.g. --set coarsen=2 --set fluid.sound_speed=30
+  --endpoint URL       ZeroMQ endpoint to bind (default [coupling] endpoint); implies coupled
   -h, --help           this text
 Every case key is documented in fluid_mps/README.md. OMP_NUM_THREADS sets the thread count.
-Exit status: 0 success, 2 bad input, 1 run-time failure (NaN, particle leaving the domain).
+Exit status: 0 success, 2 bad input, 1 run-time failure (NaN, particle leaving the domain, the
+structure failed or went silent).
 )";
 
 void write_frames(fsi::PointFrameWriter& pw, const mps::Solver& s) {
@@ -77,7 +91,7 @@ std::string dir_of(const std::string& path) {
 }
 
 int run(int argc, char** argv) {
-  const auto cl = fsi::parse_command_line(argc, argv);
+  const auto cl = fsi::parse_command_line(argc, argv, {"--endpoint"});
   if (cl.help) {
     std::fputs(kHelp, stdout);
     return 0;
@@ -86,10 +100,23 @@ int run(int argc, char** argv) {
   auto scene = mps::build_scene(cf);
   auto& s = *scene.solver;
 
+  // ---- coupling: a [structure] section (or an explicit endpoint) makes the run coupled ----
+  const bool coupled = cf.has("structure") || cl.opts.count("--endpoint");
+  fsi::coupling::Settings settings;
+  if (coupled)
+    settings = fsi::coupling::read_settings(
+        cf, cl.opts.count("--endpoint") ? cl.opts.at("--endpoint") : std::string());
+  const std::string icond = cf.get_string("fluid.interface_condition", "no_slip");
+  cf.require(icond == "no_slip" || icond == "slip", "fluid.interface_condition",
+             "choose \"no_slip\" (v_c = the structure's velocity) or \"slip\" (Eq. 35)");
+
   // ---- [output] ----
   const std::string analysis = cf.get_string("output.analysis", "none");
-  cf.require(analysis == "none" || analysis == "hydrostatic" || analysis == "dam_break",
-             "output.analysis", "choose \"none\", \"hydrostatic\" or \"dam_break\"");
+  cf.require(analysis == "none" || analysis == "hydrostatic" || analysis == "dam_break" ||
+                 analysis == "floating",
+             "output.analysis", "choose \"none\", \"hydrostatic\", \"dam_break\" or \"floating\"");
+  cf.require(analysis != "floating" || coupled, "output.analysis",
+             "\"floating\" needs a structure ([structure] section)");
   const double frame_dt = cf.get_double("output.frame_interval", scene.end_time / 20.0);
   cf.require(frame_dt >= 0.0, "output.frame_interval", "must be >= 0 (0: first and last only)");
   const double log_dt = cf.get_double("output.log_interval", scene.end_time / 1000.0);
@@ -116,6 +143,16 @@ int run(int argc, char** argv) {
       }
     }
   }
+  std::optional<mps::DraftProbe> draft;
+  double draft_expected = 0.0;
+  if (analysis == "floating") {
+    // Archimedes for an upright body with vertical sides: draft = rho_b / rho_w x height.
+    draft.emplace(cf.get_positive("output.surface_margin",
+                                  2.0 * s.params().radius_factor *
+                                      *std::max_element(s.spacings().begin(), s.spacings().end())),
+                  (1.0 - avg_frac) * scene.end_time);
+    draft_expected = cf.get_positive("structure.density") / s.params().density;  // x height
+  }
   cf.mark_used("structure");
   cf.mark_used("coupling");
   cf.check_all_used();
@@ -124,26 +161,66 @@ int run(int argc, char** argv) {
   fsi::write_file_atomic(cl.out_dir + "/case.resolved.toml", cf.resolved_toml());
   fsi::PointFrameWriter frames(cl.out_dir, "particles");
   fsi::PointFrameWriter wall_frames(cl.out_dir, "walls");
+
+  // Coupled: the handshake gives the structure's interface, its first state places it.
+  std::unique_ptr<mps::CouplingDriver> driver;
+  if (coupled) {
+    driver = std::make_unique<mps::CouplingDriver>(settings, cl.out_dir, s, icond == "no_slip",
+                                                   scene.end_time);
+    try {
+      driver->connect();
+    } catch (const std::exception& e) {
+      driver->fail(e.what());
+      throw;
+    }
+    double vol = 0.0;
+    const auto& gc = s.cells();
+    for (std::size_t c = 0; c < gc.size(); ++c)
+      if (gc.wall[c] == s.body_wall(driver->body())) vol += gc.volume[c];
+    scene.wall_volume.push_back(vol);
+    if (draft) {
+      const auto& xn = s.body(driver->body()).positions();
+      double zlo = 1e300, zhi = -1e300;
+      for (std::size_t q = 2; q < xn.size(); q += 3)
+        zlo = std::min(zlo, xn[q]), zhi = std::max(zhi, xn[q]);
+      draft_expected *= zhi - zlo;
+    }
+  }
+
   std::vector<std::string> cols = {"t", "dt", "step", "kinetic_energy"};
   if (hydro)
     for (auto& c : hydro->columns()) cols.push_back(c);
   if (dam)
     for (auto& c : dam->columns()) cols.push_back(c);
+  if (draft)
+    for (auto& c : draft->columns()) cols.push_back(c);
   const auto& walls = s.walls();
   for (const auto& w : walls)
     for (const char* a : {"_x", "_y", "_z"}) cols.push_back("force_" + w.name + a);
+  if (driver) cols.push_back("exchange");
   fsi::CsvWriter ts(cl.out_dir + "/timeseries.csv", cols);
 
+  const auto& gv = s.params().gravity;
+  const double gnorm = std::sqrt(gv[0] * gv[0] + gv[1] * gv[1] + gv[2] * gv[2]);
+  std::vector<double> draft_last;
+  auto sample_draft = [&]() {
+    if (draft)
+      draft_last = draft->sample(s.particles(), s.body(driver->body()).positions(), s.time(),
+                                 s.params().density * gnorm);
+  };
+  sample_draft();
   auto row = [&]() {
     std::vector<double> v = {s.time(), s.last_dt(), double(s.steps()), s.kinetic_energy()};
     if (hydro)
       for (double x : hydro->sample(s)) v.push_back(x);
     if (dam)
       for (double x : dam->sample(s)) v.push_back(x);
+    if (draft) v.insert(v.end(), draft_last.begin(), draft_last.end());
     for (std::size_t w = 0; w < walls.size(); ++w) {
       const auto f = s.wall_force(static_cast<int>(w));
       v.insert(v.end(), f.begin(), f.end());
     }
+    if (driver) v.push_back(static_cast<double>(driver->exchanges()));
     ts.row(v);
   };
 
@@ -152,6 +229,9 @@ int run(int argc, char** argv) {
   long nf = 0;
   const double avg_from = (1.0 - avg_frac) * scene.end_time;
   const bool moving = s.bodies() > 0;
+  auto running = [&]() {
+    return driver ? !driver->done() : s.time() < scene.end_time * (1 - 1e-12);
+  };
 
   fsi::Json summary;
   summary.set("program", std::string("fluid_mps"));
@@ -200,6 +280,30 @@ int run(int argc, char** argv) {
     summary.set("walls", jw);
     if (hydro) hydro->summarise(summary);
     if (dam) dam->summarise(summary);
+    if (draft) draft->summarise(summary, draft_expected);
+    if (driver) {
+      // The coupling's cost: the solver thread's time in send + receive (the structure's own
+      // step included, since the fluid waits for its state) against the fluid's steps.
+      fsi::Json jc;
+      jc.set("structure_solver", driver->endpoint().peer().solver);
+      jc.set("endpoint", settings.endpoint);
+      jc.set("exchange_every", static_cast<std::int64_t>(settings.exchange_every));
+      jc.set("exchanges", static_cast<std::int64_t>(driver->exchanges()));
+      jc.set("interface_nodes", static_cast<std::int64_t>(driver->layout().node_count));
+      jc.set("interface_cells", static_cast<std::int64_t>(driver->layout().cell_count()));
+      jc.set("interface_condition", icond);
+      jc.set("ended_by_structure", driver->ended_by_structure());
+      const auto st = driver->endpoint().stats();
+      jc.set("wait_s", st.wait_s);
+      jc.set("exchange_s", driver->exchange_seconds());
+      jc.set("exchange_s_per_exchange",
+             driver->exchanges() ? driver->exchange_seconds() / driver->exchanges() : 0.0);
+      jc.set("fluid_step_s", s.steps() ? (wall - driver->exchange_seconds()) / s.steps() : 0.0);
+      jc.set("exchange_fraction_of_wall_time", wall > 0 ? driver->exchange_seconds() / wall : 0.0);
+      jc.set("bytes_sent", static_cast<std::int64_t>(st.bytes_sent));
+      jc.set("bytes_received", static_cast<std::int64_t>(st.bytes_received));
+      summary.set("coupling", jc);
+    }
     fsi::write_summary(cl.out_dir, summary);
   };
 
@@ -210,9 +314,13 @@ int run(int argc, char** argv) {
   double next_frame = frame_dt, next_log = log_dt;
   const double t_start = fsi::wall_seconds();
   try {
-    while (s.time() < scene.end_time * (1 - 1e-12)) {
-      scene.apply_motions(s.time());
-      s.step();
+    while (running()) {
+      scene.apply_motions(s.time());  // prescribed [[fluid.wall]] motions
+      if (driver)
+        driver->step();  // the structure's walls, one step of the current exchange window
+      else
+        s.step();
+      sample_draft();
       if (s.time() >= avg_from) {
         for (std::size_t w = 0; w < walls.size(); ++w) {
           const auto f = s.wall_force(static_cast<int>(w));
@@ -220,7 +328,7 @@ int run(int argc, char** argv) {
         }
         ++nf;
       }
-      const bool last = s.time() >= scene.end_time * (1 - 1e-12);
+      const bool last = !running();
       if (s.time() >= next_log || last || log_dt == 0.0) {
         row();
         while (next_log <= s.time()) next_log += log_dt > 0 ? log_dt : 1e300;
@@ -234,8 +342,11 @@ int run(int argc, char** argv) {
       }
       progress.update(s.steps(), s.time());
     }
+    if (driver) driver->finish();
   } catch (const std::exception& e) {
-    // Keep what was written readable: the last state as a frame, and a summary saying why.
+    // Keep what was written readable: the last state as a frame, and a summary saying why; tell
+    // the structure why we stop.
+    if (driver) driver->fail(e.what());
     write_frames(frames, s);
     finish(std::string("failed: ") + e.what(), fsi::wall_seconds() - t_start);
     throw;

@@ -534,9 +534,10 @@ void Solver::compute_number_density() {
   density_pass();
 }
 
-double Solver::step() {
+double Solver::step(double dt_limit) {
+  if (!(dt_limit > 0)) throw std::invalid_argument("Solver::step: dt_limit must be > 0");
   const std::size_t n = p_.size();
-  dt_ = stable_dt();
+  dt_ = std::min(stable_dt(), dt_limit);
   const double dt = dt_;
   ensure_lists(true);
   const double t0 = fsi::wall_seconds();

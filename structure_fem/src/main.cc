@@ -41,9 +41,10 @@ using fsi::fem::ElasticBody;
 // thinner of the two transverse directions.
 void add_cantilever_reference(const ElasticBody& body, Json& s, double f_measured) {
   const auto& c = body.config();
-  if (c.geometry.kind != fsi::fem::GeometrySpec::Kind::box || c.fixed.ids.size() != 1) return;
-  const int axis = c.fixed.ids[0] / 2;
-  if (c.fixed.ids[0] > 5) return;
+  if (c.geometry.kind != fsi::fem::GeometrySpec::Kind::box || c.fixed.ids.size() != 1 ||
+      c.fixed.ids[0] > 5)
+    return;
+  const int axis = c.fixed.ids[0] / 2;  // the beam axis is normal to the clamped face
   const int t1 = (axis + 1) % 3, t2 = (axis + 2) % 3;
   fsi::fem::CantileverBeam b{c.geometry.size[axis],
                              std::min(c.geometry.size[t1], c.geometry.size[t2]),
@@ -61,8 +62,7 @@ void add_cantilever_reference(const ElasticBody& body, Json& s, double f_measure
     s.set("frequency_error_vs_reference", f_measured / f_t - 1);
     s.set("frequency_error_vs_euler_bernoulli", f_measured / f_eb - 1);
   }
-  double g_axial = c.gravity[axis];
-  if (g_axial != 0)
+  if (c.gravity[axis] != 0)
     s.set("reference_note", std::string("gravity acts along the beam: self-weight changes the "
                                         "frequency, which the reference does not include"));
 }

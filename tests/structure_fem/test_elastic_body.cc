@@ -245,3 +245,40 @@ TEST(ElasticBody, StableStepFollowsTheTangentOfTheBentState) {
   o.material = "linear_elastic";
   EXPECT_NEAR(make(o).stable_time_step() / straight, 1.0, 1e-6);
 }
+
+TEST(ElasticBody, SuddenInterfaceLoadOvershootsToTwiceTheStaticDeflection) {
+  // A tip force switched on at t = 0 through the coupling path (set_interface_forces, held over
+  // every advance): an undamped oscillator peaks at twice its static deflection.
+  CaseOptions o;
+  o.order = 1;
+  o.nx = 3;
+  o.ny = 1;
+  o.nz = 20;
+  o.material = "linear_elastic";
+  o.wetted = "[\"z+\"]";
+  auto b = make(o);
+  const std::size_t n = b.n_interface_nodes();
+  std::vector<double> x(3 * n), f(3 * n, 0.0);
+  b.interface_positions(x.data());
+  const double P = 1e-3;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (std::abs(x[3 * k + 2] - kH) > 1e-12) continue;
+    const bool ix = std::abs(x[3 * k]) > 1e-12 && std::abs(x[3 * k] - kS) > 1e-12;
+    f[3 * k] = P / 12 * (ix ? 2 : 1);  // 3 x 1 top faces: P/12 per face and corner
+  }
+  b.set_interface_forces(f.data());
+  double peak = 0;
+  const double window = 1e-3;  // a coupling window of several structure steps
+  while (b.time() < 0.15) {    // past the first peak (half a period, ~0.082 s)
+    b.advance(window);
+    peak = std::max(peak, b.watch_displacements()[0]);
+  }
+  o.tip_force = P;
+  o.wetted = "[]";
+  auto ref = make(o);
+  ref.solve_static();
+  const double d_static = ref.watch_displacements()[0];
+  std::printf("[ measured  ] sudden tip load: peak / static = %.4f (undamped oscillator: 2)\n",
+              peak / d_static);
+  EXPECT_NEAR(peak / d_static, 2.0, 0.06);
+}

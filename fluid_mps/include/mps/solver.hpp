@@ -85,8 +85,10 @@ class Solver {
   std::size_t bodies() const { return bodies_.size(); }
 
   // ---- stepping ----
-  /// Advances one step; returns dt. Throws fsi::RunError on a NaN or a particle leaving the domain.
-  double step();
+  /// Advances one step of min(stable_dt(), dt_limit); returns dt. The limit lets a coupled run end
+  /// its last window exactly at end_time. Throws fsi::RunError on a NaN or a particle leaving the
+  /// domain, std::invalid_argument for a limit that is not > 0.
+  double step(double dt_limit = std::numeric_limits<double>::infinity());
   /// The time step the next step() will take.
   double stable_dt() const;
   /// Number density (fluid + wall) at the current positions, without moving anything (tests).

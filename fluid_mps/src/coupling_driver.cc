@@ -1,0 +1,116 @@
+#include "coupling_driver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "fsi/error.hpp"
+#include "fsi/output.hpp"
+
+namespace mps {
+
+CouplingDriver::CouplingDriver(const fsi::coupling::Settings& settings, const std::string& out_dir,
+                               Solver& s, bool no_slip, double end_time)
+    : settings_(settings), out_dir_(out_dir), s_(s), no_slip_(no_slip), end_(end_time) {}
+
+CouplingDriver::~CouplingDriver() {
+  if (sent_) std::fclose(sent_);
+}
+
+void CouplingDriver::connect() {
+  ep_ = std::make_unique<fsi::coupling::FluidEndpoint>(settings_, "fluid_mps", s_.stable_dt(),
+                                                       out_dir_ + "/coupling_trace.csv");
+  layout_ = ep_->handshake();
+  std::fprintf(stderr, "fluid_mps: coupled with %s: %u nodes, %u cells, exchange every %d\n",
+               ep_->peer().solver.c_str(), layout_.node_count, layout_.cell_count(),
+               settings_.exchange_every);
+  if (!ep_->receive_state(x_, v_))
+    throw fsi::RunError("the structure ended the run before sending its first state");
+
+  // The fluid regions are laid out before the structure is known: a particle inside one of its
+  // cells would sit inside a wall (Eq. 33 counts it twice). Refuse rather than guess.
+  const std::size_t m = layout_.cell_count();
+  const auto& p = s_.particles();
+  std::size_t inside = 0, first = 0;
+  for (std::size_t c = 0; c < m; ++c) {
+    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+    for (int q = 0; q < 8; ++q)
+      for (int a = 0; a < 3; ++a) {
+        const double xq = x_[3 * layout_.cells[8 * c + q] + a];
+        lo[a] = std::min(lo[a], xq), hi[a] = std::max(hi[a], xq);
+      }
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double e = 1e-6 * p.l[i];
+      if (p.x[i] > lo[0] + e && p.x[i] < hi[0] - e && p.y[i] > lo[1] + e && p.y[i] < hi[1] - e &&
+          p.z[i] > lo[2] + e && p.z[i] < hi[2] - e) {
+        if (inside++ == 0) first = i;
+      }
+    }
+  }
+  if (inside > 0) {
+    std::ostringstream o;
+    o << inside << " fluid particle(s) lie inside the structure's interface cells (the first at ("
+      << p.x[first] << ", " << p.y[first] << ", " << p.z[first]
+      << ")): leave the structure's volume out of [[fluid.region]]";
+    throw fsi::InputError(o.str());
+  }
+
+  body_ = s_.add_hex_body("structure", no_slip_, x_, layout_.cells);
+  s_.set_body_state(body_, x_, v_);
+  xj_.resize(x_.size());
+  window_ = std::make_unique<fsi::coupling::ForceWindow>(3 * std::size_t(layout_.node_count));
+  // Full precision: the tests compare these totals with what the structure applied.
+  const std::string path = out_dir_ + "/forces_sent.csv";
+  sent_ = std::fopen(path.c_str(), "w");
+  if (!sent_) throw fsi::RunError("cannot write " + path);
+  std::fputs("step,t,dt,fluid_steps,Fx,Fy,Fz\n", sent_);
+  std::fflush(sent_);
+  done_ = ep_->time() >= end_ * (1 - 1e-12);
+}
+
+void CouplingDriver::step() {
+  if (done_) throw fsi::RunError("CouplingDriver::step after the end of the run");
+  // Walls at x^n moving with v^n during the window (PROTOCOL.md "Time stepping").
+  const double tau = window_->dt();
+  for (std::size_t i = 0; i < x_.size(); ++i) xj_[i] = x_[i] + v_[i] * tau;
+  s_.set_body_state(body_, xj_, v_);
+  // Never past end_time: the last window ends on it (on the endpoint's clock, T^n + sum dt_j,
+  // which both sides compute identically).
+  const double left = end_ - (ep_->time() + tau);
+  const double dt = s_.step(left);
+  window_->add(dt, s_.body_node_forces(body_));
+  const bool last = left - dt <= 1e-12 * end_;
+  if (static_cast<int>(window_->steps()) < settings_.exchange_every && !last) return;
+
+  const std::vector<double>& mean = window_->mean();
+  double total[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < mean.size(); ++i) total[i % 3] += mean[i];  // node order
+  std::fprintf(sent_, "%llu,%.17g,%.17g,%u,%.17g,%.17g,%.17g\n",
+               static_cast<unsigned long long>(ep_->step()), ep_->time(), window_->dt(),
+               window_->steps(), total[0], total[1], total[2]);
+  std::fflush(sent_);
+  const double t0 = fsi::wall_seconds();
+  ep_->send_forces(window_->dt(), mean, window_->steps());
+  window_->reset();
+  receive();
+  exchange_s_ += fsi::wall_seconds() - t0;
+}
+
+void CouplingDriver::receive() {
+  if (!ep_->receive_state(x_, v_)) {
+    done_ = ended_by_structure_ = true;
+    return;
+  }
+  s_.set_body_state(body_, x_, v_);  // where the structure is now (frames; the next window)
+  done_ = ep_->time() >= end_ * (1 - 1e-12);
+}
+
+void CouplingDriver::finish() {
+  if (ep_) ep_->goodbye();
+}
+
+void CouplingDriver::fail(const std::string& why) noexcept {
+  if (ep_) ep_->fail(why);
+}
+
+}  // namespace mps

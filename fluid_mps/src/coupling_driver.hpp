@@ -1,0 +1,78 @@
+// The fluid's side of a coupled run (interface/PROTOCOL.md; seed section 4.2, Fig. 5; GUIDE
+// section 3): the structure's interface hexahedra become one moving wall body of the solver
+// (ghost cells, Eq. 29-40), and the wall force of Eq. 41 goes back as nodal forces.
+//
+//   CouplingDriver d(settings, out_dir, solver, no_slip, end_time);
+//   d.connect();                      // handshake, first state, the body
+//   while (!d.done()) { d.step(); ... output ... }
+//   d.finish();                       // goodbye
+//
+// Each exchange: the structure's state x^n, v^n at T^n arrives; `exchange_every` fluid steps
+// follow with the walls at x^n + v^n (t - T^n) (the peer's view of the window, PROTOCOL.md);
+// the nodal forces are time-averaged over the window (ForceWindow, so that the structure
+// receives the impulse the fluid exerted) and sent; the last window ends exactly at end_time.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fsi/coupling/fluid_endpoint.hpp"
+#include "fsi/coupling/force_window.hpp"
+#include "fsi/coupling/settings.hpp"
+#include "mps/solver.hpp"
+
+namespace mps {
+
+class CouplingDriver {
+ public:
+  CouplingDriver(const fsi::coupling::Settings& settings, const std::string& out_dir, Solver& s,
+                 bool no_slip, double end_time);
+  ~CouplingDriver();
+  CouplingDriver(const CouplingDriver&) = delete;
+  CouplingDriver& operator=(const CouplingDriver&) = delete;
+
+  /// Binds, waits for the structure's hello and its first state, and adds the interface as the
+  /// moving wall body "structure". Throws fsi::InputError when fluid particles lie inside the
+  /// structure's cells (the case must leave the body's volume out of [[fluid.region]]).
+  void connect();
+  /// One fluid step inside the current window; at the window's end sends the forces and waits
+  /// for the next state.
+  void step();
+  /// The final state (at end_time) arrived, or the structure ended the run.
+  bool done() const { return done_; }
+  /// Goodbye to the structure (after done()).
+  void finish();
+  /// Tells the structure why we stop (best effort, never throws).
+  void fail(const std::string& why) noexcept;
+
+  int body() const { return body_; }
+  std::uint64_t exchanges() const { return ep_->step(); }
+  const fsi::coupling::FluidEndpoint& endpoint() const { return *ep_; }
+  const fsi::coupling::InterfaceLayout& layout() const { return layout_; }
+  /// Solver-thread wall time spent in send_forces + receive_state (waiting for the structure
+  /// included), s.
+  double exchange_seconds() const { return exchange_s_; }
+  /// True when the structure said goodbye before end_time.
+  bool ended_by_structure() const { return ended_by_structure_; }
+
+ private:
+  void receive();
+  fsi::coupling::Settings settings_;
+  std::string out_dir_;
+  Solver& s_;
+  bool no_slip_;
+  double end_;
+  std::unique_ptr<fsi::coupling::FluidEndpoint> ep_;
+  fsi::coupling::InterfaceLayout layout_;
+  std::unique_ptr<fsi::coupling::ForceWindow> window_;
+  std::vector<double> x_, v_, xj_;
+  int body_ = -1;
+  bool done_ = false, ended_by_structure_ = false;
+  double exchange_s_ = 0.0;
+  std::FILE* sent_ = nullptr;  // forces_sent.csv
+};
+
+}  // namespace mps

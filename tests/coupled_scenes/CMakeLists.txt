@@ -1,0 +1,12 @@
+# The coupled smoke scenes of issue 5: fluid_mps and structure_rigid as real processes over
+# ipc://, started by `fsi run` on the cases in cases/ at a coarsened resolution (20 mm). Three
+# executables so that ctest -j runs the two scenes side by side.
+if(TARGET fluid_mps AND TARGET structure_rigid AND TARGET fsi)
+  foreach(t floating_block flap coupled_failures)
+    fsi_add_gtest(test_${t}
+      SOURCES test_${t}.cc
+      LIBS fsi_runtime
+      LABELS integration TIMEOUT 300)
+    add_dependencies(test_${t} fluid_mps structure_rigid fsi)
+  endforeach()
+endif()
