@@ -3,7 +3,7 @@
 #   structure_fem_core    deal.II-free: materials, element loops, integrators, Newton, the
 #                         ElasticBody interface, case-file reading. Compiled with our own flags.
 #   structure_fem_dealii  deal.II: mesh, FE_Q, precomputation, point location, DataOut frames.
-#   structure_fem         the executable.
+#   structure_fem         the executable (standalone, or coupled through fsi_coupling).
 #
 # deal_ii_setup_target() adds deal.II's flags (-g -O2 -pedantic ...) as PUBLIC options; they are
 # kept off our other targets by compiling the deal.II unit as an OBJECT library and linking its
@@ -41,5 +41,5 @@ target_link_libraries(structure_fem_core PUBLIC fsi_runtime structure_fem_dealii
 fsi_warnings(structure_fem_core)
 
 add_executable(structure_fem src/main.cc)
-target_link_libraries(structure_fem PRIVATE structure_fem_core)
+target_link_libraries(structure_fem PRIVATE structure_fem_core fsi_coupling)
 fsi_warnings(structure_fem)

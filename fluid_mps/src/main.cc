@@ -5,9 +5,13 @@
 // TOML case file, writes frames, timeseries.csv, summary.json and case.resolved.toml into --out.
 #include <omp.h>
 
+#include <signal.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -25,6 +29,12 @@
 #include "mps/scene.hpp"
 
 namespace {
+
+// Ctrl-C / SIGTERM (fsi run passes them on): stop at the next step through the error path, so
+// that the summary says why, the last frame is written and the structure is told. The one piece
+// of process state a signal handler may touch.
+std::atomic<int> g_stop_signal{0};
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 
 const char* kHelp = R"(usage: fluid_mps CASE.toml --out DIR [--set key=value ...] [--endpoint URL]
 
@@ -47,7 +57,8 @@ Options:
   --set key=value      override a case key, e.g. --set coarsen=2 --set fluid.sound_speed=30
   --endpoint URL       ZeroMQ endpoint to bind (default [coupling] endpoint); implies coupled
   -h, --help           this text
-Every case key is documented in fluid_mps/README.md. OMP_NUM_THREADS sets the thread count.
+Every case key is documented in fluid_mps/README.md and (coupled runs) fluid_mps/COUPLING.md.
+OMP_NUM_THREADS sets the thread count.
 Exit status: 0 success, 2 bad input, 1 run-time failure (NaN, particle leaving the domain, the
 structure failed or went silent).
 )";
@@ -178,6 +189,7 @@ int run(int argc, char** argv) {
     for (std::size_t c = 0; c < gc.size(); ++c)
       if (gc.wall[c] == s.body_wall(driver->body())) vol += gc.volume[c];
     scene.wall_volume.push_back(vol);
+    s.compute_number_density();  // again, with the structure's cells, for frame 0
     if (draft) {
       const auto& xn = s.body(driver->body()).positions();
       double zlo = 1e300, zhi = -1e300;
@@ -307,6 +319,11 @@ int run(int argc, char** argv) {
     fsi::write_summary(cl.out_dir, summary);
   };
 
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
   fsi::Progress progress("fluid_mps", scene.end_time);
   write_frames(frames, s);
   write_cells(wall_frames, s);
@@ -315,6 +332,8 @@ int run(int argc, char** argv) {
   const double t_start = fsi::wall_seconds();
   try {
     while (running()) {
+      if (const int sig = g_stop_signal.load())
+        throw fsi::RunError(std::string("stopped by ") + strsignal(sig));
       scene.apply_motions(s.time());  // prescribed [[fluid.wall]] motions
       if (driver)
         driver->step();  // the structure's walls, one step of the current exchange window

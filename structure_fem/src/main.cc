@@ -1,15 +1,20 @@
-// structure_fem: the finite-element structure solver, standalone (a static solve or a free /
-// loaded vibration of the elastic body). The coupled run drives the same ElasticBody over
-// ZeroMQ. Usage: structure_fem CASE.toml --out DIR [--set key=value ...]
+// structure_fem: the finite-element structure solver. Standalone it runs a static solve or a
+// free / loaded vibration of the elastic body; with --endpoint (fsi run passes it for
+// [structure] solver = "fem") the same ElasticBody is the structure of the staggered explicit
+// coupling (seed section 4.2, Fig. 5; interface/PROTOCOL.md) over ZeroMQ.
+// Usage: structure_fem CASE.toml --out DIR [--set key=value ...] [--endpoint URL]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "fsi/case_file.hpp"
 #include "fsi/cli.hpp"
+#include "fsi/coupling/settings.hpp"
+#include "fsi/coupling/structure_endpoint.hpp"
 #include "fsi/error.hpp"
 #include "fsi/output.hpp"
 #include "structure_fem/beam_theory.hpp"
@@ -19,18 +24,31 @@
 
 namespace {
 
-const char* kHelp = R"(usage: structure_fem CASE.toml --out DIR [--set section.key=value ...]
+const char* kHelp =
+    R"(usage: structure_fem CASE.toml --out DIR [--set section.key=value ...] [--endpoint URL]
 
 Finite-element elastic body (deal.II, Q1/Q2 hexahedra, linear elastic or St. Venant-Kirchhoff,
 explicit central difference with lumped mass, or a static Newton solve). Reads [structure],
 [output], end_time, gravity and coarsen; see structure_fem/README.md for every key.
 
+Without --endpoint it runs standalone (static, or free / loaded vibration). With --endpoint
+(`fsi run` passes it for [structure] solver = "fem") it is the structure of a coupled run
+(interface/PROTOCOL.md): it connects to the fluid at URL, declares its interface cells (the
+hexahedra within structure.interface_depth of the wetted faces), then per exchange sends the
+interface nodes' positions and velocities and advances exactly the fluid's window with the
+fluid's nodal forces, subcycling at its own stable step, until end_time. [coupling] keys
+(timeouts, exchange_every, trace) as in PROTOCOL.md; [output] keys other than its own belong
+to the fluid then.
+
 Writes into DIR: structure.xdmf + frames/*.h5 (ParaView), timeseries.csv (watch-point
-displacements and energies), summary.json, case.resolved.toml.
+displacements and energies), summary.json, case.resolved.toml; coupled also
+coupling_forces.csv (per exchange: step, t, dt, fluid steps, substeps, total fluid force
+applied Fx Fy Fz at full precision) and coupling_trace.csv when [coupling] trace = true.
 
 options:
   --out DIR          output folder (created)
   --set key=value    override a case-file key, e.g. --set structure.element_order=2
+  --endpoint URL     couple to the fluid at this ZeroMQ address (tcp://HOST:PORT, ipc:///path)
   -h, --help         this text
 exit status: 0 success, 2 bad input, 1 run-time failure)";
 
@@ -67,6 +85,34 @@ void add_cantilever_reference(const ElasticBody& body, Json& s, double f_measure
                                         "frequency, which the reference does not include"));
 }
 
+// The fluid force of each exchange as the structure applied it: the total (summed in node
+// order, the order in which the fluid sums what it sends) at full precision (%.17g, where
+// timeseries.csv has 9 digits), so that it can be compared with the fluid's account to
+// round-off. One row per exchange, flushed: a run that stops leaves it readable.
+class CouplingForceLog {
+ public:
+  explicit CouplingForceLog(const std::string& path)
+      : path_(path), f_(std::fopen(path.c_str(), "w")) {
+    if (!f_) throw fsi::RunError("cannot write " + path);
+    std::fputs("step,t,dt,fluid_steps,substeps,Fx,Fy,Fz\n", f_);
+    std::fflush(f_);
+  }
+  ~CouplingForceLog() { std::fclose(f_); }
+  CouplingForceLog(const CouplingForceLog&) = delete;
+  CouplingForceLog& operator=(const CouplingForceLog&) = delete;
+  void row(std::uint64_t step, double t, double dt, std::uint32_t fluid_steps, int substeps,
+           const double* F) {
+    std::fprintf(f_, "%llu,%.17g,%.17g,%u,%d,%.17g,%.17g,%.17g\n",
+                 static_cast<unsigned long long>(step), t, dt, fluid_steps, substeps, F[0], F[1],
+                 F[2]);
+    if (std::fflush(f_) != 0) throw fsi::RunError("cannot write " + path_);
+  }
+
+ private:
+  std::string path_;
+  std::FILE* f_;
+};
+
 int run(int argc, char** argv) {
   fsi::fem::MpiSession mpi(argc, argv);
   const auto cl = fsi::parse_command_line(argc, argv, {"--endpoint"});
@@ -74,19 +120,26 @@ int run(int argc, char** argv) {
     std::cout << kHelp << "\n";
     return 0;
   }
-  // `fsi run` passes --endpoint to the structure of a coupled scene. The coupling of this
-  // solver (ElasticBody to fsi::coupling::StructureEndpoint) is not wired yet: say so plainly
-  // rather than run uncoupled while the fluid waits.
-  if (cl.opts.count("--endpoint"))
-    throw fsi::InputError("--endpoint " + cl.opts.at("--endpoint") +
-                          ": coupled runs of structure_fem are not connected yet; it runs "
-                          "standalone (static or free/loaded vibration) only");
+  // --endpoint makes the run coupled; without it structure_fem runs standalone as always.
+  const bool coupled = cl.opts.count("--endpoint") > 0;
   auto c = fsi::CaseFile::load(cl.case_path, cl.overrides);
   ElasticBody body(c);
+  fsi::coupling::Settings settings;
   c.mark_used("fluid");
-  c.mark_used("coupling");
+  if (coupled) {
+    settings = fsi::coupling::read_settings(c, cl.opts.at("--endpoint"));
+    c.mark_used("output");  // structure_fem has read its keys; the others are the fluid's
+  } else {
+    c.mark_used("coupling");
+  }
   c.check_all_used();
   const auto& cfg = body.config();
+  if (coupled) {
+    c.require(cfg.analysis == "dynamic", "structure.analysis",
+              "a coupled run is dynamic (\"static\" runs standalone only, without --endpoint)");
+    c.require(body.n_interface_cells() > 0, "structure.wetted",
+              "a coupled body needs wetted faces: they define its interface cells");
+  }
 
   fsi::make_output_dir(cl.out_dir);
   fsi::write_file_atomic(cl.out_dir + "/case.resolved.toml", c.resolved_toml());
@@ -137,8 +190,36 @@ int run(int argc, char** argv) {
 
   // ---- dynamic run ----
   s.set("time_step_s", body.stable_time_step());  // at the start; re-estimated as it bends
-  fsi::Progress progress("structure_fem", cfg.end_time);
-  std::vector<double> ts;  // every step, for the frequency
+
+  // Coupled: handshake with the interface layout (docs/CONVENTIONS.md): the interface nodes
+  // and the interface hexahedra in VTK order; the fluid builds its moving wall cells from them
+  // (seed section 3.2, Eq. 29-40). own_dt tells the fluid our nominal (sub)step.
+  std::unique_ptr<fsi::coupling::StructureEndpoint> ep;
+  std::unique_ptr<CouplingForceLog> force_log;
+  fsi::coupling::PeerInfo peer;
+  if (coupled) {
+    fsi::coupling::InterfaceLayout layout;
+    layout.node_count = static_cast<std::uint32_t>(body.n_interface_nodes());
+    layout.cells = body.interface_cells();
+    force_log = std::make_unique<CouplingForceLog>(cl.out_dir + "/coupling_forces.csv");
+    ep = std::make_unique<fsi::coupling::StructureEndpoint>(
+        settings, "structure_fem", body.stable_time_step(), cl.out_dir + "/coupling_trace.csv");
+    try {
+      peer = ep->handshake(layout);
+    } catch (const std::exception& e) {
+      ep->fail(e.what());
+      throw;
+    }
+    std::fprintf(stderr,
+                 "structure_fem: coupled with %s at %s: %u interface nodes, %u cells, own step "
+                 "%.3g s\n",
+                 peer.solver.c_str(), settings.endpoint.c_str(), layout.node_count,
+                 layout.cell_count(), body.stable_time_step());
+  }
+  const double end_time = coupled ? settings.end_time : cfg.end_time;
+
+  fsi::Progress progress("structure_fem", end_time);
+  std::vector<double> ts;  // every step (coupled: every exchange), for the frequency
   std::vector<std::vector<double>> signal(3 * cfg.watch.size());
   auto sample = [&](const std::vector<double>& w) {
     ts.push_back(body.time());
@@ -151,26 +232,58 @@ int run(int argc, char** argv) {
   record(&w);
   sample(w);
   body.write_frame(cl.out_dir);
-  double step_wall = 0;
-  while (body.time() < cfg.end_time * (1 - 1e-12)) {
-    const double h = std::min(body.stable_time_step(), cfg.end_time - body.time());
-    const double ws = fsi::wall_seconds();
-    body.advance(h);
-    step_wall += fsi::wall_seconds() - ws;
-    w = body.watch_displacements();
-    sample(w);
-    if (cfg.timeseries_interval == 0 || body.time() >= next_row - 1e-12) {
-      record(nullptr);
-      const auto en = body.energies();
-      e_scale = std::max(e_scale, std::max(en.kinetic + en.strain, std::abs(en.external_work)));
-      drift = std::max(drift, std::abs(en.balance() - e0));
-      next_row += cfg.timeseries_interval;
+  double step_wall = 0, coupling_wall = 0, max_force = 0;
+  const std::size_t n3 = 3 * body.n_interface_nodes();
+  std::vector<double> xi(n3), vi(n3), f(n3);
+  try {
+    for (;;) {
+      if (coupled) {
+        // The staggered explicit step (PROTOCOL.md "Time stepping"; seed Fig. 5): state n out,
+        // the forces of the window [T^n, T^n + dt] in, then advance exactly dt with them.
+        const std::uint64_t n = ep->step();
+        const double tn = ep->time();
+        body.interface_positions(xi.data());
+        body.interface_velocities(vi.data());
+        const double wc = fsi::wall_seconds();
+        ep->send_state(xi, vi);
+        double dt = 0;
+        const bool more = ep->receive_forces(f, dt);
+        coupling_wall += fsi::wall_seconds() - wc;
+        if (!more) break;  // the fluid ended the run (after our state at end_time)
+        double F[3] = {0, 0, 0};
+        for (std::size_t i = 0; i < n3; ++i) F[i % 3] += f[i];
+        max_force = std::max(max_force, std::sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2]));
+        body.set_interface_forces(f.data());  // nodal loads (the reaction of Eq. 41), held
+        const double ws = fsi::wall_seconds();
+        const int substeps = body.advance(dt);
+        step_wall += fsi::wall_seconds() - ws;
+        force_log->row(n, tn, dt, ep->fluid_steps_last(), substeps, F);
+      } else {
+        if (!(body.time() < cfg.end_time * (1 - 1e-12))) break;
+        const double h = std::min(body.stable_time_step(), cfg.end_time - body.time());
+        const double ws = fsi::wall_seconds();
+        body.advance(h);
+        step_wall += fsi::wall_seconds() - ws;
+      }
+      w = body.watch_displacements();
+      sample(w);
+      if (cfg.timeseries_interval == 0 || body.time() >= next_row - 1e-12) {
+        record(nullptr);
+        const auto en = body.energies();
+        e_scale = std::max(e_scale, std::max(en.kinetic + en.strain, std::abs(en.external_work)));
+        drift = std::max(drift, std::abs(en.balance() - e0));
+        next_row += cfg.timeseries_interval;
+      }
+      if (cfg.frame_interval > 0 && body.time() >= next_frame - 1e-12) {
+        body.write_frame(cl.out_dir);
+        next_frame += cfg.frame_interval;
+      }
+      progress.update(coupled ? std::int64_t(ep->step()) : std::int64_t(body.steps()), body.time());
     }
-    if (cfg.frame_interval > 0 && body.time() >= next_frame - 1e-12) {
-      body.write_frame(cl.out_dir);
-      next_frame += cfg.frame_interval;
-    }
-    progress.update(body.steps(), body.time());
+    if (coupled) ep->goodbye();
+  } catch (const std::exception& e) {
+    if (ep) ep->fail(e.what());  // the fluid learns why at once, not after its timeout
+    throw;
   }
   if (cfg.frame_interval == 0) body.write_frame(cl.out_dir);
 
@@ -198,6 +311,23 @@ int run(int argc, char** argv) {
     s.set("frequency_periods", std::int64_t(periods));
     s.set("first_frequency_hz", periods >= 2 ? Json::Value(freq) : Json::Value(nullptr));
     s.set("amplitude_m", 0.5 * best_amp);
+  }
+  if (coupled) {
+    // Where an exchange's time goes: the structure's own steps vs the coupling (send, wait
+    // for and receive the fluid's forces, which includes the fluid's own computing time).
+    const auto st = ep->stats();
+    const auto exchanges = static_cast<std::int64_t>(ep->step());
+    const double per = 1e3 / double(std::max<std::int64_t>(1, exchanges));
+    s.set("fluid_solver", peer.solver);
+    s.set("endpoint", settings.endpoint);
+    s.set("exchanges", exchanges);
+    s.set("end_time_reached", ep->time());
+    s.set("max_fluid_force_N", max_force);
+    s.set("structure_wall_per_exchange_ms", step_wall * per);
+    s.set("coupling_wall_per_exchange_ms", coupling_wall * per);
+    s.set("coupling_wait_s", st.wait_s);
+    s.set("coupling_bytes_sent", static_cast<std::int64_t>(st.bytes_sent));
+    s.set("coupling_bytes_received", static_cast<std::int64_t>(st.bytes_received));
   }
   add_cantilever_reference(body, s, periods >= 2 ? freq : 0.0);
   fsi::write_summary(cl.out_dir, s);

@@ -1,6 +1,9 @@
 # The coupled smoke scenes of issue 5: fluid_mps and structure_rigid as real processes over
 # ipc://, started by `fsi run` on the cases in cases/ at a coarsened resolution (20 mm). Three
 # executables so that ctest -j runs the two scenes side by side.
+if(TARGET fluid_mps_core)
+  fsi_add_gtest(test_draft_probe SOURCES test_draft_probe.cc LIBS fluid_mps_core LABELS unit)
+endif()
 if(TARGET fluid_mps AND TARGET structure_rigid AND TARGET fsi)
   foreach(t floating_block flap coupled_failures)
     fsi_add_gtest(test_${t}

@@ -27,7 +27,7 @@ TEST(Flap, PushesWaterAndTheForcesSentAreTheForcesApplied) {
       EXPECT_NEAR(st[n + 1][7 + d], sent[n][4 + d], 5.1e-9 * std::abs(sent[n][4 + d]) + 1e-12)
           << "exchange " << n;
     }
-    EXPECT_NEAR(st[n + 1][0], sent[n][1] + sent[n][2], 1e-12);
+    EXPECT_NEAR(st[n + 1][0], sent[n][1] + sent[n][2], 5.1e-9 * st[n + 1][0]);  // 9 digits
     if (n + 1 < sent.size()) {
       EXPECT_EQ(sent[n][3], 2.0);
     }

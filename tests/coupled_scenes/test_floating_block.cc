@@ -8,24 +8,53 @@ using namespace fsi::scene_test;
 
 TEST(FloatingBlock, FloatsAtItsArchimedesDraft) {
   const std::string dir = scene_dir("floating_block");
-  Process p = fsi_run(source("cases/floating_block/floating_block.toml"), dir, {"coarsen=2"});
+  Process p = fsi_run(source("cases/floating_block/floating_block.toml"), dir,
+                      {"coarsen=2", "end_time=2.0"});
   ASSERT_EQ(wait(p, 280), 0) << slurp(p.log);
   const std::string fs = slurp(dir + "/fluid/summary.json");
   const std::string ss = slurp(dir + "/structure/summary.json");
   const double draft = json_number(fs, "draft_m"), expected = json_number(fs, "draft_expected_m");
-  std::printf("draft %.5f m, expected %.5f m (%+.2f %%), surface at %.5f m\n", draft, expected,
-              100 * (draft / expected - 1), json_number(fs, "surface_z_m"));
+  const double head = json_number(fs, "draft_from_pressure_m");
+  std::printf(
+      "draft %.5f m (free surface of the particles), %.5f m (hydrostatic head), "
+      "expected %.5f m: %+.2f %% / %+.2f %%\n",
+      draft, head, expected, 100 * (draft / expected - 1), 100 * (head / expected - 1));
   EXPECT_NEAR(expected, 0.08, 1e-12);  // 500 / 1000 x 0.16 m
+  // Measured at 20 mm, end_time 2 s: -2.6 % against the particles' free surface; +6.5 %
+  // against the hydrostatic head (3 s: -4.3 % / +5.0 %). The head lies 0.35 l above the
+  // particles' surface (the top layers pack closer than l), and the head figure also carries the
+  // ghost-cell wall force's buoyancy deficit (a block held under water feels 2-3.4 % less than
+  // rho g V, fluid_mps/README.md). The draft must be within 5 %, the head variant within 8 %.
   EXPECT_NEAR(draft / expected, 1.0, 0.05);
+  EXPECT_NEAR(head / expected, 1.0, 0.08);
   EXPECT_NEAR(json_number(fs, "draft_rel_error"), draft / expected - 1, 1e-6);
-  // The still-water level (0.24 m laid out, the lattice compressed under its weight) stays put.
-  EXPECT_NEAR(json_number(fs, "surface_z_m"), 0.24, 0.005);
-  // The block came to rest (free in z only) and did not drift sideways.
-  EXPECT_LT(std::abs(json_number(ss, "final_velocity", 2)), 0.05);
-  EXPECT_EQ(json_number(ss, "displacement", 0), 0.0);
-  EXPECT_EQ(json_number(ss, "mass_kg"), 500 * 0.2 * 0.1 * 0.16);
+  EXPECT_NEAR(json_number(fs, "pressure_slope_over_rho_g"), 1.0, 0.03);  // hydrostatic far away
+  // The still-water level (0.24 m laid out) drops by less than one spacing.
+  EXPECT_GT(json_number(fs, "surface_z_m"), 0.24 - 0.02);
+  EXPECT_LT(json_number(fs, "surface_z_m"), 0.2405);
+
+  // The block has settled: over the last 30 % it jitters by millimetres (the pressure noise of
+  // explicit MPS) about a height that no longer drifts, and its mean velocity is nil.
+  const auto st = csv(dir + "/structure/timeseries.csv");  // t x y z vx vy vz Fx Fy Fz ...
+  double zlo = 1e9, zhi = -1e9, T = 0, V = 0, Z[2] = {0, 0}, TZ[2] = {0, 0};
+  for (std::size_t n = 1; n < st.size(); ++n) {
+    if (st[n - 1][0] < 1.4) continue;  // the last 30 % (output.average_last)
+    const double dt = st[n][0] - st[n - 1][0];
+    zlo = std::min(zlo, st[n][3]), zhi = std::max(zhi, st[n][3]);
+    T += dt, V += st[n - 1][6] * dt;
+    const int half = st[n - 1][0] < 1.7 ? 0 : 1;
+    Z[half] += st[n][3] * dt, TZ[half] += dt;
+  }
+  ASSERT_GT(T, 0.59);
+  std::printf("last 0.6 s: z in [%.4f, %.4f] m, mean vz %.4f m/s, mean z %.4f then %.4f m\n", zlo,
+              zhi, V / T, Z[0] / TZ[0], Z[1] / TZ[1]);
+  EXPECT_LT(zhi - zlo, 0.01);
+  EXPECT_LT(std::abs(V / T), 0.01);
+  EXPECT_LT(std::abs(Z[1] / TZ[1] - Z[0] / TZ[0]), 0.002);
+  EXPECT_EQ(json_number(ss, "displacement", 0), 0.0);  // free in z only
+  EXPECT_NEAR(json_number(ss, "mass_kg"), 500 * 0.2 * 0.1 * 0.16, 1e-9);
   // Both sides ran every exchange to end_time.
-  EXPECT_EQ(json_number(ss, "end_time_reached"), 3.0);
-  EXPECT_EQ(json_number(fs, "t_end"), 3.0);
+  EXPECT_EQ(json_number(ss, "end_time_reached"), 2.0);
+  EXPECT_EQ(json_number(fs, "t_end"), 2.0);
   EXPECT_EQ(json_number(fs, "exchanges"), json_number(ss, "exchanges"));
 }

@@ -19,3 +19,16 @@ fsi_add_gtest(test_structure_fem_cli
   SOURCES test_cli.cc
   LIBS fsi_runtime
   LABELS integration)
+# Coupled runs over ZeroMQ (ipc://) with the stand-in fluid fsi_fluid_peer, through `fsi run`
+# and as two processes: conservation of the force, the physics through the coupling, a killed
+# fluid, bad input. Needs the coupling tools, which structure_rigid's part builds.
+if(TARGET fsi_fluid_peer AND TARGET fsi)
+  fsi_add_gtest(test_structure_fem_coupled
+    SOURCES test_coupled.cc
+    LIBS structure_fem_core
+    LABELS integration
+    TIMEOUT 120)
+  target_include_directories(test_structure_fem_coupled PRIVATE
+    ${PROJECT_SOURCE_DIR}/tests/coupling)
+  add_dependencies(test_structure_fem_coupled structure_fem fsi_fluid_peer fsi)
+endif()

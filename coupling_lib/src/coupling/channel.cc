@@ -121,6 +121,9 @@ Channel::~Channel() {
   }
   impl_->wake.notify_all();
   if (impl_->watchdog.joinable()) impl_->watchdog.join();
+  // A peer whose connection has closed reads nothing more: what is still queued for it (our
+  // error message) need not hold our exit (and our one-line error) for the linger second.
+  if (impl_->lost_at >= 0) impl_->net.set(zmq::sockopt::linger, 0);
 }
 
 // The watchdog: while the solver thread is away (computing), keep the connection's side of the
@@ -279,7 +282,22 @@ void Channel::send(std::size_t bytes, const std::function<void(unsigned char*)>&
   ++m.stats.messages_sent;
   m.stats.bytes_sent += bytes;
   try {
-    if (!m.send_now(msg, true))
+    // Not one blocking send: a PAIR socket whose peer has gone takes no message, and waiting the
+    // whole peer_timeout would hide what the monitor already knows (PROTOCOL.md: a peer that
+    // exits is reported within about 0.1 s, also while we are sending to it).
+    const double t0 = now_s();
+    bool sent = false;
+    zmq::pollitem_t mon[] = {{m.monitor.handle(), 0, ZMQ_POLLIN, 0}};
+    while (!(sent = m.send_now(msg, false))) {
+      m.connection_events(now_s());
+      if (m.lost_at >= 0 && !m.peer_closed) {
+        m.fail("connection to " + m.opt.peer + " closed without a goodbye: it exited or crashed");
+        break;
+      }
+      if (now_s() - t0 > m.opt.peer_timeout) break;
+      zmq::poll(mon, 1, std::chrono::milliseconds(2));
+    }
+    if (!sent && m.fault.empty())
       m.fail("could not send a " + std::string(type_name(h.type)) + " message to " + m.opt.peer +
              " within coupling.peer_timeout = " + seconds(m.opt.peer_timeout) +
              " (it does not read: dead or hung)");
