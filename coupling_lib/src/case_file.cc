@@ -235,10 +235,10 @@ long CaseFile::get_int(const std::string& key) const {
   if (!v) throw InputError(impl_->path + ": missing key " + key);
   return static_cast<long>(*v);
 }
-bool CaseFile::get_bool(const std::string& key) const { FSI_REQUIRED(bool, "true or false") }
-std::string CaseFile::get_string(const std::string& key) const {
-  FSI_REQUIRED(std::string, "a string")
-}
+bool CaseFile::get_bool(const std::string& key) const {
+    FSI_REQUIRED(bool,
+                 "true or false")} std::string CaseFile::get_string(const std::string& key) const {
+    FSI_REQUIRED(std::string, "a string")}
 #undef FSI_REQUIRED
 
 std::vector<double> CaseFile::get_doubles(const std::string& key) const {
@@ -299,7 +299,8 @@ std::size_t CaseFile::count(const std::string& key) const {
   const toml::node* n = impl_->find(key);
   if (!n) return 0;
   const toml::array* a = n->as_array();
-  if (!a || !n->is_array_of_tables()) impl_->fail(key, "expected an array of tables [[" + key + "]]");
+  if (!a || !n->is_array_of_tables())
+    impl_->fail(key, "expected an array of tables [[" + key + "]]");
   return a->size();
 }
 

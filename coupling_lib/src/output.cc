@@ -79,10 +79,18 @@ void escape(std::string& out, const std::string& s) {
   out += '"';
   for (char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char buf[8];
@@ -119,12 +127,18 @@ void Json::dump_to(std::string& out, int indent, int level) const {
     std::visit(
         [&](auto&& v) {
           using T = std::decay_t<decltype(v)>;
-          if constexpr (std::is_same_v<T, std::nullptr_t>) out += "null";
-          else if constexpr (std::is_same_v<T, bool>) out += v ? "true" : "false";
-          else if constexpr (std::is_same_v<T, std::int64_t>) out += std::to_string(v);
-          else if constexpr (std::is_same_v<T, double>) number(out, v);
-          else if constexpr (std::is_same_v<T, std::string>) escape(out, v);
-          else if constexpr (std::is_same_v<T, Json>) v.dump_to(out, indent, level + 1);
+          if constexpr (std::is_same_v<T, std::nullptr_t>)
+            out += "null";
+          else if constexpr (std::is_same_v<T, bool>)
+            out += v ? "true" : "false";
+          else if constexpr (std::is_same_v<T, std::int64_t>)
+            out += std::to_string(v);
+          else if constexpr (std::is_same_v<T, double>)
+            number(out, v);
+          else if constexpr (std::is_same_v<T, std::string>)
+            escape(out, v);
+          else if constexpr (std::is_same_v<T, Json>)
+            v.dump_to(out, indent, level + 1);
           else {
             out += "[";
             for (std::size_t i = 0; i < v.size(); ++i) {

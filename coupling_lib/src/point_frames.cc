@@ -23,8 +23,9 @@ void write_dataset(hid_t file, const std::string& name, const std::vector<double
   hid_t space = H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr);
   hid_t set = H5Dcreate2(file, name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT,
                          H5P_DEFAULT);
-  herr_t st = set < 0 ? -1 : H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
-                                      data.empty() ? nullptr : data.data());
+  herr_t st = set < 0 ? -1
+                      : H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
+                                 data.empty() ? nullptr : data.data());
   if (set >= 0) H5Dclose(set);
   H5Sclose(space);
   if (st < 0) throw RunError("HDF5: cannot write dataset " + name);

@@ -58,8 +58,8 @@ TEST(Output, OutputDirThatCannotBeMadeIsNamed) {
 }
 
 TEST(CommandLine, ParsesCaseOutSetAndExtras) {
-  const char* argv[] = {"prog", "cases/a/b.toml", "--set", "fluid.c=20", "--endpoint",
-                        "tcp://127.0.0.1:5555", "--set=coarsen=2"};
+  const char* argv[] = {"prog",       "cases/a/b.toml",       "--set",          "fluid.c=20",
+                        "--endpoint", "tcp://127.0.0.1:5555", "--set=coarsen=2"};
   auto cl = fsi::parse_command_line(7, const_cast<char**>(argv), {"--endpoint"});
   EXPECT_EQ(cl.case_path, "cases/a/b.toml");
   EXPECT_EQ(cl.out_dir, "out/b");

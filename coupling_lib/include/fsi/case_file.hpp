@@ -40,7 +40,8 @@ class CaseFile {
   long get_int(const std::string& key, long fallback) const;
   bool get_bool(const std::string& key, bool fallback) const;
   std::string get_string(const std::string& key, const std::string& fallback) const;
-  std::vector<double> get_doubles(const std::string& key, const std::vector<double>& fallback) const;
+  std::vector<double> get_doubles(const std::string& key,
+                                  const std::vector<double>& fallback) const;
 
   /// A positive (> 0) real; the message names the key and value otherwise.
   double get_positive(const std::string& key) const;
@@ -55,7 +56,8 @@ class CaseFile {
   /// Marks a whole table (or key) as read, for sections another program owns.
   void mark_used(const std::string& key) const;
 
-  /// Throws InputError for the first key (in file order) nobody read: "case.toml:7: unknown key ...".
+  /// Throws InputError for the first key (in file order) nobody read: "case.toml:7: unknown key
+  /// ...".
   void check_all_used() const;
 
   /// "case.toml:12" for a key (or "--set fluid.c" for an override), for error messages.
