@@ -7,6 +7,7 @@
 #include "fsi/error.hpp"
 #include "fsi_interface/wire.hpp"
 #include "handshake_check.hpp"
+#include "text_message.hpp"
 
 namespace fsi::coupling {
 
@@ -37,12 +38,7 @@ FluidEndpoint::~FluidEndpoint() {
   if (!channel_ || said_goodbye_ || failed_) return;
   if (peer_goodbye_) {
     try {
-      wire::Header h;
-      h.version = version_;
-      h.type = static_cast<std::uint16_t>(MessageType::goodbye);
-      h.step = step_;
-      h.time = time_;
-      channel_->send(wire::encode_text(h, 0, "finished"));
+      detail::send_text(*channel_, MessageType::goodbye, version_, step_, time_, "finished");
     } catch (...) {
     }
   } else {
@@ -56,12 +52,8 @@ void FluidEndpoint::fail(const std::string& why) noexcept {
   if (!channel_ || failed_ || said_goodbye_) return;
   failed_ = true;
   try {
-    wire::Header h;
-    h.version = version_;
-    h.type = static_cast<std::uint16_t>(MessageType::error);
-    h.step = step_;
-    h.time = time_;
-    channel_->send(wire::encode_text(h, 0, channel_->options().self + ": " + why));
+    detail::send_text(*channel_, MessageType::error, version_, step_, time_,
+                      channel_->options().self + ": " + why);
     channel_->closing();
   } catch (...) {
   }
@@ -215,12 +207,7 @@ void FluidEndpoint::send_forces(double dt, const std::vector<double>& forces,
 
 void FluidEndpoint::goodbye() {
   if (said_goodbye_ || failed_) return;
-  wire::Header h;
-  h.version = version_;
-  h.type = static_cast<std::uint16_t>(MessageType::goodbye);
-  h.step = step_;
-  h.time = time_;
-  channel_->send(wire::encode_text(h, 0, "finished"));
+  detail::send_text(*channel_, MessageType::goodbye, version_, step_, time_, "finished");
   said_goodbye_ = true;
   channel_->closing();
   try {

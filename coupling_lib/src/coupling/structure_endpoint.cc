@@ -7,6 +7,7 @@
 #include "fsi/error.hpp"
 #include "fsi_interface/wire.hpp"
 #include "handshake_check.hpp"
+#include "text_message.hpp"
 
 namespace fsi::coupling {
 
@@ -31,11 +32,8 @@ StructureEndpoint::~StructureEndpoint() {
   if (!channel_ || said_goodbye_ || failed_) return;
   if (peer_goodbye_) {
     try {
-      wire::Header h;
-      h.type = static_cast<std::uint16_t>(MessageType::goodbye);
-      h.step = step_;
-      h.time = time_;
-      channel_->send(wire::encode_text(h, 0, "finished"));
+      detail::send_text(*channel_, MessageType::goodbye, wire::kProtocolVersion, step_, time_,
+                        "finished");
     } catch (...) {
     }
   } else {
@@ -49,11 +47,8 @@ void StructureEndpoint::fail(const std::string& why) noexcept {
   if (!channel_ || failed_ || said_goodbye_) return;
   failed_ = true;
   try {
-    wire::Header h;
-    h.type = static_cast<std::uint16_t>(MessageType::error);
-    h.step = step_;
-    h.time = time_;
-    channel_->send(wire::encode_text(h, 0, channel_->options().self + ": " + why));
+    detail::send_text(*channel_, MessageType::error, wire::kProtocolVersion, step_, time_,
+                      channel_->options().self + ": " + why);
     channel_->closing();
   } catch (...) {
   }
@@ -193,11 +188,8 @@ bool StructureEndpoint::receive_forces(std::vector<double>& forces, double& dt) 
 
 void StructureEndpoint::goodbye() {
   if (said_goodbye_ || failed_) return;
-  wire::Header h;
-  h.type = static_cast<std::uint16_t>(MessageType::goodbye);
-  h.step = step_;
-  h.time = time_;
-  channel_->send(wire::encode_text(h, 0, "finished"));
+  detail::send_text(*channel_, MessageType::goodbye, wire::kProtocolVersion, step_, time_,
+                    "finished");
   said_goodbye_ = true;
   channel_->closing();
   // Wait for the fluid's goodbye (it may still have a message in flight) so that neither side
