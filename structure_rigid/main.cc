@@ -2,6 +2,7 @@
 // deal.II), which proves the structure solver replaceable (issue 5). The program reads top to
 // bottom: case file, voxelised body, motion, handshake, the staggered loop, output.
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -18,6 +19,7 @@
 #include "motion.hpp"
 #include "shapes.hpp"
 #include "voxel_body.hpp"
+#include "water_entry.hpp"
 
 namespace {
 
@@ -38,15 +40,22 @@ each exchange sends node positions and velocities and applies the fluid's nodal 
   pivot           [x, y, z]: rotate about this fixed point instead of the centre of mass
   stiffness       [kx, ky, kz] N/m spring towards the initial position (default 0)
   damping         [cx, cy, cz] N s/m (default 0)
+  initial_velocity [vx, vy, vz] m/s at t = 0 (free motion; only along free_dofs)
   max_substep     longest integration step, s (default: none, or period/50 with a spring)
   [structure.prescribed]  amplitude = [ax, ay, az] m, frequency Hz, phase rad,
                           rotation_amplitude rad, rotation_axis = [ , , ] (about the pivot)
   [[structure.shape]]     type = "box": center, size | type = "cylinder": center, radius,
                           length, axis = "x" | "y" | "z"
+  [structure.water_entry] surface_z (m), diameter D (m), fine_run (a finer run's structure
+                          folder, optional), [[structure.water_entry.reference]] name, file
+                          (t sqrt(g/D), depth/D; relative to the case), skip_rows: the depth of
+                          the body's lowest point below surface_z, written to water_entry.csv
+                          (t since impact, depth, force_z, ...) with RMSEs in summary.json
 [output] frame_interval   s between HDF5/XDMF frames (default end_time / 50)
 
 Output in DIR: timeseries.csv, summary.json, cells.xdmf + nodes.xdmf (ParaView),
-case.resolved.toml, coupling_trace.csv when [coupling] trace = true.
+case.resolved.toml, coupling_trace.csv when [coupling] trace = true, water_entry.csv with
+[structure.water_entry].
 )";
 
 int body(int argc, char** argv) {
@@ -81,6 +90,13 @@ int body(int argc, char** argv) {
   rigid::MassProperties mass;
   Eigen::Vector3d point;
   std::unique_ptr<rigid::Motion> motion = rigid::read_motion(c, vb, gravity, &mass, &point);
+  // Water entry (seed section 5.2): the lowest voxel face is what the fluid's ghost cells see.
+  std::unique_ptr<rigid::WaterEntryProbe> entry;
+  if (c.has("structure.water_entry")) {
+    double zlow = 1e300;
+    for (const auto& vx : vb.voxels) zlow = std::min(zlow, vx[2] - 0.5 * h);
+    entry = std::make_unique<rigid::WaterEntryProbe>(c, zlow, gravity.norm());
+  }
   c.mark_used("fluid");   // fluid_mps's
   c.mark_used("output");  // shared: other keys belong to the fluid
   c.check_all_used();
@@ -121,6 +137,7 @@ int body(int argc, char** argv) {
     ts.row({t, p[0], p[1], p[2], vp[0], vp[1], vp[2], F[0], F[1], F[2], T[0], T[1], T[2],
             motion->angle(), w[0], w[1], w[2], static_cast<double>(ep.step()),
             static_cast<double>(fluid_steps)});
+    if (entry) entry->sample(t, p[2] - p0[2], vp[2], F[2]);
   };
   auto frame = [&](double t) {
     std::vector<double> cx, cv;
@@ -171,8 +188,10 @@ int body(int argc, char** argv) {
     ep.goodbye();
   } catch (const std::exception& e) {
     ep.fail(e.what());
+    if (entry) entry->write_csv(cl.out_dir);  // what the run had, readable
     throw;
   }
+  if (entry) entry->write_csv(cl.out_dir);
 
   // ---- summary ----
   const Eigen::Vector3d& p = motion->point();
@@ -203,6 +222,7 @@ int body(int argc, char** argv) {
   s.set("coupling_bytes_sent", static_cast<std::int64_t>(st.bytes_sent));
   s.set("coupling_bytes_received", static_cast<std::int64_t>(st.bytes_received));
   s.set("wall_time_s", wall_seconds() - t_start);
+  if (entry) entry->summarise(s);
   write_summary(cl.out_dir, s);
   return 0;
 }

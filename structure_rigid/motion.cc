@@ -39,6 +39,7 @@ MassProperties mass_properties(const VoxelBody& body, double density,
 
 FreeMotion::FreeMotion(const FreeMotionParams& p) : prm_(p) {
   p_ = p0_ = p.point;
+  vp_ = p.initial_velocity;
   com_offset_ = p.mass.com - p.point;
 }
 
@@ -165,6 +166,12 @@ std::unique_ptr<Motion> read_motion(const CaseFile& c, const VoxelBody& body,
     p.damping = vec3(c.get_vector("structure.damping", 3, {0, 0, 0}));
     c.require(p.stiffness.minCoeff() >= 0, "structure.stiffness", "must be >= 0");
     c.require(p.damping.minCoeff() >= 0, "structure.damping", "must be >= 0");
+    p.initial_velocity = vec3(c.get_vector("structure.initial_velocity", 3, {0, 0, 0}));
+    c.require(p.initial_velocity.allFinite(), "structure.initial_velocity", "must be finite");
+    for (int d = 0; d < 3; ++d)
+      c.require(p.initial_velocity[d] == 0 || p.free_translation[d], "structure.initial_velocity",
+                std::string("has a non-zero ") + char('x' + d) +
+                    " component but that translation is not in structure.free_dofs");
     // A spring sets a time scale: 50 substeps per period keep velocity Verlet well resolved.
     const double kmax = p.stiffness.maxCoeff();
     const double fallback =

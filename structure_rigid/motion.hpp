@@ -66,6 +66,9 @@ struct FreeMotionParams {
   Eigen::Vector3d stiffness = Eigen::Vector3d::Zero();  // N/m per axis, towards the initial point
   Eigen::Vector3d damping = Eigen::Vector3d::Zero();    // N s/m per axis
   double max_substep = 0;                               // s, 0 = one step per window
+  /// Velocity of the reference point at t = 0 (m/s): a body that enters the scene already moving,
+  /// e.g. a cylinder started just above the water at its entry speed instead of being dropped.
+  Eigen::Vector3d initial_velocity = Eigen::Vector3d::Zero();
 };
 
 class FreeMotion : public Motion {

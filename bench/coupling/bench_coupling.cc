@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <cstring>
 #include <string>
 #include <thread>
 #include <vector>
@@ -15,6 +16,7 @@
 
 #include "fsi/coupling/fluid_endpoint.hpp"
 #include "fsi/coupling/structure_endpoint.hpp"
+#include "fsi_interface/wire.hpp"
 
 namespace {
 
@@ -90,6 +92,28 @@ void raw_round_trip(benchmark::State& state, bool tcp) {
                           static_cast<std::int64_t>(72 * n));
 }
 
+// The per-array work of one message, for 3N doubles (N = range(0)): the former path (an
+// early-exit isfinite loop, then the copy) against the copy that checks on the way.
+void BM_CheckThenCopy(benchmark::State& state) {
+  const std::size_t n3 = 3 * static_cast<std::size_t>(state.range(0));
+  std::vector<double> a(n3, 1.25), b(n3);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(fsi::wire::first_non_finite(a.data(), n3));
+    std::memcpy(b.data(), a.data(), 8 * n3);
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * 8 * n3));
+}
+void BM_CopyChecked(benchmark::State& state) {
+  const std::size_t n3 = 3 * static_cast<std::size_t>(state.range(0));
+  std::vector<double> a(n3, 1.25), b(n3);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(fsi::wire::copy_doubles_checked(b.data(), a.data(), n3));
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * 8 * n3));
+}
+
 void BM_RoundTripTcp(benchmark::State& state) { round_trip(state, true); }
 void BM_RoundTripIpc(benchmark::State& state) { round_trip(state, false); }
 void BM_RawZmqTcp(benchmark::State& state) { raw_round_trip(state, true); }
@@ -101,4 +125,6 @@ BENCHMARK(BM_RoundTripTcp)->Arg(3200)->Arg(30000)->UseRealTime()->Unit(benchmark
 BENCHMARK(BM_RoundTripIpc)->Arg(3200)->Arg(30000)->UseRealTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RawZmqTcp)->Arg(3200)->Arg(30000)->UseRealTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RawZmqIpc)->Arg(3200)->Arg(30000)->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CheckThenCopy)->Arg(3200)->Arg(30000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CopyChecked)->Arg(3200)->Arg(30000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

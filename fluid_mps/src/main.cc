@@ -164,6 +164,12 @@ int run(int argc, char** argv) {
                   (1.0 - avg_frac) * scene.end_time);
     draft_expected = cf.get_positive("structure.density") / s.params().density;  // x height
   }
+  // Particles inside the structure's cells, counted every step (probes.hpp PenetrationProbe).
+  const bool check_penetration = cf.get_bool("output.check_penetration", false);
+  cf.require(!check_penetration || coupled, "output.check_penetration",
+             "needs a structure ([structure] section)");
+  std::optional<mps::PenetrationProbe> penetration;
+  if (check_penetration) penetration.emplace();
   cf.mark_used("structure");
   cf.mark_used("coupling");
   cf.check_all_used();
@@ -210,6 +216,8 @@ int run(int argc, char** argv) {
   for (const auto& w : walls)
     for (const char* a : {"_x", "_y", "_z"}) cols.push_back("force_" + w.name + a);
   if (driver) cols.push_back("exchange");
+  if (penetration)
+    for (auto& c : penetration->columns()) cols.push_back(c);
   fsi::CsvWriter ts(cl.out_dir + "/timeseries.csv", cols);
 
   const auto& gv = s.params().gravity;
@@ -221,6 +229,12 @@ int run(int argc, char** argv) {
                                  s.params().density * gnorm);
   };
   sample_draft();
+  std::vector<double> penetration_last;
+  auto sample_penetration = [&]() {
+    if (penetration)
+      penetration_last = penetration->sample(s.particles(), s.body(driver->body()), s.time());
+  };
+  sample_penetration();
   auto row = [&]() {
     std::vector<double> v = {s.time(), s.last_dt(), double(s.steps()), s.kinetic_energy()};
     if (hydro)
@@ -233,6 +247,7 @@ int run(int argc, char** argv) {
       v.insert(v.end(), f.begin(), f.end());
     }
     if (driver) v.push_back(static_cast<double>(driver->exchanges()));
+    v.insert(v.end(), penetration_last.begin(), penetration_last.end());
     ts.row(v);
   };
 
@@ -293,6 +308,7 @@ int run(int argc, char** argv) {
     if (hydro) hydro->summarise(summary);
     if (dam) dam->summarise(summary);
     if (draft) draft->summarise(summary, draft_expected);
+    if (penetration) penetration->summarise(summary);
     if (driver) {
       // The coupling's cost: the solver thread's time in send + receive (the structure's own
       // step included, since the fluid waits for its state) against the fluid's steps.
@@ -340,6 +356,7 @@ int run(int argc, char** argv) {
       else
         s.step();
       sample_draft();
+      sample_penetration();
       if (s.time() >= avg_from) {
         for (std::size_t w = 0; w < walls.size(); ++w) {
           const auto f = s.wall_force(static_cast<int>(w));

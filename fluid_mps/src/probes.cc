@@ -1,6 +1,7 @@
 #include "mps/probes.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -145,6 +146,110 @@ void DamBreakProbe::summarise(fsi::Json& j) const {
     cmp.set(r.name, e);
   }
   j.set("front_vs_reference", cmp);
+}
+
+namespace {
+// Signed volume x 6 of the tetrahedron (a, b, c, d).
+double vol6(const double* a, const double* b, const double* c, const double* d) {
+  const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  const double w[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+  return u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
+         u[2] * (v[0] * w[1] - v[1] * w[0]);
+}
+// The point q strictly inside the positively oriented tetrahedron (a, b, c, d).
+bool in_tet(const double* q, const double* a, const double* b, const double* c, const double* d) {
+  return vol6(q, b, c, d) > 0 && vol6(a, q, c, d) > 0 && vol6(a, b, q, d) > 0 &&
+         vol6(a, b, c, q) > 0;
+}
+}  // namespace
+
+std::vector<double> PenetrationProbe::sample(const Particles& p, const HexBody& body, double t) {
+  const auto& x = body.positions();
+  const auto& hx = body.connectivity();
+  const std::size_t m = body.cells();
+  // Bounding boxes of the cells, binned on a grid of the largest box extent.
+  std::vector<std::array<double, 6>> box(m);
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300}, h = 0;
+  for (std::size_t c = 0; c < m; ++c) {
+    auto& b = box[c];
+    b = {1e300, 1e300, 1e300, -1e300, -1e300, -1e300};
+    for (int q = 0; q < 8; ++q)
+      for (int a = 0; a < 3; ++a) {
+        const double v = x[3 * hx[8 * c + q] + a];
+        b[a] = std::min(b[a], v), b[3 + a] = std::max(b[3 + a], v);
+      }
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], b[a]), hi[a] = std::max(hi[a], b[3 + a]);
+      h = std::max(h, b[3 + a] - b[a]);
+    }
+  }
+  long inside = 0;
+  if (m > 0 && h > 0) {
+    int n[3];
+    for (int a = 0; a < 3; ++a) n[a] = std::max(1, int(std::ceil((hi[a] - lo[a]) / h)));
+    auto bin = [&](int i, int j, int k) { return (std::size_t(k) * n[1] + j) * n[0] + i; };
+    auto idx = [&](double v, int a) {
+      return std::clamp(int(std::floor((v - lo[a]) / h)), 0, n[a] - 1);
+    };
+    const std::size_t nb = std::size_t(n[0]) * n[1] * n[2];
+    bin_start_.assign(nb + 1, 0);
+    for (int pass = 0; pass < 2; ++pass) {  // count, then fill (CSR)
+      std::vector<std::uint32_t> fill(bin_start_.begin(), bin_start_.end() - 1);
+      if (pass == 1) bin_cells_.resize(bin_start_.back());
+      for (std::size_t c = 0; c < m; ++c)
+        for (int k = idx(box[c][2], 2); k <= idx(box[c][5], 2); ++k)
+          for (int j = idx(box[c][1], 1); j <= idx(box[c][4], 1); ++j)
+            for (int i = idx(box[c][0], 0); i <= idx(box[c][3], 0); ++i) {
+              if (pass == 0)
+                ++bin_start_[bin(i, j, k) + 1];
+              else
+                bin_cells_[fill[bin(i, j, k)]++] = std::uint32_t(c);
+            }
+      if (pass == 0)
+        for (std::size_t b = 0; b < nb; ++b) bin_start_[b + 1] += bin_start_[b];
+    }
+    static const int tets[6][2] = {{1, 2}, {2, 3}, {3, 7}, {7, 4}, {4, 5}, {5, 1}};
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double q[3] = {p.x[i], p.y[i], p.z[i]};
+      if (q[0] <= lo[0] || q[0] >= hi[0] || q[1] <= lo[1] || q[1] >= hi[1] || q[2] <= lo[2] ||
+          q[2] >= hi[2])
+        continue;
+      const std::size_t b = bin(idx(q[0], 0), idx(q[1], 1), idx(q[2], 2));
+      bool in = false;
+      for (std::uint32_t k = bin_start_[b]; k < bin_start_[b + 1] && !in; ++k) {
+        const std::uint32_t c = bin_cells_[k];
+        const auto& bc = box[c];
+        if (q[0] <= bc[0] || q[0] >= bc[3] || q[1] <= bc[1] || q[1] >= bc[4] || q[2] <= bc[2] ||
+            q[2] >= bc[5])
+          continue;
+        auto P = [&](int v) { return &x[3 * hx[8 * c + v]]; };
+        for (const auto& tt : tets)
+          if (in_tet(q, P(0), P(tt[0]), P(tt[1]), P(6))) in = true;
+      }
+      if (!in) continue;
+      ++inside;
+      const auto it = std::lower_bound(ever_.begin(), ever_.end(), p.id[i]);
+      if (it == ever_.end() || *it != p.id[i]) ever_.insert(it, p.id[i]);
+    }
+  }
+  ++samples_;
+  if (inside > 0) {
+    ++steps_with_;
+    if (first_t_ < 0) first_t_ = t;
+  }
+  max_inside_ = std::max(max_inside_, inside);
+  return {double(inside)};
+}
+
+void PenetrationProbe::summarise(fsi::Json& j) const {
+  fsi::Json e;
+  e.set("samples", static_cast<std::int64_t>(samples_));
+  e.set("max_particles_inside", static_cast<std::int64_t>(max_inside_));
+  e.set("particles_ever_inside", static_cast<std::int64_t>(ever_.size()));
+  e.set("steps_with_particles_inside", static_cast<std::int64_t>(steps_with_));
+  e.set("first_inside_t", first_t_ >= 0 ? fsi::Json::Value(first_t_) : fsi::Json::Value(nullptr));
+  j.set("penetration", e);
 }
 
 }  // namespace mps

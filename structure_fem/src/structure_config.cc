@@ -92,11 +92,15 @@ StructureConfig read_structure_config(const CaseFile& c) {
     for (int d = 0; d < 3; ++d)
       c.require(g.size[d] > 0, "structure.geometry.size", "every extent must be > 0");
     const auto cells = c.get_vector("structure.geometry.cells", 3);
+    // A fluid resolution study (coupled scenes) may hold the structure's mesh fixed, so that
+    // the fluid's discretisation error is not mixed with the mesh's (a thin plate of one Q1
+    // element through its thickness locks in bending).
+    const bool follow = c.get_bool("structure.geometry.coarsen", true);
     for (int d = 0; d < 3; ++d) {
       c.require(cells[d] >= 1 && cells[d] == std::floor(cells[d]) && cells[d] < 1e5,
                 "structure.geometry.cells", "expected three integers >= 1");
       // coarsen multiplies the element size: fewer cells, at least one per direction.
-      g.cells[d] = std::max(1, int(std::lround(cells[d] / coarsen)));
+      g.cells[d] = follow ? std::max(1, int(std::lround(cells[d] / coarsen))) : int(cells[d]);
     }
   } else if (type == "mesh") {
     g.kind = GeometrySpec::Kind::mesh_file;
@@ -164,10 +168,17 @@ StructureConfig read_structure_config(const CaseFile& c) {
   s.end_time = s.analysis == "dynamic" ? c.get_positive("end_time") : c.get_double("end_time", 0);
 
   // ---- output ----
-  s.frame_interval = c.get_double("output.interval", 0.0);
-  c.require(s.frame_interval >= 0, "output.interval", "must be >= 0");
-  s.timeseries_interval = c.get_double("output.timeseries_interval", 0.0);
-  c.require(s.timeseries_interval >= 0, "output.timeseries_interval", "must be >= 0");
+  // One [output] serves both programs of a coupled case: without keys of its own the structure
+  // follows the fluid's output.frame_interval / output.log_interval (fluid_mps/README.md), so
+  // that both write frames at the same times (and the fluid, which rejects keys it does not
+  // know, needs no structure-only keys).
+  const std::string fk = c.has("output.interval") ? "output.interval" : "output.frame_interval";
+  s.frame_interval = c.get_double(fk, 0.0);
+  c.require(s.frame_interval >= 0, fk, "must be >= 0");
+  const std::string tk =
+      c.has("output.timeseries_interval") ? "output.timeseries_interval" : "output.log_interval";
+  s.timeseries_interval = c.get_double(tk, 0.0);
+  c.require(s.timeseries_interval >= 0, tk, "must be >= 0");
   for (std::size_t i = 0; i < c.count("structure.watch"); ++i) {
     const std::string p = "structure.watch[" + std::to_string(i) + "]";
     WatchPoint w;

@@ -277,3 +277,77 @@ TEST(Wire, FirstNonFiniteFindsNaNAndInfinity) {
   v[37] = -std::numeric_limits<double>::max();  // finite
   EXPECT_EQ(first_non_finite(v.data(), v.size()), 80u);
 }
+
+// The fused copy-and-check of the hot path (issue 5): a NaN or infinity at any position, in the
+// 8-value blocks and in the tail, is seen; finite extremes are not; the copy is bit for bit.
+TEST(Wire, CopyCheckedSeesEveryNonFiniteAndCopiesBitForBit) {
+  const double specials[] = {std::numeric_limits<double>::quiet_NaN(),
+                             std::numeric_limits<double>::signaling_NaN(),
+                             std::numeric_limits<double>::infinity(),
+                             -std::numeric_limits<double>::infinity(), -std::nan("")};
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> u(-1e300, 1e300);
+  for (std::size_t n : {0u, 1u, 7u, 8u, 9u, 16u, 23u, 64u, 1001u}) {
+    std::vector<double> a(n), b(n, 0.0);
+    for (double& e : a) e = u(rng);
+    if (n > 3) {
+      a[0] = -0.0;
+      a[1] = 4.9e-324;  // the smallest denormal
+      a[2] = std::numeric_limits<double>::max();
+      a[3] = -std::numeric_limits<double>::max();
+    }
+    EXPECT_TRUE(copy_doubles_checked(b.data(), a.data(), n)) << n;
+    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), 8 * n)) << n;
+    for (std::size_t i = 0; i < n; ++i)
+      for (double s : specials) {
+        std::vector<double> c = a;
+        c[i] = s;
+        std::fill(b.begin(), b.end(), 0.0);
+        ASSERT_FALSE(copy_doubles_checked(b.data(), c.data(), n)) << "n " << n << " at " << i;
+        EXPECT_EQ(0, std::memcmp(c.data(), b.data(), 8 * n));  // copied all the same
+        EXPECT_EQ(first_non_finite(b.data(), n), i);
+      }
+  }
+}
+
+// The all_finite flag of the four array codecs: set in the same call that copies, for x and v
+// separately, and the arrays still round-trip bit for bit.
+TEST(Wire, CodecsReportNonFiniteValuesWhileCopying) {
+  const std::uint32_t n = 37;
+  std::vector<double> x(3 * n, 1.5), v(3 * n, -2.5), f(3 * n, 3.0);
+  Header h;
+  h.type = static_cast<std::uint16_t>(MessageType::state);
+  std::vector<unsigned char> m(state_message_bytes(n)), fm(forces_message_bytes(n));
+  std::vector<double> x2(3 * n), v2(3 * n), f2(3 * n);
+  bool finite = false;
+  encode_state(m.data(), h, x.data(), v.data(), n, &finite);
+  EXPECT_TRUE(finite);
+  decode_state(m.data() + kHeaderBytes, m.size() - kHeaderBytes, n, x2.data(), v2.data(), &finite);
+  EXPECT_TRUE(finite);
+  encode_forces(fm.data(), h, f.data(), n, 2, &finite);
+  EXPECT_TRUE(finite);
+  EXPECT_EQ(decode_forces(fm.data() + kHeaderBytes, fm.size() - kHeaderBytes, n, f2.data(),
+                          &finite),
+            2u);
+  EXPECT_TRUE(finite);
+
+  for (int which = 0; which < 2; ++which) {
+    std::vector<double> xb = x, vb = v;
+    (which ? vb : xb)[3 * n - 1] = std::numeric_limits<double>::infinity();  // the last value
+    encode_state(m.data(), h, xb.data(), vb.data(), n, &finite);
+    EXPECT_FALSE(finite) << which;
+    finite = true;
+    decode_state(m.data() + kHeaderBytes, m.size() - kHeaderBytes, n, x2.data(), v2.data(),
+                 &finite);
+    EXPECT_FALSE(finite) << which;
+    EXPECT_EQ(0, std::memcmp(xb.data(), x2.data(), 8 * xb.size()));
+    EXPECT_EQ(0, std::memcmp(vb.data(), v2.data(), 8 * vb.size()));
+  }
+  f[40] = std::nan("");
+  encode_forces(fm.data(), h, f.data(), n, 2, &finite);
+  EXPECT_FALSE(finite);
+  finite = true;
+  decode_forces(fm.data() + kHeaderBytes, fm.size() - kHeaderBytes, n, f2.data(), &finite);
+  EXPECT_FALSE(finite);
+  EXPECT_EQ(first_non_finite(f2.data(), f2.size()), 40u);
+}

@@ -59,10 +59,14 @@ struct Channel::Impl {
   std::uint64_t seq_out = 0, seq_in = 0;
   ChannelStats stats;
   std::ofstream trace;
-  long tick_ms = 50;
+  long tick_ms = 50;       // the watchdog's period
+  long wait_tick_ms = 20;  // the longest blocking recv in receive() between two housekeepings
+  int rcvtimeo_ms = -1;    // ZMQ_RCVTIMEO now set on `net` (-1: ZeroMQ's default, blocking)
 
   void watch();
   void pump(double t);
+  void keep_alive(double t);
+  void watch_peer(double t);
   void incoming(std::shared_ptr<zmq::message_t> msg, double t);
   void connection_events(double t);
   void fail(const std::string& why);
@@ -81,6 +85,7 @@ Channel::Channel(ChannelOptions options) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.opt = std::move(options);
   m.tick_ms = std::max(1L, std::min(100L, static_cast<long>(m.opt.heartbeat_interval * 250)));
+  m.wait_tick_ms = std::min(m.tick_ms, 20L);
   m.last_recv = m.last_sent = m.start;
   m.net = zmq::socket_t(m.ctx, zmq::socket_type::pair);
   // Unsent messages (our goodbye) get a second to leave when we close; then we exit regardless.
@@ -245,14 +250,24 @@ void Channel::Impl::pump(double t) {
     incoming(std::move(msg), t);
   }
   if (!fault.empty()) return;
-  if (!closing && t - last_sent >= opt.heartbeat_interval) {
-    wire::Header h;
-    h.type = static_cast<std::uint16_t>(wire::MessageType::heartbeat);
-    h.version = opt.version;
-    auto bytes = wire::encode_empty(h);
-    zmq::message_t msg(bytes.data(), bytes.size());
-    send_now(msg, false);  // no peer connected yet: skipped, the sequence number stays unused
-  }
+  keep_alive(t);
+  watch_peer(t);
+}
+
+// A heartbeat when we have sent nothing for heartbeat_interval. Costs one clock comparison when
+// none is due, so the receive hot path calls it after every message.
+void Channel::Impl::keep_alive(double t) {
+  if (closing || t - last_sent < opt.heartbeat_interval) return;
+  wire::Header h;
+  h.type = static_cast<std::uint16_t>(wire::MessageType::heartbeat);
+  h.version = opt.version;
+  auto bytes = wire::encode_empty(h);
+  zmq::message_t msg(bytes.data(), bytes.size());
+  send_now(msg, false);  // no peer connected yet: skipped, the sequence number stays unused
+}
+
+// The peer's closed connection, silence or absence, as found by the last connection_events().
+void Channel::Impl::watch_peer(double t) {
   if (peer_closed) return;
   // 0.1 s of grace after the connection closed: a goodbye sent just before it is read first.
   if (lost_at >= 0 && t - lost_at > 0.1)
@@ -271,12 +286,19 @@ void Channel::send(std::vector<unsigned char>&& message) {
 }
 
 void Channel::send(std::size_t bytes, const std::function<void(unsigned char*)>& encode) {
+  send_checked(bytes, [&](unsigned char* dst) {
+    encode(dst);
+    return true;
+  });
+}
+
+bool Channel::send_checked(std::size_t bytes, const std::function<bool(unsigned char*)>& encode) {
   Impl& m = *impl_;
   std::lock_guard<std::mutex> lock(m.mutex);
   if (!m.fault.empty()) throw RunError(m.fault);
   zmq::message_t msg(bytes);
   auto* data = static_cast<unsigned char*>(msg.data());
-  encode(data);
+  if (!encode(data)) return false;  // refused by the encoder: nothing leaves, no sequence used
   const wire::Header h = wire::decode_header(data, bytes);
   m.trace_row("sent", h, data + wire::kHeaderBytes, bytes - wire::kHeaderBytes);
   ++m.stats.messages_sent;
@@ -305,32 +327,49 @@ void Channel::send(std::size_t bytes, const std::function<void(unsigned char*)>&
     m.fail(std::string("ZeroMQ: ") + e.what());
   }
   if (!m.fault.empty()) throw RunError(m.fault);
+  return true;
 }
 
+// The hot path. The solver thread blocks in a recv on the data socket itself (ZeroMQ's own wait,
+// what a bare ZeroMQ program does): no poll set, no monitor read, no drain loop per message, each
+// of which costs system calls (ZeroMQ checks its command mailbox with poll() and getpid() on every
+// non-blocking call that finds nothing). The recv gives up after at most kWaitTickMs; only then
+// is the full housekeeping of a wait done (connection events, heartbeat due, the peer's silence),
+// so a closed connection or a silent peer is still found within that tick of its happening.
 Received Channel::receive(double timeout_s, const std::string& what) {
   Impl& m = *impl_;
   std::lock_guard<std::mutex> lock(m.mutex);
   const double t0 = now_s();
-  zmq::pollitem_t items[] = {{m.net.handle(), 0, ZMQ_POLLIN, 0},
-                             {m.monitor.handle(), 0, ZMQ_POLLIN, 0}};
+  auto stop = [&](const std::string& why) {
+    m.stats.wait_s += now_s() - t0;
+    throw RunError(why);
+  };
   for (;;) {
     if (!m.inbox.empty()) break;
-    if (!m.fault.empty()) {
-      m.stats.wait_s += now_s() - t0;
-      throw RunError(m.fault);
-    }
+    if (!m.fault.empty()) stop(m.fault);
     const double left = timeout_s - (now_s() - t0);
-    if (left <= 0) {
-      m.stats.wait_s += now_s() - t0;
-      throw RunError("timed out after " + seconds(timeout_s) + " waiting for " + what + " from " +
-                     m.opt.peer);
-    }
+    if (left <= 0)
+      stop("timed out after " + seconds(timeout_s) + " waiting for " + what + " from " +
+           m.opt.peer);
     try {
-      const long ms = std::min(m.tick_ms, static_cast<long>(left * 1000) + 1);
-      zmq::poll(items, 2, std::chrono::milliseconds(m.lost_at >= 0 ? std::min(ms, 20L) : ms));
-      m.pump(now_s());
+      // A lost connection: wake often until its grace (pump) has passed.
+      const long tick = m.lost_at >= 0 ? std::min(m.wait_tick_ms, 20L) : m.wait_tick_ms;
+      const int ms = static_cast<int>(std::min(tick, static_cast<long>(left * 1000) + 1));
+      if (ms != m.rcvtimeo_ms) {
+        m.net.set(zmq::sockopt::rcvtimeo, ms);  // an option write, no system call
+        m.rcvtimeo_ms = ms;
+      }
+      auto msg = std::make_shared<zmq::message_t>();
+      const zmq::recv_result_t r = m.net.recv(*msg, zmq::recv_flags::none);
+      const double t = now_s();
+      if (r) {
+        m.incoming(std::move(msg), t);  // checks framing, version, sequence; queues data
+        if (m.fault.empty()) m.keep_alive(t);
+      } else {
+        m.pump(t);  // nothing for a tick: the wait's full housekeeping
+      }
     } catch (const zmq::error_t& e) {
-      if (e.num() == EINTR) throw RunError(m.opt.self + ": interrupted while waiting for " + what);
+      if (e.num() == EINTR) stop(m.opt.self + ": interrupted while waiting for " + what);
       m.fail(std::string("ZeroMQ: ") + e.what());
     }
   }

@@ -146,16 +146,18 @@ bool FluidEndpoint::receive_state(std::vector<double>& x, std::vector<double>& v
       const std::size_t n3 = 3 * std::size_t(layout_.node_count);
       x.resize(n3);
       v.resize(n3);
+      bool finite = false;  // checked while copying out of the message (one pass)
       try {
-        wire::decode_state(r.payload, r.size, layout_.node_count, x.data(), v.data());
+        wire::decode_state(r.payload, r.size, layout_.node_count, x.data(), v.data(), &finite);
       } catch (const wire::FormatError& e) {
         refuse(std::string("malformed state from the structure: ") + e.what());
       }
-      const std::size_t bad =
-          std::min(wire::first_non_finite(x.data(), n3), wire::first_non_finite(v.data(), n3));
-      if (bad < n3)
+      if (!finite) {
+        const std::size_t bad =
+            std::min(wire::first_non_finite(x.data(), n3), wire::first_non_finite(v.data(), n3));
         refuse("the structure sent a non-finite position or velocity at node " +
                std::to_string(bad / 3) + " (step " + std::to_string(step_) + ")");
+      }
       state_received_ = true;
       return true;
     }
@@ -188,18 +190,24 @@ void FluidEndpoint::send_forces(double dt, const std::vector<double>& forces,
   };
   if (!(dt > 0) || !std::isfinite(dt))
     refuse("send_forces: window dt = " + detail::real(dt) + " at step " + std::to_string(step_));
-  if (std::size_t i = wire::first_non_finite(forces.data(), n3); i < n3)
-    refuse("non-finite force at interface node " + std::to_string(i / 3) + " at step " +
-           std::to_string(step_));
   wire::Header h;
   h.version = version_;
   h.type = static_cast<std::uint16_t>(MessageType::forces);
   h.step = step_;
   h.time = time_;
   h.dt = dt;
-  channel_->send(wire::forces_message_bytes(layout_.node_count), [&](unsigned char* msg) {
-    wire::encode_forces(msg, h, forces.data(), layout_.node_count, fluid_steps);
-  });
+  // The copy into the message checks finiteness on the way (one pass); a NaN or infinity cancels
+  // the message, and only then is the offending node searched for, to name it.
+  const bool sent = channel_->send_checked(
+      wire::forces_message_bytes(layout_.node_count), [&](unsigned char* msg) {
+        bool finite = false;
+        wire::encode_forces(msg, h, forces.data(), layout_.node_count, fluid_steps, &finite);
+        return finite;
+      });
+  if (!sent)
+    refuse("non-finite force at interface node " +
+           std::to_string(wire::first_non_finite(forces.data(), n3) / 3) + " at step " +
+           std::to_string(step_));
   ++step_;
   time_ = time_ + dt;
   state_received_ = false;

@@ -119,21 +119,26 @@ void StructureEndpoint::send_state(const std::vector<double>& x, const std::vect
                    std::to_string(n3) + " each");
   if (state_sent_)
     throw RunError("send_state: the state of step " + std::to_string(step_) + " was already sent");
-  const std::size_t bad =
-      std::min(wire::first_non_finite(x.data(), n3), wire::first_non_finite(v.data(), n3));
-  if (bad < n3) {
+  wire::Header h;
+  h.type = static_cast<std::uint16_t>(MessageType::state);
+  h.step = step_;
+  h.time = time_;
+  // The copy into the message checks finiteness on the way (one pass); a NaN or infinity cancels
+  // the message, and only then is the offending node searched for, to name it.
+  const bool sent =
+      channel_->send_checked(wire::state_message_bytes(layout_.node_count), [&](unsigned char* msg) {
+        bool finite = false;
+        wire::encode_state(msg, h, x.data(), v.data(), layout_.node_count, &finite);
+        return finite;
+      });
+  if (!sent) {
+    const std::size_t bad =
+        std::min(wire::first_non_finite(x.data(), n3), wire::first_non_finite(v.data(), n3));
     const std::string msg = "non-finite position or velocity at interface node " +
                             std::to_string(bad / 3) + " at step " + std::to_string(step_);
     fail(msg);
     throw RunError(msg);
   }
-  wire::Header h;
-  h.type = static_cast<std::uint16_t>(MessageType::state);
-  h.step = step_;
-  h.time = time_;
-  channel_->send(wire::state_message_bytes(layout_.node_count), [&](unsigned char* msg) {
-    wire::encode_state(msg, h, x.data(), v.data(), layout_.node_count);
-  });
   state_sent_ = true;
 }
 
@@ -157,14 +162,17 @@ bool StructureEndpoint::receive_forces(std::vector<double>& forces, double& dt) 
         refuse("forces of step " + std::to_string(step_) +
                " carry window dt = " + detail::real(r.header.dt) + " (must be > 0)");
       forces.resize(3 * std::size_t(layout_.node_count));
+      bool finite = false;  // checked while copying out of the message (one pass)
       try {
-        fluid_steps_ = wire::decode_forces(r.payload, r.size, layout_.node_count, forces.data());
+        fluid_steps_ =
+            wire::decode_forces(r.payload, r.size, layout_.node_count, forces.data(), &finite);
       } catch (const wire::FormatError& e) {
         refuse(std::string("malformed forces from the fluid: ") + e.what());
       }
-      if (std::size_t i = wire::first_non_finite(forces.data(), forces.size()); i < forces.size())
-        refuse("the fluid sent a non-finite force at node " + std::to_string(i / 3) + " (step " +
-               std::to_string(step_) + ")");
+      if (!finite)
+        refuse("the fluid sent a non-finite force at node " +
+               std::to_string(wire::first_non_finite(forces.data(), forces.size()) / 3) +
+               " (step " + std::to_string(step_) + ")");
       dt = r.header.dt;
       ++step_;
       time_ = time_ + dt;  // T^{n+1} = T^n + dt: the fluid computes the same sum, bit for bit

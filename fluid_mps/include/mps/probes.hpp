@@ -54,4 +54,24 @@ class DamBreakProbe {
   std::vector<Reference> refs_;
 };
 
+/// Coupled scenes with a thin structure (cases/dam_break_elastic): fluid particles whose centre
+/// lies inside one of the moving body's hexahedra (each split into the six tetrahedra about its
+/// 0-6 diagonal, as HexBody::volume does). The ghost-cell pressure (Eq. 33-37) should keep every
+/// particle out; a particle that passes through a thin wall has to be inside it for several
+/// steps, so counting every step catches it. [output] check_penetration = true enables it.
+class PenetrationProbe {
+ public:
+  std::vector<std::string> columns() const { return {"particles_inside_structure"}; }
+  /// Counts the particles inside `body` now; remembers which ones (by Particles::id) ever were.
+  std::vector<double> sample(const Particles& p, const HexBody& body, double t);
+  void summarise(fsi::Json& j) const;
+
+ private:
+  std::vector<std::int64_t> ever_;  // sorted ids of the particles ever found inside
+  long max_inside_ = 0, steps_with_ = 0, samples_ = 0;
+  double first_t_ = -1.0;
+  // Bins of the hexahedra's bounding boxes, rebuilt every sample (the body moves).
+  std::vector<std::uint32_t> bin_start_, bin_cells_;
+};
+
 }  // namespace mps

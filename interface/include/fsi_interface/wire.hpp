@@ -63,13 +63,67 @@ inline void load_doubles(double* v, const unsigned char* p, std::size_t n) {
 }
 }  // namespace detail
 
-/// Index of the first NaN or infinity in v[0..n), or n when all are finite (every array of
-/// every exchange is checked: about 7 us for 3,200 nodes' positions and velocities here).
+/// Index of the first NaN or infinity in v[0..n), or n when all are finite. This is the slow,
+/// exact search: the hot path copies and checks in one pass (copy_doubles_checked) and calls it
+/// only to name the offending node once a non-finite value was seen.
 inline std::size_t first_non_finite(const double* v, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(v[i])) return i;
   return n;
 }
+
+namespace detail {
+// A double is NaN or infinite exactly when its 11 exponent bits are all ones. Adding one unit of
+// the exponent's lowest bit to the masked exponent then carries into bit 63, which no finite value
+// reaches: OR-ing these sums over an array and testing bit 63 checks the whole array with integer
+// and/add/or only, which compilers vectorise (the early-exit isfinite loop is scalar).
+constexpr std::uint64_t kExponentBits = 0x7FF0000000000000ull;
+constexpr std::uint64_t kExponentLsb = 0x0010000000000000ull;
+inline std::uint64_t non_finite_flag(std::uint64_t bits) {
+  return (bits & kExponentBits) + kExponentLsb;
+}
+}  // namespace detail
+
+/// Copies n doubles from `src` to `dst` (either may be a wire buffer: the bytes are the
+/// little-endian doubles on every little-endian host) and returns whether every value is finite,
+/// both in one pass over the data: the copy the message needs anyway doubles as the NaN check.
+/// The regions must not overlap.
+inline bool copy_doubles_checked(void* dst, const void* src, std::size_t n) {
+  const auto* s = static_cast<const unsigned char*>(src);
+  auto* d = static_cast<unsigned char*>(dst);
+  // Blocks of 8 values (64 bytes), 8 independent flag words: the compiler turns the block into
+  // vector loads, stores and ORs without a loop-carried chain through one register.
+  std::uint64_t f[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  const std::size_t blocks = n / 8;
+  for (std::size_t j = 0; j < blocks; ++j, s += 64, d += 64) {
+    std::uint64_t b[8];
+    std::memcpy(b, s, 64);
+    std::memcpy(d, b, 64);
+    for (int k = 0; k < 8; ++k) f[k] |= detail::non_finite_flag(b[k]);
+  }
+  std::uint64_t flags = f[0] | f[1] | f[2] | f[3] | f[4] | f[5] | f[6] | f[7];
+  for (std::size_t k = 0, rest = n % 8; k < rest; ++k, s += 8, d += 8) {
+    std::uint64_t b;
+    std::memcpy(&b, s, 8);
+    std::memcpy(d, &b, 8);
+    flags |= detail::non_finite_flag(b);
+  }
+  return (flags >> 63) == 0;
+}
+
+namespace detail {
+// Wire <-> host arrays of doubles with the finiteness check fused into the copy.
+inline bool store_doubles_checked(unsigned char* p, const double* v, std::size_t n) {
+  if (!kBigEndianHost) return copy_doubles_checked(p, v, n);
+  store_doubles(p, v, n);
+  return first_non_finite(v, n) == n;
+}
+inline bool load_doubles_checked(double* v, const unsigned char* p, std::size_t n) {
+  if (!kBigEndianHost) return copy_doubles_checked(v, p, n);
+  load_doubles(v, p, n);
+  return first_non_finite(v, n) == n;
+}
+}  // namespace detail
 
 constexpr std::size_t kMaxNameBytes = 4096;
 constexpr std::size_t kMaxTextBytes = 65536;
@@ -177,20 +231,30 @@ inline std::size_t state_message_bytes(std::uint32_t n) {
   return kHeaderBytes + 8 + 48 * std::size_t(n);
 }
 
+/// Writes the whole message (state_message_bytes(n)) to `msg`. With `all_finite`, also sets it to
+/// whether every position and velocity is finite, checked while copying (no second pass).
 inline void encode_state(unsigned char* msg, Header h, const double* x, const double* v,
-                         std::uint32_t n) {
+                         std::uint32_t n, bool* all_finite = nullptr) {
   h.payload_bytes = state_message_bytes(n) - kHeaderBytes;
   encode_header(msg, h);
   unsigned char* p = msg + kHeaderBytes;
   detail::store(p + 0, n);
   detail::store(p + 4, std::uint32_t(0));
-  detail::store_doubles(p + 8, x, 3 * std::size_t(n));
-  detail::store_doubles(p + 8 + 24 * std::size_t(n), v, 3 * std::size_t(n));
+  const std::size_t n3 = 3 * std::size_t(n);
+  if (all_finite) {
+    const bool fx = detail::store_doubles_checked(p + 8, x, n3);
+    const bool fv = detail::store_doubles_checked(p + 8 + 8 * n3, v, n3);
+    *all_finite = fx && fv;
+  } else {
+    detail::store_doubles(p + 8, x, n3);
+    detail::store_doubles(p + 8 + 8 * n3, v, n3);
+  }
 }
 
-/// Throws FormatError unless the payload holds exactly `n` nodes.
+/// Throws FormatError unless the payload holds exactly `n` nodes. With `all_finite`, also sets it
+/// to whether every value copied out is finite, checked while copying (no second pass).
 inline void decode_state(const unsigned char* p, std::size_t size, std::uint32_t n, double* x,
-                         double* v) {
+                         double* v, bool* all_finite = nullptr) {
   if (size < 8) throw FormatError("truncated state: " + std::to_string(size) + " payload bytes");
   const std::uint32_t got = detail::load<std::uint32_t>(p);
   if (got != n)
@@ -199,8 +263,15 @@ inline void decode_state(const unsigned char* p, std::size_t size, std::uint32_t
   if (size != 8 + 48 * std::size_t(n))
     throw FormatError("state payload of " + std::to_string(size) + " bytes, " + std::to_string(n) +
                       " nodes need " + std::to_string(8 + 48 * std::size_t(n)));
-  detail::load_doubles(x, p + 8, 3 * std::size_t(n));
-  detail::load_doubles(v, p + 8 + 24 * std::size_t(n), 3 * std::size_t(n));
+  const std::size_t n3 = 3 * std::size_t(n);
+  if (all_finite) {
+    const bool fx = detail::load_doubles_checked(x, p + 8, n3);
+    const bool fv = detail::load_doubles_checked(v, p + 8 + 8 * n3, n3);
+    *all_finite = fx && fv;
+  } else {
+    detail::load_doubles(x, p + 8, n3);
+    detail::load_doubles(v, p + 8 + 8 * n3, n3);
+  }
 }
 
 // ---- forces: fluid -> structure. Payload: node_count u32, fluid_steps u32 (fluid steps in the
@@ -210,18 +281,24 @@ inline std::size_t forces_message_bytes(std::uint32_t n) {
   return kHeaderBytes + 8 + 24 * std::size_t(n);
 }
 
+/// Writes the whole message (forces_message_bytes(n)) to `msg`; `all_finite` as in encode_state.
 inline void encode_forces(unsigned char* msg, Header h, const double* f, std::uint32_t n,
-                          std::uint32_t fluid_steps) {
+                          std::uint32_t fluid_steps, bool* all_finite = nullptr) {
   h.payload_bytes = forces_message_bytes(n) - kHeaderBytes;
   encode_header(msg, h);
   unsigned char* p = msg + kHeaderBytes;
   detail::store(p + 0, n);
   detail::store(p + 4, fluid_steps);
-  detail::store_doubles(p + 8, f, 3 * std::size_t(n));
+  if (all_finite)
+    *all_finite = detail::store_doubles_checked(p + 8, f, 3 * std::size_t(n));
+  else
+    detail::store_doubles(p + 8, f, 3 * std::size_t(n));
 }
 
+/// Returns fluid_steps; throws FormatError unless the payload holds exactly `n` nodes;
+/// `all_finite` as in decode_state.
 inline std::uint32_t decode_forces(const unsigned char* p, std::size_t size, std::uint32_t n,
-                                   double* f) {
+                                   double* f, bool* all_finite = nullptr) {
   if (size < 8) throw FormatError("truncated forces: " + std::to_string(size) + " payload bytes");
   const std::uint32_t got = detail::load<std::uint32_t>(p);
   if (got != n)
@@ -230,7 +307,10 @@ inline std::uint32_t decode_forces(const unsigned char* p, std::size_t size, std
   if (size != 8 + 24 * std::size_t(n))
     throw FormatError("forces payload of " + std::to_string(size) + " bytes, " + std::to_string(n) +
                       " nodes need " + std::to_string(8 + 24 * std::size_t(n)));
-  detail::load_doubles(f, p + 8, 3 * std::size_t(n));
+  if (all_finite)
+    *all_finite = detail::load_doubles_checked(f, p + 8, 3 * std::size_t(n));
+  else
+    detail::load_doubles(f, p + 8, 3 * std::size_t(n));
   return detail::load<std::uint32_t>(p + 4);
 }
 

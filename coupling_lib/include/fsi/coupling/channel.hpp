@@ -3,10 +3,12 @@
 // the side is idle; a peer silent for peer_timeout is reported, never waited on forever.
 //
 // The solver thread uses the socket directly (under a mutex) for send() and receive(), so an
-// exchange costs no extra thread hop. While the solver computes between two calls, a watchdog
-// thread takes the mutex every few milliseconds to send heartbeats, read what arrived (kept for
-// the next receive()) and check the peer's silence: a solver that computes for minutes between
-// two exchanges still looks alive to its peer.
+// exchange costs no extra thread hop: receive() blocks in ZeroMQ's own recv on the data socket
+// and does the housekeeping of a wait (heartbeats, connection events, the peer's silence) only
+// when nothing came for a tick (20 ms at most). While the solver computes between two calls, a
+// watchdog thread takes the mutex every few milliseconds to send heartbeats, read what arrived
+// (kept for the next receive()) and check the peer's silence: a solver that computes for minutes
+// between two exchanges still looks alive to its peer.
 #pragma once
 
 #include <cstdint>
@@ -60,6 +62,10 @@ class Channel {
   /// Same, for the bulk messages: `encode` writes the `bytes` of the message straight into the
   /// transport's buffer (no zero-fill, no copy).
   void send(std::size_t bytes, const std::function<void(unsigned char*)>& encode);
+  /// Same, but `encode` may refuse the message by returning false (the endpoints' encoders do
+  /// when the copy into the buffer met a NaN or infinity): then nothing is sent, no sequence
+  /// number is used, and send_checked returns false.
+  bool send_checked(std::size_t bytes, const std::function<bool(unsigned char*)>& encode);
   /// The next data message. Throws RunError naming the peer when the I/O thread found a fault
   /// (malformed message, version mismatch, lost message, silent peer, no peer at all) or when
   /// nothing arrives within `timeout_s` ("waiting for <what>").
