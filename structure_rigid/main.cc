@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "fitted_mesh.hpp"
 #include "fsi/case_file.hpp"
 #include "fsi/cli.hpp"
 #include "fsi/coupling/settings.hpp"
@@ -34,6 +35,8 @@ each exchange sends node positions and velocities and applies the fluid's nodal 
   solver = "rigid"
   cell_size       voxel edge, m (multiplied by the top-level coarsen)
   shell_depth     interface cells: voxels within this depth of the surface, m (0: all; default 0)
+  mesh            "voxels" (default: cubes of cell_size) or "fitted" (one cylinder shape: a
+                  body-fitted O-grid of cells about cell_size, smooth wetted surface)
   motion          "free" (default) or "prescribed"
   density         kg/m^3 (free: required; mass = density x voxel volume)
   free_dofs       free degrees of freedom, e.g. "z" or "x y z rx ry rz" (default "all")
@@ -86,17 +89,22 @@ int body(int argc, char** argv) {
   const double frame_dt = c.get_positive("output.frame_interval", settings.end_time / 50);
 
   // ---- the body: voxels, interface cells, mass, motion ----
-  const rigid::VoxelBody vb = rigid::voxelise(shapes, h, shell);
+  const std::string mesh = c.get_string("structure.mesh", "voxels");
+  c.require(mesh == "voxels" || mesh == "fitted", "structure.mesh",
+            "choose \"voxels\" or \"fitted\"");
+  const auto* cylinder = dynamic_cast<const rigid::Cylinder*>(shapes[0].get());
+  c.require(mesh != "fitted" || (nshapes == 1 && cylinder), "structure.mesh",
+            "\"fitted\" meshes one [[structure.shape]] of type \"cylinder\"");
+  const rigid::VoxelBody vb =
+      mesh == "fitted" ? rigid::fitted_cylinder(*cylinder, h) : rigid::voxelise(shapes, h, shell);
   rigid::MassProperties mass;
   Eigen::Vector3d point;
   std::unique_ptr<rigid::Motion> motion = rigid::read_motion(c, vb, gravity, &mass, &point);
-  // Water entry (seed section 5.2): the lowest voxel face is what the fluid's ghost cells see.
+  // Water entry (seed section 5.2): the lowest node (of a voxel body: the lowest voxel face) is
+  // the lowest point of what the fluid's ghost cells see.
   std::unique_ptr<rigid::WaterEntryProbe> entry;
-  if (c.has("structure.water_entry")) {
-    double zlow = 1e300;
-    for (const auto& vx : vb.voxels) zlow = std::min(zlow, vx[2] - 0.5 * h);
-    entry = std::make_unique<rigid::WaterEntryProbe>(c, zlow, gravity.norm());
-  }
+  if (c.has("structure.water_entry"))
+    entry = std::make_unique<rigid::WaterEntryProbe>(c, vb.lowest_z(), gravity.norm());
   c.mark_used("fluid");   // fluid_mps's
   c.mark_used("output");  // shared: other keys belong to the fluid
   c.check_all_used();
@@ -109,7 +117,7 @@ int body(int argc, char** argv) {
   write_file_atomic(cl.out_dir + "/case.resolved.toml", c.resolved_toml());
   std::fprintf(
       stderr,
-      "structure_rigid: %zu voxels of %g m (volume %.6g m^3, shapes %.6g m^3), mass %.6g kg, "
+      "structure_rigid: %zu cells of %g m (volume %.6g m^3, shapes %.6g m^3), mass %.6g kg, "
       "%u interface nodes, %u cells\n",
       vb.voxels.size(), h, vb.volume(), geometric_volume, mass.mass, vb.layout.node_count,
       vb.layout.cell_count());

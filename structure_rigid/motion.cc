@@ -24,13 +24,14 @@ void Motion::nodes(const std::vector<double>& offsets, std::vector<double>& x,
 MassProperties mass_properties(const VoxelBody& body, double density,
                                const Eigen::Vector3d& about) {
   MassProperties m;
-  const double h = body.h, mv = density * h * h * h;
-  m.mass = mv * static_cast<double>(body.voxels.size());
   m.com = body.centroid();
-  for (const auto& c : body.voxels) {
-    const Eigen::Vector3d d = c - about;
+  for (std::size_t k = 0; k < body.voxels.size(); ++k) {
+    // Each cell as a cube of its volume: m h^2 / 6 about its centroid, plus the parallel axis.
+    const double mv = density * body.volumes[k], h2 = std::pow(body.volumes[k], 2.0 / 3.0);
+    const Eigen::Vector3d d = body.voxels[k] - about;
+    m.mass += mv;
     m.inertia +=
-        mv * ((h * h / 6 + d.squaredNorm()) * Eigen::Matrix3d::Identity() - d * d.transpose());
+        mv * ((h2 / 6 + d.squaredNorm()) * Eigen::Matrix3d::Identity() - d * d.transpose());
   }
   return m;
 }

@@ -50,6 +50,10 @@ class Cylinder : public Shape {
   Eigen::Vector3d lower() const override { return c_ - extent(); }
   Eigen::Vector3d upper() const override { return c_ + extent(); }
   double volume() const override { return 3.14159265358979323846 * r_ * r_ * 2 * half_length_; }
+  const Eigen::Vector3d& center() const { return c_; }
+  double radius() const { return r_; }
+  double length() const { return 2 * half_length_; }
+  int axis() const { return axis_; }
 
  private:
   Eigen::Vector3d extent() const {

@@ -8,10 +8,22 @@
 
 namespace fsi::rigid {
 
+double VoxelBody::volume() const {
+  double v = 0;
+  for (double x : volumes) v += x;
+  return v;
+}
+
 Eigen::Vector3d VoxelBody::centroid() const {
   Eigen::Vector3d s = Eigen::Vector3d::Zero();
-  for (const auto& v : voxels) s += v;
-  return s / static_cast<double>(voxels.size());
+  for (std::size_t k = 0; k < voxels.size(); ++k) s += volumes[k] * voxels[k];
+  return s / volume();
+}
+
+double VoxelBody::lowest_z() const {
+  double z = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 2; i < nodes.size(); i += 3) z = std::min(z, nodes[i]);
+  return z;
 }
 
 VoxelBody voxelise(const std::vector<std::unique_ptr<Shape>>& shapes, double h,
@@ -82,6 +94,7 @@ VoxelBody voxelise(const std::vector<std::unique_ptr<Shape>>& shapes, double h,
       for (long i = 1; i <= n[0]; ++i) {
         if (depth[id(i, j, k)] < 0) continue;
         b.voxels.push_back(lo + h * Eigen::Vector3d(i - 0.5, j - 0.5, k - 0.5));
+        b.volumes.push_back(h * h * h);
         if (dist[id(i, j, k)] > layers) continue;
         b.interface_voxel.push_back(static_cast<std::uint32_t>(b.voxels.size() - 1));
         // Grid corners of voxel (i, j, k) (padded index i = grid index i - 1), VTK hexahedron

@@ -13,14 +13,18 @@
 
 namespace fsi::rigid {
 
+/// A rigid body as solid cells: cubic voxels (voxelise) or the hexahedra of a body-fitted mesh
+/// (fitted_mesh.hpp). Mass and inertia come from the cells, the fluid sees the interface cells.
 struct VoxelBody {
-  double h = 0;                                // voxel edge, m
-  std::vector<Eigen::Vector3d> voxels;         // centres of all solid voxels
+  double h = 0;                                // voxel edge (a fitted mesh: its target size), m
+  std::vector<Eigen::Vector3d> voxels;         // centroids of all solid cells
+  std::vector<double> volumes;                 // volume of each solid cell, m^3
   coupling::InterfaceLayout layout;            // interface nodes and hexahedra (VTK order)
   std::vector<double> nodes;                   // 3N reference node positions (t = 0)
-  std::vector<std::uint32_t> interface_voxel;  // the voxel of each interface cell
-  double volume() const { return static_cast<double>(voxels.size()) * h * h * h; }
-  Eigen::Vector3d centroid() const;
+  std::vector<std::uint32_t> interface_voxel;  // the solid cell of each interface cell
+  double volume() const;
+  Eigen::Vector3d centroid() const;  // volume-weighted
+  double lowest_z() const;           // lowest interface node, m
 };
 
 /// Voxels whose centre lies in any of `shapes`, on a grid aligned with the lower corner of their

@@ -229,7 +229,8 @@ void WaterEntryProbe::summarise(Json& j) const {
     Json jr;
     jr.set("file", r.path);
     jr.set("depth_rmse_over_D", e.overlap ? e.rmse : std::numeric_limits<double>::quiet_NaN());
-    jr.set("depth_max_abs_over_D", e.overlap ? e.max_abs : std::numeric_limits<double>::quiet_NaN());
+    jr.set("depth_max_abs_over_D",
+           e.overlap ? e.max_abs : std::numeric_limits<double>::quiet_NaN());
     jr.set("t_sqrt_g_over_D_range", std::vector<double>{e.from, e.to});
     refs.set(r.name, jr);
     if (first && e.overlap) {  // the first reference is the headline figure (the BEM curve)

@@ -3,10 +3,16 @@
 // FluidEndpoint in another thread that answers at once), over tcp:// (127.0.0.1) and ipc://.
 // This is the coupling's own cost per exchange: fluid work is zero here. Issue 5's target is
 // under 200 us for 3,200 interface nodes. BM_RawZmq* measure the same traffic between bare ZeroMQ
-// sockets in the same run: the difference is what the protocol layer costs.
+// sockets in the same run: the difference is what the protocol layer costs. Compare the two within
+// one run (the ratio is what carries over between machines); on a loaded machine the counters
+// min_us and p10_us (the fast end of the per-exchange times) say more than the mean.
+// BM_CheckThenCopy / BM_CopyChecked: the per-array work of a message, the former two passes (NaN
+// search, then copy) against the one-pass copy that checks on the way (wire::copy_doubles_checked).
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <string>
 #include <thread>
@@ -24,6 +30,29 @@ std::string endpoint(bool tcp, int id) {
   if (tcp) return "tcp://127.0.0.1:" + std::to_string(47000 + (getpid() % 1000) * 10 + id % 10);
   return "ipc:///tmp/fsi-bench-" + std::to_string(getpid()) + "-" + std::to_string(id) + ".ipc";
 }
+
+// Each iteration's own wall time, kept so that the counters can give the fast end of the
+// distribution as well: on a shared machine the mean and median carry other processes' load,
+// while p10 and min show what the path itself costs when it gets a core.
+class Laps {
+ public:
+  void start() { t0_ = std::chrono::steady_clock::now(); }
+  void stop() {
+    laps_.push_back(
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0_).count());
+  }
+  void report(benchmark::State& state) {
+    if (laps_.empty()) return;
+    std::sort(laps_.begin(), laps_.end());
+    state.counters["min_us"] = laps_.front();
+    state.counters["p10_us"] = laps_[laps_.size() / 10];
+    state.counters["p50_us"] = laps_[laps_.size() / 2];
+  }
+
+ private:
+  std::chrono::steady_clock::time_point t0_;
+  std::vector<double> laps_;
+};
 
 void round_trip(benchmark::State& state, bool tcp) {
   static int counter = 0;  // a fresh endpoint for each run of this function
@@ -48,11 +77,15 @@ void round_trip(benchmark::State& state, bool tcp) {
     st.handshake(layout);
     std::vector<double> x(3 * std::size_t(n), 1.0), v(3 * std::size_t(n), 0.1), f;
     double dt = 0;
+    Laps laps;
     for (auto _ : state) {
+      laps.start();
       st.send_state(x, v);
       st.receive_forces(f, dt);
+      laps.stop();
     }
     st.goodbye();
+    laps.report(state);
   }
   fluid.join();
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) *
@@ -81,11 +114,15 @@ void raw_round_trip(benchmark::State& state, bool tcp) {
   zmq::socket_t s(c1, zmq::socket_type::pair);
   s.connect(ep);
   std::vector<unsigned char> st(56 + 48 * n);
+  Laps laps;
   for (auto _ : state) {
+    laps.start();
     s.send(zmq::buffer(st), zmq::send_flags::none);
     zmq::message_t m;
     (void)s.recv(m);
+    laps.stop();
   }
+  laps.report(state);
   s.send(zmq::buffer("x", 1), zmq::send_flags::none);
   peer.join();
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) *

@@ -6,6 +6,7 @@
 #include <omp.h>
 
 #include <signal.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <atomic>
@@ -266,6 +267,15 @@ int run(int argc, char** argv) {
   auto finish = [&](const std::string& status, double wall) {
     summary.set("status", status);
     summary.set("wall_time_s", wall);
+    {
+      // CPU seconds of this process (all threads): the cost figure that a shared machine's
+      // load does not inflate, unlike wall_time_s.
+      rusage ru{};
+      getrusage(RUSAGE_SELF, &ru);
+      summary.set("cpu_time_s", double(ru.ru_utime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec) +
+                                    double(ru.ru_stime.tv_sec) +
+                                    1e-6 * double(ru.ru_stime.tv_usec));
+    }
     summary.set("steps", static_cast<std::int64_t>(s.steps()));
     summary.set("t_end", s.time());
     summary.set("n_particles", static_cast<std::int64_t>(s.particles().size()));

@@ -157,10 +157,45 @@ double vol6(const double* a, const double* b, const double* c, const double* d) 
   return u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
          u[2] * (v[0] * w[1] - v[1] * w[0]);
 }
-// The point q strictly inside the positively oriented tetrahedron (a, b, c, d).
+// The face of hexahedron `hex` (VTK order) that the point q lies farthest beyond: its outward
+// unit normal (for q outside: the face through which a segment from inside to q leaves).
+std::array<double, 3> exit_face_normal(const double* q, const std::vector<double>& x,
+                                       const std::uint32_t* hex) {
+  static const int faces[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                                  {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  double hc[3] = {0, 0, 0};
+  for (int v = 0; v < 8; ++v)
+    for (int a = 0; a < 3; ++a) hc[a] += 0.125 * x[3 * hex[v] + a];
+  std::array<double, 3> best{0, 0, 0};
+  double best_d = -1e300;
+  for (const auto& f : faces) {
+    const double* P[4] = {&x[3 * hex[f[0]]], &x[3 * hex[f[1]]], &x[3 * hex[f[2]]],
+                          &x[3 * hex[f[3]]]};
+    double fc[3], d1[3], d2[3];
+    for (int a = 0; a < 3; ++a) {
+      fc[a] = 0.25 * (P[0][a] + P[1][a] + P[2][a] + P[3][a]);
+      d1[a] = P[2][a] - P[0][a], d2[a] = P[3][a] - P[1][a];
+    }
+    std::array<double, 3> n{d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2],
+                            d1[0] * d2[1] - d1[1] * d2[0]};
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(len > 0)) continue;
+    double out = 0;
+    for (int a = 0; a < 3; ++a) n[a] /= len, out += (fc[a] - hc[a]) * n[a];
+    if (out < 0)
+      for (auto& v : n) v = -v;
+    double d = 0;
+    for (int a = 0; a < 3; ++a) d += (q[a] - fc[a]) * n[a];
+    if (d > best_d) best_d = d, best = n;
+  }
+  return best;
+}
+
+// The point q inside or on the positively oriented tetrahedron (a, b, c, d): a point on a face
+// shared by two cells is inside the body, not between two of its cells.
 bool in_tet(const double* q, const double* a, const double* b, const double* c, const double* d) {
-  return vol6(q, b, c, d) > 0 && vol6(a, q, c, d) > 0 && vol6(a, b, q, d) > 0 &&
-         vol6(a, b, c, q) > 0;
+  return vol6(q, b, c, d) >= 0 && vol6(a, q, c, d) >= 0 && vol6(a, b, q, d) >= 0 &&
+         vol6(a, b, c, q) >= 0;
 }
 }  // namespace
 
@@ -185,6 +220,7 @@ std::vector<double> PenetrationProbe::sample(const Particles& p, const HexBody& 
     }
   }
   long inside = 0;
+  std::vector<std::int64_t> now;  // ids of the particles inside now
   if (m > 0 && h > 0) {
     int n[3];
     for (int a = 0; a < 3; ++a) n[a] = std::max(1, int(std::ceil((hi[a] - lo[a]) / h)));
@@ -212,16 +248,18 @@ std::vector<double> PenetrationProbe::sample(const Particles& p, const HexBody& 
     static const int tets[6][2] = {{1, 2}, {2, 3}, {3, 7}, {7, 4}, {4, 5}, {5, 1}};
     for (std::size_t i = 0; i < p.size(); ++i) {
       const double q[3] = {p.x[i], p.y[i], p.z[i]};
-      if (q[0] <= lo[0] || q[0] >= hi[0] || q[1] <= lo[1] || q[1] >= hi[1] || q[2] <= lo[2] ||
-          q[2] >= hi[2])
+      if (q[0] < lo[0] || q[0] > hi[0] || q[1] < lo[1] || q[1] > hi[1] || q[2] < lo[2] ||
+          q[2] > hi[2])
         continue;
       const std::size_t b = bin(idx(q[0], 0), idx(q[1], 1), idx(q[2], 2));
       bool in = false;
+      std::uint32_t cell = 0;
       for (std::uint32_t k = bin_start_[b]; k < bin_start_[b + 1] && !in; ++k) {
         const std::uint32_t c = bin_cells_[k];
+        cell = c;
         const auto& bc = box[c];
-        if (q[0] <= bc[0] || q[0] >= bc[3] || q[1] <= bc[1] || q[1] >= bc[4] || q[2] <= bc[2] ||
-            q[2] >= bc[5])
+        if (q[0] < bc[0] || q[0] > bc[3] || q[1] < bc[1] || q[1] > bc[4] || q[2] < bc[2] ||
+            q[2] > bc[5])
           continue;
         auto P = [&](int v) { return &x[3 * hx[8 * c + v]]; };
         for (const auto& tt : tets)
@@ -229,9 +267,51 @@ std::vector<double> PenetrationProbe::sample(const Particles& p, const HexBody& 
       }
       if (!in) continue;
       ++inside;
+      now.push_back(p.id[i]);
       const auto it = std::lower_bound(ever_.begin(), ever_.end(), p.id[i]);
       if (it == ever_.end() || *it != p.id[i]) ever_.insert(it, p.id[i]);
+      auto f = inside_.find(p.id[i]);
+      if (f != inside_.end()) {
+        f->second.cell = cell;
+      } else if (std::size_t(3 * p.id[i] + 2) < prev_.size()) {
+        // Entered since the last sample: by the face its previous position lies beyond.
+        inside_[p.id[i]] = {cell, exit_face_normal(&prev_[3 * p.id[i]], x, &hx[8 * cell])};
+      } else {
+        inside_[p.id[i]] = {cell, {0, 0, 0}};  // inside from the start: no entry face
+      }
     }
+  }
+  // Those inside at the previous sample and outside now have left: through which face?
+  std::sort(now.begin(), now.end());
+  std::vector<std::int64_t> left;
+  for (const auto& e : inside_)
+    if (!std::binary_search(now.begin(), now.end(), e.first)) left.push_back(e.first);
+  if (!left.empty()) {
+    std::unordered_map<std::int64_t, std::size_t> index;  // id -> current index
+    for (std::size_t i = 0; i < p.size(); ++i) index[p.id[i]] = i;
+    for (const std::int64_t id : left) {
+      const auto& e = inside_.at(id);
+      const auto ix = index.find(id);
+      if (ix != index.end() && e.cell < m) {
+        const std::size_t i = ix->second;
+        const double q[3] = {p.x[i], p.y[i], p.z[i]};
+        const auto n_out = exit_face_normal(q, x, &hx[8 * e.cell]);
+        const auto& n_in = e.n_in;
+        if (n_in[0] * n_out[0] + n_in[1] * n_out[1] + n_in[2] * n_out[2] < -0.5) {
+          ++through_;
+          if (first_through_t_ < 0) first_through_t_ = t;
+        }
+      }
+      inside_.erase(id);
+    }
+  }
+  // Positions by particle id, for the next sample's entry faces.
+  std::int64_t idmax = -1;
+  for (std::size_t i = 0; i < p.size(); ++i) idmax = std::max(idmax, p.id[i]);
+  prev_.resize(3 * std::size_t(idmax + 1));
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    double* q = &prev_[3 * p.id[i]];
+    q[0] = p.x[i], q[1] = p.y[i], q[2] = p.z[i];
   }
   ++samples_;
   if (inside > 0) {
@@ -239,7 +319,7 @@ std::vector<double> PenetrationProbe::sample(const Particles& p, const HexBody& 
     if (first_t_ < 0) first_t_ = t;
   }
   max_inside_ = std::max(max_inside_, inside);
-  return {double(inside)};
+  return {double(inside), double(through_)};
 }
 
 void PenetrationProbe::summarise(fsi::Json& j) const {
@@ -249,6 +329,9 @@ void PenetrationProbe::summarise(fsi::Json& j) const {
   e.set("particles_ever_inside", static_cast<std::int64_t>(ever_.size()));
   e.set("steps_with_particles_inside", static_cast<std::int64_t>(steps_with_));
   e.set("first_inside_t", first_t_ >= 0 ? fsi::Json::Value(first_t_) : fsi::Json::Value(nullptr));
+  e.set("particles_through", static_cast<std::int64_t>(through_));
+  e.set("first_through_t",
+        first_through_t_ >= 0 ? fsi::Json::Value(first_through_t_) : fsi::Json::Value(nullptr));
   j.set("penetration", e);
 }
 

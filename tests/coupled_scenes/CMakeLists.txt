@@ -13,3 +13,12 @@ if(TARGET fluid_mps AND TARGET structure_rigid AND TARGET fsi)
     add_dependencies(test_${t} fluid_mps structure_rigid fsi)
   endforeach()
 endif()
+# Issue 7: the dam break with an elastic obstacle (fluid_mps + structure_fem), the quasi-2D
+# slice at the seed's spacings to t = 0.3 s (about 4-8 minutes on the shared 2-core machine).
+if(TARGET fluid_mps AND TARGET structure_fem AND TARGET fsi)
+  fsi_add_gtest(test_dam_break_elastic
+    SOURCES test_dam_break_elastic.cc
+    LIBS fsi_runtime fluid_mps_core
+    LABELS integration slow TIMEOUT 1800)
+  add_dependencies(test_dam_break_elastic fluid_mps structure_fem fsi)
+endif()

@@ -5,6 +5,13 @@ fsi_add_gtest(test_coupling_wire
   LIBS fsi_coupling fsi_runtime
   LABELS unit TIMEOUT 60)
 
+# The endpoints in one process over real ZeroMQ (ipc://): the exchange's hot path (issue 5).
+fsi_add_gtest(test_coupling_channel
+  SOURCES test_channel.cc
+  LIBS fsi_coupling fsi_runtime fsi_interface PkgConfig::ZMQ
+  LABELS integration TIMEOUT 120)
+target_include_directories(test_coupling_channel SYSTEM PRIVATE ${CPPZMQ_INCLUDE_DIR})
+
 if(TARGET structure_rigid)
   fsi_add_gtest(test_rigid_body
     SOURCES test_rigid_body.cc

@@ -2,6 +2,8 @@
 // every malformed buffer with FormatError and nothing worse.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstring>
 #include <limits>
 #include <random>
 
@@ -326,9 +328,8 @@ TEST(Wire, CodecsReportNonFiniteValuesWhileCopying) {
   EXPECT_TRUE(finite);
   encode_forces(fm.data(), h, f.data(), n, 2, &finite);
   EXPECT_TRUE(finite);
-  EXPECT_EQ(decode_forces(fm.data() + kHeaderBytes, fm.size() - kHeaderBytes, n, f2.data(),
-                          &finite),
-            2u);
+  EXPECT_EQ(
+      decode_forces(fm.data() + kHeaderBytes, fm.size() - kHeaderBytes, n, f2.data(), &finite), 2u);
   EXPECT_TRUE(finite);
 
   for (int which = 0; which < 2; ++which) {

@@ -103,10 +103,11 @@ TEST(HydrostaticTank, ThreeLevels) {
 }
 
 TEST(HydrostaticTank, BlockHeldStillFeelsTheBuoyancy) {
-  // A block 8 x 6 x 6 spacings across the tank's thickness. Measured -2.07 %, just outside the
-  // issue's 2 %: this test allows 3 % and the report says so. A wider block (12 x 6 x 6) gave
-  // -3.4 %: with the "hydrostatic" wall pressure vertical faces carry part of the weight of the
-  // particles next to them (README).
+  // A block 8 x 6 x 6 spacings across the tank's thickness. Measured -2.07 % over 0.8-1.0 s:
+  // this test allows 3 %, the issue asks 2 %. The figure is a transient, not a steady value: the
+  // force falls from +9 % at 0.3 s to -6 % at 2 s and -8 % at 4 s (fluid_mps/README.md, "Known
+  // limits"); this test guards the first second against regressions, it does not certify the
+  // steady buoyancy.
   const std::string block = R"([[fluid.wall]]
 name = "block"
 shape = "box"

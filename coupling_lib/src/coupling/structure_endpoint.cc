@@ -125,8 +125,8 @@ void StructureEndpoint::send_state(const std::vector<double>& x, const std::vect
   h.time = time_;
   // The copy into the message checks finiteness on the way (one pass); a NaN or infinity cancels
   // the message, and only then is the offending node searched for, to name it.
-  const bool sent =
-      channel_->send_checked(wire::state_message_bytes(layout_.node_count), [&](unsigned char* msg) {
+  const bool sent = channel_->send_checked(
+      wire::state_message_bytes(layout_.node_count), [&](unsigned char* msg) {
         bool finite = false;
         wire::encode_state(msg, h, x.data(), v.data(), layout_.node_count, &finite);
         return finite;

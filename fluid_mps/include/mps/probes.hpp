@@ -3,7 +3,9 @@
 // timeseries.csv and figures to summary.json.
 #pragma once
 
+#include <array>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "fsi/output.hpp"
@@ -58,17 +60,29 @@ class DamBreakProbe {
 /// lies inside one of the moving body's hexahedra (each split into the six tetrahedra about its
 /// 0-6 diagonal, as HexBody::volume does). The ghost-cell pressure (Eq. 33-37) should keep every
 /// particle out; a particle that passes through a thin wall has to be inside it for several
-/// steps, so counting every step catches it. [output] check_penetration = true enables it.
+/// steps, so counting every step catches it. A particle that leaves the body through a face
+/// facing away from the one it entered by (outward normals at more than 120 degrees) has gone
+/// THROUGH it; one that pops back out where it came in has only grazed it.
+/// [output] check_penetration = true enables it.
 class PenetrationProbe {
  public:
-  std::vector<std::string> columns() const { return {"particles_inside_structure"}; }
+  std::vector<std::string> columns() const {
+    return {"particles_inside_structure", "particles_through_structure"};
+  }
   /// Counts the particles inside `body` now; remembers which ones (by Particles::id) ever were.
   std::vector<double> sample(const Particles& p, const HexBody& body, double t);
   void summarise(fsi::Json& j) const;
 
  private:
+  struct Inside {
+    std::uint32_t cell;          // the hexahedron it was last found in
+    std::array<double, 3> n_in;  // outward normal of the face it entered by
+  };
   std::vector<std::int64_t> ever_;  // sorted ids of the particles ever found inside
-  long max_inside_ = 0, steps_with_ = 0, samples_ = 0;
+  std::unordered_map<std::int64_t, Inside> inside_;
+  std::vector<double> prev_;  // 3 per particle id: its position at the previous sample
+  long max_inside_ = 0, steps_with_ = 0, samples_ = 0, through_ = 0;
+  double first_through_t_ = -1.0;
   double first_t_ = -1.0;
   // Bins of the hexahedra's bounding boxes, rebuilt every sample (the body moves).
   std::vector<std::uint32_t> bin_start_, bin_cells_;

@@ -84,31 +84,49 @@ inline std::uint64_t non_finite_flag(std::uint64_t bits) {
 }
 }  // namespace detail
 
+namespace detail {
+#if defined(__GNUC__) || defined(__clang__)
+#define FSI_WIRE_RESTRICT __restrict
+#define FSI_WIRE_INLINE inline __attribute__((always_inline))
+#else
+#define FSI_WIRE_RESTRICT
+#define FSI_WIRE_INLINE inline
+#endif
+// One pass: load each value's bits, store them, fold their flag. The plain loop over a single
+// flag word is what the loop vectoriser handles (restrict: the copy does not overlap).
+FSI_WIRE_INLINE bool copy_checked_loop(unsigned char* FSI_WIRE_RESTRICT d,
+                                       const unsigned char* FSI_WIRE_RESTRICT s, std::size_t n) {
+  std::uint64_t flags = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint64_t b;
+    std::memcpy(&b, s + 8 * i, 8);
+    std::memcpy(d + 8 * i, &b, 8);
+    flags |= non_finite_flag(b);
+  }
+  return (flags >> 63) == 0;
+}
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
+// The same loop compiled for AVX2 (32-byte vectors), taken when the CPU has it: a build for
+// generic x86-64 would otherwise check 2 values per instruction instead of 4.
+#define FSI_WIRE_AVX2_PATH 1
+__attribute__((target("avx2"))) inline bool copy_checked_avx2(
+    unsigned char* FSI_WIRE_RESTRICT d, const unsigned char* FSI_WIRE_RESTRICT s, std::size_t n) {
+  return copy_checked_loop(d, s, n);
+}
+#endif
+}  // namespace detail
+
 /// Copies n doubles from `src` to `dst` (either may be a wire buffer: the bytes are the
 /// little-endian doubles on every little-endian host) and returns whether every value is finite,
 /// both in one pass over the data: the copy the message needs anyway doubles as the NaN check.
 /// The regions must not overlap.
 inline bool copy_doubles_checked(void* dst, const void* src, std::size_t n) {
-  const auto* s = static_cast<const unsigned char*>(src);
   auto* d = static_cast<unsigned char*>(dst);
-  // Blocks of 8 values (64 bytes), 8 independent flag words: the compiler turns the block into
-  // vector loads, stores and ORs without a loop-carried chain through one register.
-  std::uint64_t f[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-  const std::size_t blocks = n / 8;
-  for (std::size_t j = 0; j < blocks; ++j, s += 64, d += 64) {
-    std::uint64_t b[8];
-    std::memcpy(b, s, 64);
-    std::memcpy(d, b, 64);
-    for (int k = 0; k < 8; ++k) f[k] |= detail::non_finite_flag(b[k]);
-  }
-  std::uint64_t flags = f[0] | f[1] | f[2] | f[3] | f[4] | f[5] | f[6] | f[7];
-  for (std::size_t k = 0, rest = n % 8; k < rest; ++k, s += 8, d += 8) {
-    std::uint64_t b;
-    std::memcpy(&b, s, 8);
-    std::memcpy(d, &b, 8);
-    flags |= detail::non_finite_flag(b);
-  }
-  return (flags >> 63) == 0;
+  const auto* s = static_cast<const unsigned char*>(src);
+#ifdef FSI_WIRE_AVX2_PATH
+  if (__builtin_cpu_supports("avx2")) return detail::copy_checked_avx2(d, s, n);
+#endif
+  return detail::copy_checked_loop(d, s, n);
 }
 
 namespace detail {

@@ -1,0 +1,119 @@
+// cases/dam_break_elastic (seed section 5.3): the water column hits the elastic plate.
+// fluid_mps + structure_fem through `fsi run` on the quasi-2D slice of the scene at the seed's
+// spacings (slice_multi.toml: 4.06 / 8.11 mm, 5,832 particles, the 3 x 4 x 20 Q1 plate), to
+// t = 0.3 s, past the first impact and the peak of the plate's deflection. Checks that the run
+// survives the impact (no NaN, no particle through the plate, none leaving the tank, at most a
+// few grazing its surface),
+// that the plate bends the right way by the right amount (the peak within 25 % of the published
+// band 0.041-0.049 m at 0.23-0.255 s, ../shared/reference/SOURCES.md), that the per-exchange
+// forces sent are the forces applied, and that the fluid force pushes the plate downstream.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mps/hex_body.hpp"
+#include "mps/particles.hpp"
+#include "mps/probes.hpp"
+#include "scene_support.hpp"
+
+using namespace fsi::scene_test;
+
+TEST(DamBreakElastic, SurvivesTheImpactAndBendsThePlateIntoThePublishedBand) {
+  const std::string dir = scene_dir("dam_break_elastic");
+  Process p = fsi_run(source("cases/dam_break_elastic/slice_multi.toml"), dir, {"end_time=0.3"});
+  ASSERT_EQ(wait(p, 1700), 0) << slurp(p.log);
+
+  // The fluid: finished, and no particle through the plate (PenetrationProbe, every step: a
+  // particle that enters by one face and leaves by the opposite one). Water running up the
+  // plate's face at 2-3 m/s grazes it: a few particle centres get up to ~0.5 l inside the
+  // outer cells and come out where they went in (measured: at most 3 of 5,832 at a time).
+  const std::string fsum = slurp(dir + "/fluid/summary.json");
+  EXPECT_TRUE(contains(fsum, "\"status\": \"ok\"")) << fsum;
+  const std::string fts = dir + "/fluid/timeseries.csv";
+  const int inside = column(fts, "particles_inside_structure");
+  const int through = column(fts, "particles_through_structure");
+  const int ke = column(fts, "kinetic_energy");
+  const int fx = column(fts, "force_structure_x");
+  ASSERT_GE(inside, 0);
+  ASSERT_GE(through, 0);
+  ASSERT_GE(ke, 0);
+  ASSERT_GE(fx, 0);
+  const auto f = csv(fts);
+  ASSERT_GT(f.size(), 250u);
+  double max_inside = 0, fx_max = 0;
+  for (const auto& r : f) {
+    ASSERT_TRUE(std::isfinite(r[ke])) << "t = " << r[0];
+    max_inside = std::max(max_inside, r[inside]);
+    fx_max = std::max(fx_max, r[fx]);
+  }
+  EXPECT_EQ(f.back()[through], 0.0) << "particles went through the plate";
+  EXPECT_TRUE(contains(fsum, "\"particles_through\": 0")) << fsum;
+  EXPECT_LE(max_inside, 12.0) << "more than 0.2 % of the particles inside the plate at once";
+  // The surge pushes the plate downstream (+x): tens of newtons on the 16 mm slice at impact.
+  EXPECT_GT(fx_max, 1.0);
+
+  // The structure: the tip's x-displacement (watch point "tip" at the top-left edge).
+  const std::string sts = dir + "/structure/timeseries.csv";
+  const int ux = column(sts, "tip_ux");
+  ASSERT_GE(ux, 0);
+  const auto s = csv(sts);
+  ASSERT_GT(s.size(), 250u);
+  EXPECT_NEAR(s.back()[0], 0.3, 1e-9);
+  double peak = -1, t_peak = 0;
+  for (const auto& r : s) {
+    ASSERT_TRUE(std::isfinite(r[ux])) << "t = " << r[0];
+    if (r[ux] > peak) peak = r[ux], t_peak = r[0];
+  }
+  // Before the water arrives (about 0.14 s at x = 2L) the plate stands still.
+  for (const auto& r : s) {
+    if (r[0] < 0.12) {
+      ASSERT_LT(std::abs(r[ux]), 1e-4) << "t = " << r[0];
+    }
+  }
+  std::printf(
+      "dam_break_elastic slice: tip_dx peak %.4f m at %.3f s (published 0.041-0.049 m "
+      "at 0.23-0.255 s)\n",
+      peak, t_peak);
+  EXPECT_GT(peak, 0.75 * 0.041);
+  EXPECT_LT(peak, 1.25 * 0.049);
+  EXPECT_GT(t_peak, 0.75 * 0.23);
+  EXPECT_LT(t_peak, 0.3);  // a maximum, not still rising at the end
+
+  // Conservation, per exchange: the total force the fluid sent is the total the plate applied.
+  const auto sent = csv(dir + "/fluid/forces_sent.csv");         // step t dt fluid_steps Fx Fy Fz
+  const auto got = csv(dir + "/structure/coupling_forces.csv");  // step t dt fs substeps Fx Fy Fz
+  ASSERT_EQ(sent.size(), got.size());
+  for (std::size_t n = 0; n < sent.size(); n += 97)
+    for (int d = 0; d < 3; ++d)
+      EXPECT_NEAR(got[n][5 + d], sent[n][4 + d], 1e-9 * (1 + std::abs(sent[n][4 + d])));
+}
+
+// The probe behind the check above, on its own: a plate of 3 x 1 x 2 hexahedra (12 mm thick in
+// x), one particle that goes through it in x, one that dips into its face and comes back out,
+// one that passes beside it. Sampled every "step" as the coupled run does.
+TEST(PenetrationProbe, TellsAParticleGoingThroughFromOneGrazingTheFace) {
+  std::vector<double> nodes;
+  std::vector<std::uint32_t> hexes;
+  mps::box_hexahedra({0.3, 0.0, 0.0}, {0.012, 0.02, 0.08}, {3, 1, 2}, nodes, hexes);
+  const mps::HexBody body(nodes, hexes);
+  mps::Particles p;
+  p.add(0.29, 0.01, 0.03, 0.004);   // goes through: x 0.29 -> 0.32
+  p.add(0.298, 0.01, 0.05, 0.004);  // grazes: x 0.298 -> 0.302 -> 0.298
+  p.add(0.29, 0.03, 0.03, 0.004);   // beside the plate (y > 0.02): never inside
+  mps::PenetrationProbe probe;
+  double inside_max = 0;
+  for (int k = 0; k <= 30; ++k) {
+    p.x[0] = 0.29 + 0.001 * k;
+    p.x[1] = 0.298 + 0.004 * std::sin(M_PI * k / 30.0);
+    p.x[2] = 0.29 + 0.001 * k;
+    const auto v = probe.sample(p, body, 0.001 * k);
+    ASSERT_EQ(v.size(), 2u);
+    inside_max = std::max(inside_max, v[0]);
+  }
+  EXPECT_EQ(inside_max, 2.0);  // particles 0 and 1 at once, mid-way
+  fsi::Json j;
+  probe.summarise(j);
+  const std::string text = j.dump();
+  EXPECT_TRUE(contains(text, "\"particles_through\": 1")) << text;
+  EXPECT_TRUE(contains(text, "\"particles_ever_inside\": 2")) << text;
+}
