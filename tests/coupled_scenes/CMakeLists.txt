@@ -22,3 +22,12 @@ if(TARGET fluid_mps AND TARGET structure_fem AND TARGET fsi)
     LABELS integration slow TIMEOUT 1800)
   add_dependencies(test_dam_break_elastic fluid_mps structure_fem fsi)
 endif()
+# Issue 6: water entry of a rigid cylinder (fluid_mps + structure_rigid), the multi-resolution
+# model at coarsen 2 (20/40/60 mm particles) to t sqrt(g/D) = 1.93.
+if(TARGET fluid_mps AND TARGET structure_rigid AND TARGET fsi)
+  fsi_add_gtest(test_water_entry
+    SOURCES test_water_entry.cc
+    LIBS fsi_runtime
+    LABELS integration slow TIMEOUT 900)
+  add_dependencies(test_water_entry fluid_mps structure_rigid fsi)
+endif()

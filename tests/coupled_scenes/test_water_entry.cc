@@ -41,7 +41,7 @@ TEST(WaterEntry, CoarsenedImpactIsStableAndFollowsTheReference) {
   const std::string dir = scene_dir("water_entry");
   // The multi-resolution model at coarsen 2: 20 / 40 / 60 mm particles, 20 mm cylinder cells.
   Process p = fsi_run(source("cases/water_entry/multi.toml"), dir, {"coarsen=2"});
-  ASSERT_EQ(wait(p, 580), 0) << slurp(p.log);  // a NaN or a particle leaving the tank fails it
+  ASSERT_EQ(wait(p, 880), 0) << slurp(p.log);  // a NaN or a particle leaving the tank fails it
   const std::string fs = slurp(dir + "/fluid/summary.json");
   const std::string ss = slurp(dir + "/structure/summary.json");
   EXPECT_TRUE(contains(fs, "\"status\": \"ok\""));

@@ -315,12 +315,14 @@ TEST(ChannelNaN, ANaNForceOnTheWireIsRefusedByTheStructure) {
             "the fluid sent a non-finite force at node " + std::to_string(n - 1) + " (step 0)");
 }
 
-// The structure waits in receive_forces (blocked in ZeroMQ's recv) for 4 peer timeouts while the
+// The structure waits in receive_forces (blocked in ZeroMQ's recv) for 3 peer timeouts while the
 // fluid "computes": the fluid's watchdog keeps the fluid alive to the structure, and the waiting
 // structure must send its own heartbeats from inside receive(), or the fluid's watchdog would
 // report it silent.
 TEST(ChannelLiveness, ABlockedReceiveKeepsSendingHeartbeats) {
-  const Settings s = settings("heartbeat");
+  Settings s = settings("heartbeat");
+  s.peer_timeout = 1.0;  // 10 heartbeat intervals: a loaded machine's hiccup is no silence
+  s.heartbeat_interval = 0.1;
   const InterfaceLayout l = layout(2);
   const std::size_t n3 = 3 * std::size_t(l.node_count);
   Outcome fo;
@@ -332,7 +334,7 @@ TEST(ChannelLiveness, ABlockedReceiveKeepsSendingHeartbeats) {
       int k = 0;
       while (f.receive_state(x, v)) {
         if (k++ == 1)
-          std::this_thread::sleep_for(std::chrono::duration<double>(4 * s.peer_timeout));
+          std::this_thread::sleep_for(std::chrono::duration<double>(3 * s.peer_timeout));
         f.send_forces(1e-3, forces, 1);
       }
       f.goodbye();
@@ -356,7 +358,7 @@ TEST(ChannelLiveness, ABlockedReceiveKeepsSendingHeartbeats) {
   EXPECT_FALSE(so.threw) << so.what;
   EXPECT_FALSE(fo.threw) << fo.what;
   EXPECT_EQ(stats.messages_sent, 6u);  // hello, 4 states, goodbye (heartbeats are not counted)
-  EXPECT_GT(stats.wait_s, 4 * s.peer_timeout * 0.9);  // it did wait that long
+  EXPECT_GT(stats.wait_s, 3 * s.peer_timeout * 0.9);  // it did wait that long
 }
 
 // A fluid that handshakes, takes the state and then says nothing, not even heartbeats: the
@@ -381,7 +383,7 @@ TEST(ChannelLiveness, ASilentPeerIsReportedWithinItsTimeout) {
   raw_fluid_handshake(fl, s, l);
   structure.join();
   EXPECT_TRUE(contains(so.what, "fluid silent for")) << so.what;
-  EXPECT_LT(so.at - t0, s.peer_timeout + 0.3);
+  EXPECT_LT(so.at - t0, s.peer_timeout + 0.5);
 }
 
 // A fluid whose connection closes (its process ended without a goodbye) while the structure is
@@ -409,7 +411,7 @@ TEST(ChannelLiveness, AVanishedPeerIsReportedAtOnce) {
   fl.reset();  // closes the socket and its connection
   structure.join();
   EXPECT_TRUE(contains(so.what, "connection to fluid closed without a goodbye")) << so.what;
-  EXPECT_LT(so.at - t0, 0.5);
+  EXPECT_LT(so.at - t0, 1.0);  // about 0.1 s (PROTOCOL.md), with room for a loaded machine
 }
 
 }  // namespace

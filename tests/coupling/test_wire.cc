@@ -298,17 +298,30 @@ TEST(Wire, CopyCheckedSeesEveryNonFiniteAndCopiesBitForBit) {
       a[2] = std::numeric_limits<double>::max();
       a[3] = -std::numeric_limits<double>::max();
     }
-    EXPECT_TRUE(copy_doubles_checked(b.data(), a.data(), n)) << n;
-    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), 8 * n)) << n;
-    for (std::size_t i = 0; i < n; ++i)
-      for (double s : specials) {
-        std::vector<double> c = a;
-        c[i] = s;
-        std::fill(b.begin(), b.end(), 0.0);
-        ASSERT_FALSE(copy_doubles_checked(b.data(), c.data(), n)) << "n " << n << " at " << i;
-        EXPECT_EQ(0, std::memcmp(c.data(), b.data(), 8 * n));  // copied all the same
-        EXPECT_EQ(first_non_finite(b.data(), n), i);
-      }
+    // The dispatcher (the AVX2 loop where the CPU has it) and the portable loop, both.
+    auto portable = [](double* d, const double* s, std::size_t m) {
+      return detail::copy_checked_loop(reinterpret_cast<unsigned char*>(d),
+                                       reinterpret_cast<const unsigned char*>(s), m);
+    };
+    auto dispatched = [](double* d, const double* s, std::size_t m) {
+      return copy_doubles_checked(d, s, m);
+    };
+    for (int impl = 0; impl < 2; ++impl) {
+      auto copy = [&](double* d, const double* s, std::size_t m) {
+        return impl ? portable(d, s, m) : dispatched(d, s, m);
+      };
+      EXPECT_TRUE(copy(b.data(), a.data(), n)) << n;
+      EXPECT_EQ(0, std::memcmp(a.data(), b.data(), 8 * n)) << n;
+      for (std::size_t i = 0; i < n; ++i)
+        for (double s : specials) {
+          std::vector<double> c = a;
+          c[i] = s;
+          std::fill(b.begin(), b.end(), 0.0);
+          ASSERT_FALSE(copy(b.data(), c.data(), n)) << "impl " << impl << " n " << n << " at " << i;
+          EXPECT_EQ(0, std::memcmp(c.data(), b.data(), 8 * n));  // copied all the same
+          EXPECT_EQ(first_non_finite(b.data(), n), i);
+        }
+    }
   }
 }
 

@@ -44,8 +44,9 @@ TEST(FittedCylinder, SmoothSurfaceExactVolumeVtkCells) {
   EXPECT_NEAR(b.volume() / polygon, 1.0, 1e-9);
   EXPECT_NEAR(b.volume() / c.volume(), 1.0, 0.006);
   EXPECT_LT((b.centroid() - c.center()).norm(), 1e-9);
-  // The lowest point is on the circle (a node at the bottom), not a voxel step.
-  EXPECT_NEAR(b.lowest_z(), 0.357 - 0.055, 1e-12);
+  // The lowest point is on the circle, not a voxel step: with n = 9 (odd) the two nodes
+  // nearest the bottom sit 5 degrees either side of it.
+  EXPECT_NEAR(b.lowest_z(), 0.357 - 0.055 * std::cos(kPi / 36), 1e-12);
   // Every node lies inside or on the circle; the outermost ring lies on it.
   double rmax = 0;
   std::set<long> on_circle;
