@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "fsi/error.hpp"
@@ -157,18 +158,25 @@ double vol6(const double* a, const double* b, const double* c, const double* d) 
   return u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
          u[2] * (v[0] * w[1] - v[1] * w[0]);
 }
-// The face of hexahedron `hex` (VTK order) that the point q lies farthest beyond: its outward
-// unit normal (for q outside: the face through which a segment from inside to q leaves).
+// The six faces of a hexahedron in VTK order.
+const int kFaces[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                          {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+
+// Of the body's surface faces of hexahedron `hex` (VTK order; `surface` flags its six faces),
+// the one that the point q lies farthest beyond: its outward unit normal. For q outside the
+// body, the face through which a particle went in or came out. A cell with no surface face
+// (inside the body) uses all six.
 std::array<double, 3> exit_face_normal(const double* q, const std::vector<double>& x,
-                                       const std::uint32_t* hex) {
-  static const int faces[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4},
-                                  {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+                                       const std::uint32_t* hex, const std::uint8_t* surface) {
+  const bool any = surface[0] | surface[1] | surface[2] | surface[3] | surface[4] | surface[5];
   double hc[3] = {0, 0, 0};
   for (int v = 0; v < 8; ++v)
     for (int a = 0; a < 3; ++a) hc[a] += 0.125 * x[3 * hex[v] + a];
   std::array<double, 3> best{0, 0, 0};
   double best_d = -1e300;
-  for (const auto& f : faces) {
+  for (int k = 0; k < 6; ++k) {
+    if (any && !surface[k]) continue;
+    const int* f = kFaces[k];
     const double* P[4] = {&x[3 * hex[f[0]]], &x[3 * hex[f[1]]], &x[3 * hex[f[2]]],
                           &x[3 * hex[f[3]]]};
     double fc[3], d1[3], d2[3];
@@ -203,6 +211,21 @@ std::vector<double> PenetrationProbe::sample(const Particles& p, const HexBody& 
   const auto& x = body.positions();
   const auto& hx = body.connectivity();
   const std::size_t m = body.cells();
+  if (surface_.size() != 6 * m) {
+    // The body's surface faces: those no other cell shares (the connectivity does not change).
+    std::map<std::array<std::uint32_t, 4>, int> count;
+    auto key = [&](std::size_t c, int k) {
+      std::array<std::uint32_t, 4> f;
+      for (int v = 0; v < 4; ++v) f[v] = hx[8 * c + kFaces[k][v]];
+      std::sort(f.begin(), f.end());
+      return f;
+    };
+    for (std::size_t c = 0; c < m; ++c)
+      for (int k = 0; k < 6; ++k) ++count[key(c, k)];
+    surface_.assign(6 * m, 0);
+    for (std::size_t c = 0; c < m; ++c)
+      for (int k = 0; k < 6; ++k) surface_[6 * c + k] = count[key(c, k)] == 1;
+  }
   // Bounding boxes of the cells, binned on a grid of the largest box extent.
   std::vector<std::array<double, 6>> box(m);
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300}, h = 0;
@@ -275,7 +298,8 @@ std::vector<double> PenetrationProbe::sample(const Particles& p, const HexBody& 
         f->second.cell = cell;
       } else if (std::size_t(3 * p.id[i] + 2) < prev_.size()) {
         // Entered since the last sample: by the face its previous position lies beyond.
-        inside_[p.id[i]] = {cell, exit_face_normal(&prev_[3 * p.id[i]], x, &hx[8 * cell])};
+        inside_[p.id[i]] = {
+            cell, exit_face_normal(&prev_[3 * p.id[i]], x, &hx[8 * cell], &surface_[6 * cell])};
       } else {
         inside_[p.id[i]] = {cell, {0, 0, 0}};  // inside from the start: no entry face
       }
@@ -295,7 +319,7 @@ std::vector<double> PenetrationProbe::sample(const Particles& p, const HexBody& 
       if (ix != index.end() && e.cell < m) {
         const std::size_t i = ix->second;
         const double q[3] = {p.x[i], p.y[i], p.z[i]};
-        const auto n_out = exit_face_normal(q, x, &hx[8 * e.cell]);
+        const auto n_out = exit_face_normal(q, x, &hx[8 * e.cell], &surface_[6 * e.cell]);
         const auto& n_in = e.n_in;
         if (n_in[0] * n_out[0] + n_in[1] * n_out[1] + n_in[2] * n_out[2] < -0.5) {
           ++through_;

@@ -90,30 +90,33 @@ TEST(DamBreakElastic, SurvivesTheImpactAndBendsThePlateIntoThePublishedBand) {
 
 // The probe behind the check above, on its own: a plate of 3 x 1 x 2 hexahedra (12 mm thick in
 // x), one particle that goes through it in x, one that dips into its face and comes back out,
-// one that passes beside it. Sampled every "step" as the coupled run does.
+// one that cuts its top-left corner (in by the left face, out by the top: grazing, not
+// through), one that passes beside it. Sampled every "step" as the coupled run does.
 TEST(PenetrationProbe, TellsAParticleGoingThroughFromOneGrazingTheFace) {
   std::vector<double> nodes;
   std::vector<std::uint32_t> hexes;
   mps::box_hexahedra({0.3, 0.0, 0.0}, {0.012, 0.02, 0.08}, {3, 1, 2}, nodes, hexes);
   const mps::HexBody body(nodes, hexes);
   mps::Particles p;
-  p.add(0.29, 0.01, 0.03, 0.004);   // goes through: x 0.29 -> 0.32
-  p.add(0.298, 0.01, 0.05, 0.004);  // grazes: x 0.298 -> 0.302 -> 0.298
-  p.add(0.29, 0.03, 0.03, 0.004);   // beside the plate (y > 0.02): never inside
+  p.add(0.29, 0.01, 0.03, 0.004);    // goes through: x 0.29 -> 0.32
+  p.add(0.298, 0.01, 0.05, 0.004);   // grazes: x 0.298 -> 0.302 -> 0.298
+  p.add(0.29, 0.03, 0.03, 0.004);    // beside the plate (y > 0.02): never inside
+  p.add(0.298, 0.01, 0.072, 0.004);  // the corner: (0.298, 0.072) -> (0.310, 0.084)
   mps::PenetrationProbe probe;
   double inside_max = 0;
   for (int k = 0; k <= 30; ++k) {
     p.x[0] = 0.29 + 0.001 * k;
     p.x[1] = 0.298 + 0.004 * std::sin(M_PI * k / 30.0);
     p.x[2] = 0.29 + 0.001 * k;
+    p.x[3] = 0.298 + 0.0004 * k, p.z[3] = 0.072 + 0.0004 * k;
     const auto v = probe.sample(p, body, 0.001 * k);
     ASSERT_EQ(v.size(), 2u);
     inside_max = std::max(inside_max, v[0]);
   }
-  EXPECT_EQ(inside_max, 2.0);  // particles 0 and 1 at once, mid-way
+  EXPECT_EQ(inside_max, 3.0);  // particles 0, 1 and 3 at once
   fsi::Json j;
   probe.summarise(j);
   const std::string text = j.dump();
   EXPECT_TRUE(contains(text, "\"particles_through\": 1")) << text;
-  EXPECT_TRUE(contains(text, "\"particles_ever_inside\": 2")) << text;
+  EXPECT_TRUE(contains(text, "\"particles_ever_inside\": 3")) << text;
 }

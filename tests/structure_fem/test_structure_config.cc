@@ -100,3 +100,32 @@ TEST(StructureConfig, CoarsenDividesTheCellCounts) {
   EXPECT_EQ(s.geometry.cells[1], 19);
   EXPECT_EQ(s.geometry.cells[2], 10);
 }
+
+TEST(StructureConfig, GeometryCoarsenFalseKeepsTheMesh) {
+  // A coupled scene's fluid resolution study holds the plate's mesh fixed
+  // (cases/dam_break_elastic).
+  auto c = CaseFile::parse(
+      kGood, "case.toml",
+      {"coarsen=2", "structure.geometry.cells=[3, 37, 20]", "structure.geometry.coarsen=false"});
+  const auto s = fsi::fem::read_structure_config(c);
+  EXPECT_EQ(s.geometry.cells[0], 3);
+  EXPECT_EQ(s.geometry.cells[1], 37);
+  EXPECT_EQ(s.geometry.cells[2], 20);
+}
+
+TEST(StructureConfig, OutputIntervalsFollowTheFluidsWithoutTheirOwn) {
+  // One [output] for both programs of a coupled case: frame_interval / log_interval (the
+  // fluid's keys) stand in for interval / timeseries_interval; the structure's own win.
+  const std::string text = kGood + "[output]\nframe_interval = 0.04\nlog_interval = 0.002\n";
+  auto c = CaseFile::parse(text, "case.toml");
+  auto s = fsi::fem::read_structure_config(c);
+  EXPECT_EQ(s.frame_interval, 0.04);
+  EXPECT_EQ(s.timeseries_interval, 0.002);
+  EXPECT_NO_THROW(c.check_all_used());
+  auto c2 = CaseFile::parse(text + "interval = 0.1\ntimeseries_interval = 0.01\n", "case.toml");
+  s = fsi::fem::read_structure_config(c2);
+  EXPECT_EQ(s.frame_interval, 0.1);
+  EXPECT_EQ(s.timeseries_interval, 0.01);
+  const auto e = error_of(text, {"output.log_interval=-1.0"});
+  EXPECT_NE(e.find("output.log_interval"), std::string::npos) << e;
+}

@@ -80,7 +80,8 @@ class PenetrationProbe {
   };
   std::vector<std::int64_t> ever_;  // sorted ids of the particles ever found inside
   std::unordered_map<std::int64_t, Inside> inside_;
-  std::vector<double> prev_;  // 3 per particle id: its position at the previous sample
+  std::vector<double> prev_;           // 3 per particle id: its position at the previous sample
+  std::vector<std::uint8_t> surface_;  // 6 per cell: the face is on the body's surface
   long max_inside_ = 0, steps_with_ = 0, samples_ = 0, through_ = 0;
   double first_through_t_ = -1.0;
   double first_t_ = -1.0;
