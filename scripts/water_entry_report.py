@@ -141,6 +141,16 @@ def main():
             ax.plot(runs[m][0], runs[m][1], color=c, ls=ls, lw=1.8, label=LABELS[m])
     ax.plot(refs[0][1][:, 0], refs[0][1][:, 1], "ks", ms=5, mfc="none", label=refs[0][0])
     ax.plot(refs[1][1][:, 0], refs[1][1][:, 1], "b^", ms=4, mfc="none", label=refs[1][0])
+    floor = None
+    for m in MODELS:
+        if m in runs:
+            w = runs[m][4]["water_entry"]
+            floor = w["surface_z_m"] / w["diameter_m"]  # the tank floor is at z = 0
+            break
+    if floor:
+        ax.axhline(floor, color="0.4", ls="--", lw=1)
+        ax.text(0.02, floor + 0.03, f"tank floor ({floor:.2f} D below the surface)", fontsize=8,
+                color="0.3")
     ax.set_xlabel(r"$t\,\sqrt{g/D}$ (time since impact)")
     ax.set_ylabel("penetration depth / D")
     ax.set_title("Water entry of a cylinder, D = 0.11 m, V = 2.955 m/s (3-D slab, 2-D refs)")
