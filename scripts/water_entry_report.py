@@ -134,11 +134,13 @@ def main():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(7, 5))
-    styles = {"fine": ("tab:green", "-"), "multi": ("tab:purple", "-"), "coarse": ("tab:red", "-")}
+    # The fine curve wide and pale beneath the dashed multi-resolution one (they overlap).
+    styles = {"fine": ("tab:green", "-", 4.0, 0.5), "multi": ("tab:purple", "--", 1.6, 1.0),
+              "coarse": ("tab:red", "-", 1.6, 1.0)}
     for m in MODELS:
         if m in runs:
-            c, ls = styles[m]
-            ax.plot(runs[m][0], runs[m][1], color=c, ls=ls, lw=1.8, label=LABELS[m])
+            c, ls, lw, al = styles[m]
+            ax.plot(runs[m][0], runs[m][1], color=c, ls=ls, lw=lw, alpha=al, label=LABELS[m])
     ax.plot(refs[0][1][:, 0], refs[0][1][:, 1], "ks", ms=5, mfc="none", label=refs[0][0])
     ax.plot(refs[1][1][:, 0], refs[1][1][:, 1], "b^", ms=4, mfc="none", label=refs[1][0])
     floor = None
@@ -149,15 +151,15 @@ def main():
             break
     if floor:
         ax.axhline(floor, color="0.4", ls="--", lw=1)
-        ax.text(0.02, floor + 0.03, f"tank floor ({floor:.2f} D below the surface)", fontsize=8,
-                color="0.3")
+        ax.text(1.98, floor + 0.04, f"tank floor ({floor:.2f} D below the surface)", fontsize=8,
+                color="0.3", ha="right")
     ax.set_xlabel(r"$t\,\sqrt{g/D}$ (time since impact)")
     ax.set_ylabel("penetration depth / D")
     ax.set_title("Water entry of a cylinder, D = 0.11 m, V = 2.955 m/s (3-D slab, 2-D refs)")
     ax.set_xlim(0, 2.0)
     ax.set_ylim(0, 3.0)
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper left", fontsize=9)
+    ax.legend(loc="lower right", fontsize=9)
     png = args.png or os.path.join(args.out, "water_entry_depth.png")
     fig.tight_layout()
     fig.savefig(png, dpi=120)
