@@ -152,6 +152,18 @@ void Solver::build_wall_views() {
   const std::size_t nl = spacing_.size();
   wpts_ = GhostCells{};
   wparent_.clear();
+  wfx_.clear(), wfy_.clear(), wfz_.clear(), wvf_.clear(), moving_pts_.clear();
+  // Cells of hexahedral bodies (prescribed or coupled motion) move between list builds: their
+  // points are kept at fixed fractions of the cell (refresh_moving_points).
+  std::size_t first_moving = cells_.size();
+  for (const auto& b : bodies_) first_moving = std::min(first_moving, b.first);
+  const auto add_point = [&](std::size_t c, double fx, double fy, double fz, double vf) {
+    if (c >= first_moving) moving_pts_.push_back(static_cast<std::int32_t>(wpts_.size()));
+    wpts_.add(cells_.x[c] + fx * cells_.l[c], cells_.y[c] + fy * cells_.l[c],
+              cells_.z[c] + fz * cells_.l[c], cells_.volume[c] * vf, cells_.wall[c]);
+    wparent_.push_back(static_cast<std::int32_t>(c));
+    wfx_.push_back(fx), wfy_.push_back(fy), wfz_.push_back(fz), wvf_.push_back(vf);
+  };
   view_begin_.assign(nl + 1, 0);
   view_grids_.resize(nl);
   for (std::size_t L = 0; L < nl; ++L) {
@@ -160,19 +172,15 @@ void Solver::build_wall_views() {
     for (std::size_t c = 0; c < cells_.size(); ++c) {
       const int m = wall_split_order(prm_, li, cells_.l[c]);
       if (m == 1) {
-        wpts_.add(cells_.x[c], cells_.y[c], cells_.z[c], cells_.volume[c], cells_.wall[c]);
-        wparent_.push_back(static_cast<std::int32_t>(c));
+        add_point(c, 0.0, 0.0, 0.0, 1.0);
         continue;
       }
-      const double s = cells_.l[c] * prm_.split_offset_scale, vol = cells_.volume[c] / (m * m * m);
+      const double s = prm_.split_offset_scale, vf = 1.0 / (m * m * m);
       for (int a = 0; a < m; ++a)
         for (int b = 0; b < m; ++b)
-          for (int d = 0; d < m; ++d) {
-            wpts_.add(cells_.x[c] + ((a + 0.5) / m - 0.5) * s,
-                      cells_.y[c] + ((b + 0.5) / m - 0.5) * s,
-                      cells_.z[c] + ((d + 0.5) / m - 0.5) * s, vol, cells_.wall[c]);
-            wparent_.push_back(static_cast<std::int32_t>(c));
-          }
+          for (int d = 0; d < m; ++d)
+            add_point(c, ((a + 0.5) / m - 0.5) * s, ((b + 0.5) / m - 0.5) * s,
+                      ((d + 0.5) / m - 0.5) * s, vf);
     }
   }
   view_begin_[nl] = wpts_.size();
@@ -180,6 +188,16 @@ void Solver::build_wall_views() {
     const std::size_t b = view_begin_[L], n = view_begin_[L + 1] - b;
     view_grids_[L].build(wpts_.x.data() + b, wpts_.y.data() + b, wpts_.z.data() + b,
                          wpts_.l.data() + b, n, prm_.radius_factor, skin_);
+  }
+}
+
+void Solver::refresh_moving_points() {
+  for (const std::int32_t pt : moving_pts_) {
+    const std::int32_t c = wparent_[pt];
+    wpts_.x[pt] = cells_.x[c] + wfx_[pt] * cells_.l[c];
+    wpts_.y[pt] = cells_.y[c] + wfy_[pt] * cells_.l[c];
+    wpts_.z[pt] = cells_.z[c] + wfz_[pt] * cells_.l[c];
+    wpts_.volume[pt] = cells_.volume[c] * wvf_[pt];
   }
 }
 
@@ -278,7 +296,11 @@ void Solver::ensure_lists(bool allow_reorder) {
   if (lists_valid_) {
     const double dp = max_particle_shift();
     const double dc = cells_.size() ? max_cell_shift() : 0.0;
-    if (2.0 * dp < skin_ && dp + dc < skin_) return;
+    if (2.0 * dp < skin_ && dp + dc < skin_) {
+      // The lists still hold, but the passes must see moving cells where they are now.
+      if (cells_dirty_) refresh_moving_points();
+      return;
+    }
   }
   if (allow_reorder && prm_.reorder_interval > 0 &&
       steps_ - last_reorder_ >= prm_.reorder_interval) {

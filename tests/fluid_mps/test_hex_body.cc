@@ -131,3 +131,26 @@ TEST(HexBody, MovingBodyMovesItsCellsAndEntersTheTimeStep) {
   a.step();
   EXPECT_EQ(a.steps(), 1);
 }
+
+TEST(HexBody, MovedBodyIsSeenWhereItIsWhileTheListsAreKept) {
+  // A body moved by much less than the list skin keeps the lists valid; the passes must still
+  // see its cells (and their sub-cell points) at the new place: the same forces as a solver
+  // whose lists were rebuilt there.
+  int body = -1, body_b = -1;
+  Solver a = make_solver(true, &body);
+  Solver b = make_solver(true, &body_b);
+  a.step();
+  b.step();
+  std::vector<double> x = a.body(body).positions(), v(x.size(), 0.0);
+  for (std::size_t q = 0; q < x.size(); q += 3) x[q + 2] -= 5e-4;  // 0.5 mm down, skin 3 mm
+  a.set_body_state(body, x, v);
+  b.set_body_state(body_b, x, v);
+  b.build_lists();
+  const auto builds = a.list_builds();
+  a.step();
+  b.step();
+  EXPECT_EQ(a.list_builds(), builds);  // a kept its lists
+  const auto fa = a.body_force(body), fb = b.body_force(body_b);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(fa[c], fb[c], 1e-9 * (1 + std::fabs(fb[c])));
+  EXPECT_GT(std::fabs(fa[2]), 0.0);
+}

@@ -164,7 +164,9 @@ class Solver {
   NeighborList ff_, fw_;  // fw_ indexes wpts_
   // Wall views: per level, the ghost cells as integration points (split where l_c > l_i).
   GhostCells wpts_;
-  std::vector<std::int32_t> wparent_;  // cell of each point
+  std::vector<std::int32_t> wparent_;          // cell of each point
+  std::vector<double> wfx_, wfy_, wfz_, wvf_;  // each point's offset / l_c and volume / V_c
+  std::vector<std::int32_t> moving_pts_;       // points of moving (body) cells
   std::vector<std::size_t> view_begin_;
   std::vector<LevelGrids> view_grids_;
   void build_wall_views();
@@ -180,6 +182,7 @@ class Solver {
   /// Largest particle and ghost-cell displacement since the lists were built.
   double max_particle_shift() const;
   double max_cell_shift() const;
+  void refresh_moving_points();
   /// Rebuilds the lists unless every pair within k max(l_i, l_j) is still in them.
   void ensure_lists(bool allow_reorder);
   double t_ = 0.0, dt_ = 0.0;
