@@ -4,6 +4,11 @@
 
 namespace mps {
 
+void GhostCells::clear() {
+  for (auto* v : {&x, &y, &z, &l, &volume, &vx, &vy, &vz, &nx, &ny, &nz}) v->clear();
+  wall.clear();
+}
+
 void GhostCells::add(double cx, double cy, double cz, double vol, std::int32_t wall_id, double nxc,
                      double nyc, double nzc) {
   nx.push_back(nxc);

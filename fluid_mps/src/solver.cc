@@ -150,7 +150,7 @@ void Solver::build_wall_views() {
   // own. Splitting once per level instead of per pair lets a fine particle search only within
   // its own radius k l_i around sub-cell points, and evaluates each sub-cell once.
   const std::size_t nl = spacing_.size();
-  wpts_ = GhostCells{};
+  wpts_.clear();  // keeps the storage: no reallocation and page faults on every list build
   wparent_.clear();
   wfx_.clear(), wfy_.clear(), wfz_.clear(), wvf_.clear(), moving_pts_.clear();
   // Cells of hexahedral bodies (prescribed or coupled motion) move between list builds: their

@@ -23,10 +23,10 @@ KilledRun kill_mid_run(const std::string& name, const std::string& victim) {
   k.dir = scene_dir(name);
   k.fsi = fsi_run(source("cases/flap/flap.toml"), k.dir,
                   {"coarsen=2", "end_time=100", "coupling.peer_timeout=3"});
-  // Running: the structure has written a few exchanges.
+  // Running: the structure has written a few exchanges (50 rows after the header).
   const double t0 = now_s();
-  while (now_s() - t0 < 60 && lines(k.dir + "/structure/timeseries.csv").size() < 50) sleep_s(0.05);
-  EXPECT_GE(lines(k.dir + "/structure/timeseries.csv").size(), 50u) << slurp(k.fsi.log);
+  while (now_s() - t0 < 60 && lines(k.dir + "/structure/timeseries.csv").size() < 51) sleep_s(0.05);
+  EXPECT_GE(lines(k.dir + "/structure/timeseries.csv").size(), 51u) << slurp(k.fsi.log);
   const pid_t pid = child_named(k.fsi.pid, victim);
   EXPECT_GT(pid, 0) << "no child " << victim;
   if (pid > 0) kill(pid, SIGKILL);

@@ -33,6 +33,8 @@ struct GhostCells {
   std::size_t size() const { return x.size(); }
   void add(double cx, double cy, double cz, double vol, std::int32_t wall_id, double nxc = 0.0,
            double nyc = 0.0, double nzc = 0.0);
+  /// Removes every cell but keeps the storage (the solver refills its wall views often).
+  void clear();
   /// Appends all cells of `o` with their wall ids shifted by `wall_offset`.
   void append(const GhostCells& o, std::int32_t wall_offset = 0);
 };
