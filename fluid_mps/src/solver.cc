@@ -158,11 +158,13 @@ void Solver::build_wall_views() {
   std::size_t first_moving = cells_.size();
   for (const auto& b : bodies_) first_moving = std::min(first_moving, b.first);
   const auto add_point = [&](std::size_t c, double fx, double fy, double fz, double vf) {
-    if (c >= first_moving) moving_pts_.push_back(static_cast<std::int32_t>(wpts_.size()));
+    if (c >= first_moving) {  // only moving points need their fractions kept
+      moving_pts_.push_back(static_cast<std::int32_t>(wpts_.size()));
+      wfx_.push_back(fx), wfy_.push_back(fy), wfz_.push_back(fz), wvf_.push_back(vf);
+    }
     wpts_.add(cells_.x[c] + fx * cells_.l[c], cells_.y[c] + fy * cells_.l[c],
               cells_.z[c] + fz * cells_.l[c], cells_.volume[c] * vf, cells_.wall[c]);
     wparent_.push_back(static_cast<std::int32_t>(c));
-    wfx_.push_back(fx), wfy_.push_back(fy), wfz_.push_back(fz), wvf_.push_back(vf);
   };
   view_begin_.assign(nl + 1, 0);
   view_grids_.resize(nl);
@@ -192,12 +194,12 @@ void Solver::build_wall_views() {
 }
 
 void Solver::refresh_moving_points() {
-  for (const std::int32_t pt : moving_pts_) {
-    const std::int32_t c = wparent_[pt];
-    wpts_.x[pt] = cells_.x[c] + wfx_[pt] * cells_.l[c];
-    wpts_.y[pt] = cells_.y[c] + wfy_[pt] * cells_.l[c];
-    wpts_.z[pt] = cells_.z[c] + wfz_[pt] * cells_.l[c];
-    wpts_.volume[pt] = cells_.volume[c] * wvf_[pt];
+  for (std::size_t k = 0; k < moving_pts_.size(); ++k) {
+    const std::int32_t pt = moving_pts_[k], c = wparent_[pt];
+    wpts_.x[pt] = cells_.x[c] + wfx_[k] * cells_.l[c];
+    wpts_.y[pt] = cells_.y[c] + wfy_[k] * cells_.l[c];
+    wpts_.z[pt] = cells_.z[c] + wfz_[k] * cells_.l[c];
+    wpts_.volume[pt] = cells_.volume[c] * wvf_[k];
   }
 }
 

@@ -165,7 +165,7 @@ class Solver {
   // Wall views: per level, the ghost cells as integration points (split where l_c > l_i).
   GhostCells wpts_;
   std::vector<std::int32_t> wparent_;          // cell of each point
-  std::vector<double> wfx_, wfy_, wfz_, wvf_;  // each point's offset / l_c and volume / V_c
+  std::vector<double> wfx_, wfy_, wfz_, wvf_;  // per moving point: offset / l_c, volume / V_c
   std::vector<std::int32_t> moving_pts_;       // points of moving (body) cells
   std::vector<std::size_t> view_begin_;
   std::vector<LevelGrids> view_grids_;
