@@ -9,11 +9,14 @@
 // BM_CheckThenCopy / BM_CopyChecked: the per-array work of a message, the former two passes (NaN
 // search, then copy) against the one-pass copy that checks on the way (wire::copy_doubles_checked).
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -41,12 +44,31 @@ class Laps {
     laps_.push_back(
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0_).count());
   }
+  struct Summary {
+    double min = 0, p10 = 0, p50 = 0, p90 = 0, p99 = 0, mean = 0;
+  };
+  Summary summary() {
+    Summary s;
+    if (laps_.empty()) return s;
+    std::sort(laps_.begin(), laps_.end());
+    const std::size_t n = laps_.size();
+    s.min = laps_.front();
+    s.p10 = laps_[n / 10];
+    s.p50 = laps_[n / 2];
+    s.p90 = laps_[n * 9 / 10];
+    s.p99 = laps_[n * 99 / 100];
+    for (double l : laps_) s.mean += l / static_cast<double>(n);
+    return s;
+  }
   void report(benchmark::State& state) {
     if (laps_.empty()) return;
-    std::sort(laps_.begin(), laps_.end());
-    state.counters["min_us"] = laps_.front();
-    state.counters["p10_us"] = laps_[laps_.size() / 10];
-    state.counters["p50_us"] = laps_[laps_.size() / 2];
+    const Summary s = summary();
+    state.counters["min_us"] = s.min;
+    state.counters["p10_us"] = s.p10;
+    state.counters["p50_us"] = s.p50;
+    state.counters["p90_us"] = s.p90;
+    state.counters["p99_us"] = s.p99;
+    state.counters["mean_us"] = s.mean;
   }
 
  private:
@@ -54,79 +76,160 @@ class Laps {
   std::vector<double> laps_;
 };
 
-void round_trip(benchmark::State& state, bool tcp) {
-  static int counter = 0;  // a fresh endpoint for each run of this function
-  const auto n = static_cast<std::uint32_t>(state.range(0));
-  fsi::coupling::Settings s;
-  s.endpoint = endpoint(tcp, counter++);
-  s.end_time = 1.0;
-  s.connect_timeout = 10;
-  fsi::coupling::InterfaceLayout layout;
-  layout.node_count = n;
-  for (std::uint32_t c = 0; c + 8 <= n; c += 8)
-    for (std::uint32_t j = 0; j < 8; ++j) layout.cells.push_back(c + j);
-
-  std::thread fluid([&] {
-    fsi::coupling::FluidEndpoint f(s, "bench_fluid", 0.0);
-    f.handshake();
-    std::vector<double> x, v, forces(3 * std::size_t(n), 0.5);
-    while (f.receive_state(x, v)) f.send_forces(1e-6, forces, 1);
-  });
-  {
-    fsi::coupling::StructureEndpoint st(s, "bench_structure", 0.0);
-    st.handshake(layout);
-    std::vector<double> x(3 * std::size_t(n), 1.0), v(3 * std::size_t(n), 0.1), f;
-    double dt = 0;
-    Laps laps;
-    for (auto _ : state) {
-      laps.start();
-      st.send_state(x, v);
-      st.receive_forces(f, dt);
-      laps.stop();
-    }
-    st.goodbye();
-    laps.report(state);
+// Process CPU time (every thread: solver threads, ZeroMQ I/O threads, watchdogs) and context
+// switches, so that the counters can say what one exchange costs the machine, not only its thread.
+struct Usage {
+  double cpu_s = 0;
+  long switches = 0;
+  static Usage now() {
+    rusage r{};
+    getrusage(RUSAGE_SELF, &r);
+    Usage u;
+    u.cpu_s = static_cast<double>(r.ru_utime.tv_sec + r.ru_stime.tv_sec) +
+              1e-6 * static_cast<double>(r.ru_utime.tv_usec + r.ru_stime.tv_usec);
+    u.switches = r.ru_nvcsw + r.ru_nivcsw;
+    return u;
   }
-  fluid.join();
+};
+void report_usage(benchmark::State& state, const Usage& before) {
+  const Usage after = Usage::now();
+  const double n = static_cast<double>(std::max<benchmark::IterationCount>(1, state.iterations()));
+  state.counters["cpu_us"] = 1e6 * (after.cpu_s - before.cpu_s) / n;
+  state.counters["switches"] = static_cast<double>(after.switches - before.switches) / n;
+}
+
+// Our exchange: a StructureEndpoint here, a FluidEndpoint in a thread that answers at once.
+class OursPair {
+ public:
+  OursPair(std::uint32_t n, const std::string& ep) : n_(n) {
+    s_.endpoint = ep;
+    s_.end_time = 1.0;
+    s_.connect_timeout = 10;
+    fsi::coupling::InterfaceLayout layout;
+    layout.node_count = n;
+    for (std::uint32_t c = 0; c + 8 <= n; c += 8)
+      for (std::uint32_t j = 0; j < 8; ++j) layout.cells.push_back(c + j);
+    fluid_ = std::thread([this] {
+      fsi::coupling::FluidEndpoint f(s_, "bench_fluid", 0.0);
+      f.handshake();
+      std::vector<double> x, v, forces(3 * std::size_t(n_), 0.5);
+      while (f.receive_state(x, v)) f.send_forces(1e-6, forces, 1);
+    });
+    st_ = std::make_unique<fsi::coupling::StructureEndpoint>(s_, "bench_structure", 0.0);
+    st_->handshake(layout);
+    x_.assign(3 * std::size_t(n), 1.0);
+    v_.assign(3 * std::size_t(n), 0.1);
+  }
+  ~OursPair() {
+    st_->goodbye();
+    st_.reset();
+    fluid_.join();
+  }
+  void exchange() {
+    st_->send_state(x_, v_);
+    st_->receive_forces(f_, dt_);
+  }
+
+ private:
+  std::uint32_t n_;
+  fsi::coupling::Settings s_;
+  std::thread fluid_;
+  std::unique_ptr<fsi::coupling::StructureEndpoint> st_;
+  std::vector<double> x_, v_, f_;
+  double dt_ = 0;
+};
+
+// The floor: the same two messages (state out, forces back, the same byte counts) between two
+// bare ZeroMQ PAIR sockets, no protocol, no checks, no copies into solver arrays.
+class RawPair {
+ public:
+  RawPair(std::size_t n, const std::string& ep) : st_(56 + 48 * n) {
+    peer_ = std::thread([this, n, ep] {
+      zmq::socket_t s(c2_, zmq::socket_type::pair);
+      s.bind(ep);
+      std::vector<unsigned char> forces(56 + 24 * n);
+      for (;;) {
+        zmq::message_t m;
+        (void)s.recv(m);
+        if (m.size() == 1) break;
+        s.send(zmq::buffer(forces), zmq::send_flags::none);
+      }
+    });
+    s_.connect(ep);
+  }
+  ~RawPair() {
+    s_.send(zmq::buffer("x", 1), zmq::send_flags::none);
+    peer_.join();
+  }
+  void exchange() {
+    s_.send(zmq::buffer(st_), zmq::send_flags::none);
+    zmq::message_t m;
+    (void)s_.recv(m);
+  }
+
+ private:
+  zmq::context_t c1_{1}, c2_{1};
+  zmq::socket_t s_{c1_, zmq::socket_type::pair};
+  std::vector<unsigned char> st_;
+  std::thread peer_;
+};
+
+int next_endpoint_id() {
+  static int id = 0;  // a fresh endpoint for each pair
+  return id++;
+}
+
+template <class Pair>
+void round_trip(benchmark::State& state, bool tcp) {
+  const auto n = static_cast<std::uint32_t>(state.range(0));
+  Pair pair(n, endpoint(tcp, next_endpoint_id()));
+  Laps laps;
+  const Usage before = Usage::now();
+  for (auto _ : state) {
+    laps.start();
+    pair.exchange();
+    laps.stop();
+  }
+  report_usage(state, before);
+  laps.report(state);
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) *
                           static_cast<std::int64_t>(72 * std::size_t(n)));
   state.counters["nodes"] = n;
 }
 
-// The floor: the same two messages (state out, forces back) between two bare ZeroMQ PAIR
-// sockets, no protocol, no checks, no copies into solver arrays.
-void raw_round_trip(benchmark::State& state, bool tcp) {
-  static int counter = 5;
-  const std::size_t n = static_cast<std::size_t>(state.range(0));
-  const std::string ep = endpoint(tcp, counter++);
-  zmq::context_t c1(1), c2(1);
-  std::thread peer([&] {
-    zmq::socket_t s(c2, zmq::socket_type::pair);
-    s.bind(ep);
-    std::vector<unsigned char> forces(56 + 24 * n);
-    for (;;) {
-      zmq::message_t m;
-      (void)s.recv(m);
-      if (m.size() == 1) break;
-      s.send(zmq::buffer(forces), zmq::send_flags::none);
-    }
-  });
-  zmq::socket_t s(c1, zmq::socket_type::pair);
-  s.connect(ep);
-  std::vector<unsigned char> st(56 + 48 * n);
-  Laps laps;
+// Ours and raw ZeroMQ alternately, exchange by exchange (the order swapped every iteration), so
+// that both see the same load of a shared machine: ratio_p50 / ratio_p10 compare them fairly
+// even when the absolute numbers move with other people's jobs. Time: one exchange of each.
+void paired(benchmark::State& state, bool tcp) {
+  const auto n = static_cast<std::uint32_t>(state.range(0));
+  OursPair ours(n, endpoint(tcp, next_endpoint_id()));
+  RawPair raw(n, endpoint(tcp, next_endpoint_id()));
+  Laps ours_laps, raw_laps;
+  bool ours_first = true;
   for (auto _ : state) {
-    laps.start();
-    s.send(zmq::buffer(st), zmq::send_flags::none);
-    zmq::message_t m;
-    (void)s.recv(m);
-    laps.stop();
+    for (int k = 0; k < 2; ++k) {
+      if ((k == 0) == ours_first) {
+        ours_laps.start();
+        ours.exchange();
+        ours_laps.stop();
+      } else {
+        raw_laps.start();
+        raw.exchange();
+        raw_laps.stop();
+      }
+    }
+    ours_first = !ours_first;
   }
-  laps.report(state);
-  s.send(zmq::buffer("x", 1), zmq::send_flags::none);
-  peer.join();
-  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) *
-                          static_cast<std::int64_t>(72 * n));
+  const Laps::Summary o = ours_laps.summary(), r = raw_laps.summary();
+  state.counters["ours_min_us"] = o.min;
+  state.counters["ours_p10_us"] = o.p10;
+  state.counters["ours_p50_us"] = o.p50;
+  state.counters["raw_min_us"] = r.min;
+  state.counters["raw_p10_us"] = r.p10;
+  state.counters["raw_p50_us"] = r.p50;
+  state.counters["ratio_p10"] = o.p10 / r.p10;
+  state.counters["ratio_p50"] = o.p50 / r.p50;
+  state.counters["nodes"] = n;
 }
 
 // The per-array work of one message, for 3N doubles (N = range(0)): the former path (an
@@ -151,17 +254,44 @@ void BM_CopyChecked(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * 8 * n3));
 }
 
-void BM_RoundTripTcp(benchmark::State& state) { round_trip(state, true); }
-void BM_RoundTripIpc(benchmark::State& state) { round_trip(state, false); }
-void BM_RawZmqTcp(benchmark::State& state) { raw_round_trip(state, true); }
-void BM_RawZmqIpc(benchmark::State& state) { raw_round_trip(state, false); }
+void BM_RoundTripTcp(benchmark::State& state) { round_trip<OursPair>(state, true); }
+void BM_RoundTripIpc(benchmark::State& state) { round_trip<OursPair>(state, false); }
+void BM_RawZmqTcp(benchmark::State& state) { round_trip<RawPair>(state, true); }
+void BM_RawZmqIpc(benchmark::State& state) { round_trip<RawPair>(state, false); }
+void BM_PairedTcp(benchmark::State& state) { paired(state, true); }
+void BM_PairedIpc(benchmark::State& state) { paired(state, false); }
 
 }  // namespace
 
-BENCHMARK(BM_RoundTripTcp)->Arg(3200)->Arg(30000)->UseRealTime()->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_RoundTripIpc)->Arg(3200)->Arg(30000)->UseRealTime()->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_RawZmqTcp)->Arg(3200)->Arg(30000)->UseRealTime()->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_RawZmqIpc)->Arg(3200)->Arg(30000)->UseRealTime()->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_CheckThenCopy)->Arg(3200)->Arg(30000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_CopyChecked)->Arg(3200)->Arg(30000)->Unit(benchmark::kMicrosecond);
-BENCHMARK_MAIN();
+// `--iterations=N` (ours, not Google Benchmark's): run every benchmark exactly N iterations, so
+// that `perf stat` / `strace -c` totals divide into per-exchange counts.
+int main(int argc, char** argv) {
+  long iterations = 0;
+  std::vector<char*> args;
+  for (int i = 0; i < argc; ++i) {
+    if (std::strncmp(argv[i], "--iterations=", 13) == 0)
+      iterations = std::strtol(argv[i] + 13, nullptr, 10);
+    else
+      args.push_back(argv[i]);
+  }
+  auto add = [&](const char* name, void (*fn)(benchmark::State&), bool exchange) {
+    auto* b = benchmark::RegisterBenchmark(name, fn)->Arg(3200)->Arg(30000);
+    b->Unit(benchmark::kMicrosecond);
+    if (exchange) b->UseRealTime();
+    if (iterations > 0) b->Iterations(iterations);
+  };
+  add("BM_RoundTripTcp", BM_RoundTripTcp, true);
+  add("BM_RoundTripIpc", BM_RoundTripIpc, true);
+  add("BM_RawZmqTcp", BM_RawZmqTcp, true);
+  add("BM_RawZmqIpc", BM_RawZmqIpc, true);
+  add("BM_PairedTcp", BM_PairedTcp, true);
+  add("BM_PairedIpc", BM_PairedIpc, true);
+  add("BM_CheckThenCopy", BM_CheckThenCopy, false);
+  add("BM_CopyChecked", BM_CopyChecked, false);
+  int n = static_cast<int>(args.size());
+  benchmark::Initialize(&n, args.data());
+  if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -361,6 +361,66 @@ TEST(ChannelLiveness, ABlockedReceiveKeepsSendingHeartbeats) {
   EXPECT_GT(stats.wait_s, 3 * s.peer_timeout * 0.9);  // it did wait that long
 }
 
+// The watchdog thread is for a solver that is away (computing): while the solver thread exchanges
+// back to back, it must stay off the socket and its mutex (taking it as receive() returns delayed
+// that exchange and cost futex wake-ups, once per tick), yet step in as soon as the solver
+// computes for longer than a tick, with heartbeats that keep the waiting peer from calling it
+// silent.
+TEST(ChannelLiveness, TheWatchdogStaysOffASocketInUseAndStepsInWhenTheSolverIsAway) {
+  Settings s = settings("watchdog");
+  s.heartbeat_interval = 0.04;  // watchdog tick: 10 ms
+  s.peer_timeout = 0.5;
+  const double tick = 0.01, busy = 0.6, away = 1.0;  // away: twice the peer's patience
+  const InterfaceLayout l = layout(50);
+  const std::size_t n3 = 3 * std::size_t(l.node_count);
+  Outcome fo;
+  ChannelStats fluid_stats;
+  std::thread fluid([&] {
+    record(fo, [&] {
+      FluidEndpoint f(s, "test_fluid", 0.0);
+      f.handshake();
+      std::vector<double> x, v, forces(n3, 1.0);
+      while (f.receive_state(x, v)) f.send_forces(1e-3, forces, 1);
+      f.goodbye();
+      fluid_stats = f.stats();
+    });
+  });
+  Outcome so;
+  ChannelStats fast, after;
+  int exchanges = 0;
+  double busy_s = 0;
+  record(so, [&] {
+    StructureEndpoint st(s, "test_structure", 0.0);
+    st.handshake(l);
+    std::vector<double> x(n3, 0.5), v(n3, 0.0), f;
+    double dt;
+    const double t0 = now_s();
+    while (now_s() - t0 < busy) {  // back to back: the solver thread is always at the socket
+      st.send_state(x, v);
+      ASSERT_TRUE(st.receive_forces(f, dt));
+      ++exchanges;
+    }
+    busy_s = now_s() - t0;
+    fast = st.stats();
+    std::this_thread::sleep_for(std::chrono::duration<double>(away));  // computing
+    st.send_state(x, v);
+    ASSERT_TRUE(st.receive_forces(f, dt));
+    after = st.stats();
+    st.goodbye();
+  });
+  fluid.join();
+  ASSERT_FALSE(so.threw) << so.what;  // the fluid waited `away` > its peer_timeout: heartbeats
+  ASSERT_FALSE(fo.threw) << fo.what;
+  const double ticks = busy_s / tick;
+  EXPECT_GT(exchanges, 20);
+  // Pumping once per tick, as before, gives about `ticks`; a hiccup of the machine a few.
+  EXPECT_LT(static_cast<double>(fast.watchdog_runs), ticks / 4)
+      << fast.watchdog_runs << " watchdog runs during " << exchanges << " exchanges";
+  EXPECT_GT(after.watchdog_runs - fast.watchdog_runs, 5u) << "the watchdog idled while away";
+  // The fluid sat in receive_state throughout (also while the structure was away).
+  EXPECT_LT(static_cast<double>(fluid_stats.watchdog_runs), (busy_s + away) / tick / 4);
+}
+
 // A fluid that handshakes, takes the state and then says nothing, not even heartbeats: the
 // structure, blocked in receive_forces, reports it silent within peer_timeout (plus a tick).
 TEST(ChannelLiveness, ASilentPeerIsReportedWithinItsTimeout) {

@@ -1,5 +1,6 @@
 #include "fsi/coupling/channel.hpp"
 
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cinttypes>
@@ -45,8 +46,14 @@ struct Channel::Impl {
   zmq::socket_t net;
   zmq::socket_t monitor;  // ZeroMQ's connection events of `net`
   std::thread watchdog;
+  std::mutex sleep_mutex;  // the watchdog's sleep; `stop` is guarded by it
   std::condition_variable wake;
   bool stop = false;
+  // Whether the solver thread is at the socket: inside send/receive, or back from one less than a
+  // watchdog tick ago (steady-clock seconds). Read by the watchdog without the mutex, so that
+  // it stays off a socket the solver thread is using (see watch()).
+  std::atomic<bool> solver_inside{false};
+  std::atomic<double> solver_left{0.0};
 
   // Everything below is guarded by `mutex`, held by whichever thread uses the socket.
   std::mutex mutex;
@@ -59,6 +66,7 @@ struct Channel::Impl {
   std::uint64_t seq_out = 0, seq_in = 0;
   ChannelStats stats;
   std::ofstream trace;
+  double tick_s = 0.05;
   long tick_ms = 50;       // the watchdog's period
   long wait_tick_ms = 20;  // the longest blocking recv in receive() between two housekeepings
   int rcvtimeo_ms = -1;    // ZMQ_RCVTIMEO now set on `net` (-1: ZeroMQ's default, blocking)
@@ -86,7 +94,9 @@ Channel::Channel(ChannelOptions options) : impl_(std::make_unique<Impl>()) {
   m.opt = std::move(options);
   m.tick_ms = std::max(1L, std::min(100L, static_cast<long>(m.opt.heartbeat_interval * 250)));
   m.wait_tick_ms = std::min(m.tick_ms, 20L);
+  m.tick_s = 1e-3 * static_cast<double>(m.tick_ms);
   m.last_recv = m.last_sent = m.start;
+  m.solver_left = m.start;
   m.net = zmq::socket_t(m.ctx, zmq::socket_type::pair);
   // Unsent messages (our goodbye) get a second to leave when we close; then we exit regardless.
   m.net.set(zmq::sockopt::linger, 1000);
@@ -121,7 +131,7 @@ Channel::Channel(ChannelOptions options) : impl_(std::make_unique<Impl>()) {
 
 Channel::~Channel() {
   {
-    std::lock_guard<std::mutex> lock(impl_->mutex);
+    std::lock_guard<std::mutex> lock(impl_->sleep_mutex);
     impl_->stop = true;
   }
   impl_->wake.notify_all();
@@ -132,19 +142,45 @@ Channel::~Channel() {
 }
 
 // The watchdog: while the solver thread is away (computing), keep the connection's side of the
-// protocol going. While the solver waits in receive(), it holds the mutex and does this itself.
+// protocol going. While the solver thread is at the socket it needs no help: receive() does the
+// housekeeping of a wait itself, each message it sends or gets keeps the peer informed. The
+// watchdog then leaves the mutex alone: taking it (a ZeroMQ read of the monitor and the socket,
+// a dozen system calls) right as the solver comes back from receive() made one exchange per tick
+// wait for it and cost futex wake-ups on the hot path.
 void Channel::Impl::watch() {
-  std::unique_lock<std::mutex> lock(mutex);
+  std::unique_lock<std::mutex> sleep(sleep_mutex);
   while (!stop) {
-    wake.wait_for(lock, std::chrono::milliseconds(tick_ms));
+    wake.wait_for(sleep, std::chrono::milliseconds(tick_ms));
     if (stop) break;
+    if (solver_inside.load(std::memory_order_acquire)) continue;
+    const double t = now_s();
+    if (t - solver_left.load(std::memory_order_acquire) < tick_s) continue;
+    std::lock_guard<std::mutex> lock(mutex);
+    ++stats.watchdog_runs;
     try {
-      pump(now_s());
+      pump(t);
     } catch (const std::exception& e) {
       fail(std::string("ZeroMQ: ") + e.what());
     }
   }
 }
+
+// Marks the solver thread at the socket for the watchdog, for the scope of one send or receive.
+class Channel::SolverAtSocket {
+ public:
+  explicit SolverAtSocket(Impl& m) : m_(m) {
+    m_.solver_inside.store(true, std::memory_order_release);
+  }
+  ~SolverAtSocket() {
+    m_.solver_left.store(now_s(), std::memory_order_release);
+    m_.solver_inside.store(false, std::memory_order_release);
+  }
+  SolverAtSocket(const SolverAtSocket&) = delete;
+  SolverAtSocket& operator=(const SolverAtSocket&) = delete;
+
+ private:
+  Impl& m_;
+};
 
 // Sends with the sequence number stamped in; `wait`: block up to the send timeout (data), else
 // give up at once (heartbeats on a socket that has no peer yet).
@@ -294,6 +330,7 @@ void Channel::send(std::size_t bytes, const std::function<void(unsigned char*)>&
 
 bool Channel::send_checked(std::size_t bytes, const std::function<bool(unsigned char*)>& encode) {
   Impl& m = *impl_;
+  const SolverAtSocket at(m);
   std::lock_guard<std::mutex> lock(m.mutex);
   if (!m.fault.empty()) throw RunError(m.fault);
   zmq::message_t msg(bytes);
@@ -338,6 +375,7 @@ bool Channel::send_checked(std::size_t bytes, const std::function<bool(unsigned 
 // so a closed connection or a silent peer is still found within that tick of its happening.
 Received Channel::receive(double timeout_s, const std::string& what) {
   Impl& m = *impl_;
+  const SolverAtSocket at(m);
   std::lock_guard<std::mutex> lock(m.mutex);
   const double t0 = now_s();
   auto stop = [&](const std::string& why) {

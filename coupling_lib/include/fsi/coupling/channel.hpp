@@ -8,7 +8,8 @@
 // when nothing came for a tick (20 ms at most). While the solver computes between two calls, a
 // watchdog thread takes the mutex every few milliseconds to send heartbeats, read what arrived
 // (kept for the next receive()) and check the peer's silence: a solver that computes for minutes
-// between two exchanges still looks alive to its peer.
+// between two exchanges still looks alive to its peer. While the solver thread is at the socket
+// (in a call, or back within a tick) the watchdog stays off it and off the mutex.
 #pragma once
 
 #include <cstdint>
@@ -46,6 +47,9 @@ struct ChannelStats {
   std::uint64_t messages_sent = 0, messages_received = 0;
   std::uint64_t bytes_sent = 0, bytes_received = 0;
   double wait_s = 0.0;  // solver-thread time spent blocked in receive()
+  // Times the watchdog thread did the housekeeping (heartbeat, reads, the peer's silence): only
+  // while the solver thread was away from the socket for more than a tick (computing).
+  std::uint64_t watchdog_runs = 0;
 };
 
 class Channel {
@@ -80,6 +84,7 @@ class Channel {
 
  private:
   struct Impl;
+  class SolverAtSocket;
   std::unique_ptr<Impl> impl_;
 };
 
