@@ -2,12 +2,18 @@
 // the fluid answers with nodal forces (StructureEndpoint::send_state + receive_forces against a
 // FluidEndpoint in another thread that answers at once), over tcp:// (127.0.0.1) and ipc://.
 // This is the coupling's own cost per exchange: fluid work is zero here. Issue 5's target is
-// under 200 us for 3,200 interface nodes. BM_RawZmq* measure the same traffic between bare ZeroMQ
-// sockets in the same run: the difference is what the protocol layer costs. Compare the two within
-// one run (the ratio is what carries over between machines); on a loaded machine the counters
-// min_us and p10_us (the fast end of the per-exchange times) say more than the mean.
+// under 200 us for 3,200 interface nodes. BM_RawZmq* measure the same traffic (one frame each way,
+// the same byte counts) between bare ZeroMQ sockets: the difference is what the protocol layer
+// costs. BM_Paired* run ours and raw alternately, exchange by exchange, so that both see the same
+// load: on a shared machine their ratio_* counters are the comparison to trust (two separate
+// benchmarks run seconds apart can differ by 50% from other people's jobs alone). min/p10 are the
+// fast end of the per-exchange times, p50 the median, slow the share above twice the median.
+// cpu_us / switches: process CPU time (every thread) and context switches per exchange.
 // BM_CheckThenCopy / BM_CopyChecked: the per-array work of a message, the former two passes (NaN
 // search, then copy) against the one-pass copy that checks on the way (wire::copy_doubles_checked).
+//
+// Per-exchange system calls: `perf stat -e 'syscalls:sys_enter_*' bench_coupling
+// --benchmark_filter=BM_RoundTripTcp/3200 --iterations=20000` and divide by 20000.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -45,7 +51,7 @@ class Laps {
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0_).count());
   }
   struct Summary {
-    double min = 0, p10 = 0, p50 = 0, p90 = 0, p99 = 0, mean = 0;
+    double min = 0, p10 = 0, p50 = 0, p90 = 0, p99 = 0, mean = 0, slow = 0;
   };
   Summary summary() {
     Summary s;
@@ -58,6 +64,11 @@ class Laps {
     s.p90 = laps_[n * 9 / 10];
     s.p99 = laps_[n * 99 / 100];
     for (double l : laps_) s.mean += l / static_cast<double>(n);
+    // The share of exchanges slower than twice the median: hiccups (the machine's other jobs
+    // taking the core, or something of ours such as a housekeeping pass in the way).
+    s.slow =
+        static_cast<double>(laps_.end() - std::upper_bound(laps_.begin(), laps_.end(), 2 * s.p50)) /
+        static_cast<double>(n);
     return s;
   }
   void report(benchmark::State& state) {
@@ -69,6 +80,7 @@ class Laps {
     state.counters["p90_us"] = s.p90;
     state.counters["p99_us"] = s.p99;
     state.counters["mean_us"] = s.mean;
+    state.counters["slow"] = s.slow;
   }
 
  private:
@@ -227,6 +239,13 @@ void paired(benchmark::State& state, bool tcp) {
   state.counters["raw_min_us"] = r.min;
   state.counters["raw_p10_us"] = r.p10;
   state.counters["raw_p50_us"] = r.p50;
+  state.counters["ours_p90_us"] = o.p90;
+  state.counters["raw_p90_us"] = r.p90;
+  state.counters["ours_mean_us"] = o.mean;
+  state.counters["raw_mean_us"] = r.mean;
+  state.counters["ratio_min"] = o.min / r.min;
+  state.counters["ours_slow"] = o.slow;
+  state.counters["raw_slow"] = r.slow;
   state.counters["ratio_p10"] = o.p10 / r.p10;
   state.counters["ratio_p50"] = o.p50 / r.p50;
   state.counters["nodes"] = n;
