@@ -293,20 +293,24 @@ int main(int argc, char** argv) {
     else
       args.push_back(argv[i]);
   }
-  auto add = [&](const char* name, void (*fn)(benchmark::State&), bool exchange) {
-    auto* b = benchmark::RegisterBenchmark(name, fn)->Arg(3200)->Arg(30000);
+  // 8 nodes (one hexahedron): the fixed cost of an exchange, thread hops and system calls with
+  // next to no bytes; only for the paired runs, where it is compared with bare ZeroMQ.
+  auto add = [&](const char* name, void (*fn)(benchmark::State&), bool exchange, bool small) {
+    auto* b = benchmark::RegisterBenchmark(name, fn);
+    if (small || iterations > 0) b->Arg(8);
+    b->Arg(3200)->Arg(30000);
     b->Unit(benchmark::kMicrosecond);
     if (exchange) b->UseRealTime();
     if (iterations > 0) b->Iterations(iterations);
   };
-  add("BM_RoundTripTcp", BM_RoundTripTcp, true);
-  add("BM_RoundTripIpc", BM_RoundTripIpc, true);
-  add("BM_RawZmqTcp", BM_RawZmqTcp, true);
-  add("BM_RawZmqIpc", BM_RawZmqIpc, true);
-  add("BM_PairedTcp", BM_PairedTcp, true);
-  add("BM_PairedIpc", BM_PairedIpc, true);
-  add("BM_CheckThenCopy", BM_CheckThenCopy, false);
-  add("BM_CopyChecked", BM_CopyChecked, false);
+  add("BM_RoundTripTcp", BM_RoundTripTcp, true, false);
+  add("BM_RoundTripIpc", BM_RoundTripIpc, true, false);
+  add("BM_RawZmqTcp", BM_RawZmqTcp, true, false);
+  add("BM_RawZmqIpc", BM_RawZmqIpc, true, false);
+  add("BM_PairedTcp", BM_PairedTcp, true, true);
+  add("BM_PairedIpc", BM_PairedIpc, true, true);
+  add("BM_CheckThenCopy", BM_CheckThenCopy, false, false);
+  add("BM_CopyChecked", BM_CopyChecked, false, false);
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
   if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 1;

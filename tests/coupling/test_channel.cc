@@ -421,6 +421,52 @@ TEST(ChannelLiveness, TheWatchdogStaysOffASocketInUseAndStepsInWhenTheSolverIsAw
   EXPECT_LT(static_cast<double>(fluid_stats.watchdog_runs), (busy_s + away) / tick / 4);
 }
 
+// A fluid whose solver loop is stuck after taking the state while its watchdog keeps sending
+// heartbeats: the structure gives up after step_timeout, naming what it waited for (the text is
+// made only then, not on every receive).
+TEST(ChannelLiveness, AStuckPeerIsReportedAfterTheStepTimeoutNamingTheStep) {
+  Settings s = settings("stuck");
+  s.heartbeat_interval = 0.05;
+  s.peer_timeout = 2.0;  // the heartbeats keep it alive: the step timeout must be what fires
+  s.step_timeout = 0.5;
+  const InterfaceLayout l = layout(2);
+  const std::size_t n3 = 3 * std::size_t(l.node_count);
+  std::thread fluid([&] {
+    try {
+      FluidEndpoint f(s, "test_fluid", 0.0);
+      f.handshake();
+      std::vector<double> x, v, forces(n3, 1.0);
+      f.receive_state(x, v);
+      f.send_forces(1e-3, forces, 1);
+      f.receive_state(x, v);
+      std::this_thread::sleep_for(std::chrono::duration<double>(3 * s.step_timeout));
+      f.receive_state(x, v);  // the structure's error
+    } catch (const std::exception&) {
+    }
+  });
+  Outcome so;
+  double t0 = 0;
+  record(so, [&] {
+    StructureEndpoint st(s, "test_structure", 0.0);
+    st.handshake(l);
+    std::vector<double> x(n3, 0.5), v(n3, 0.0), f;
+    double dt;
+    st.send_state(x, v);
+    ASSERT_TRUE(st.receive_forces(f, dt));
+    st.send_state(x, v);
+    t0 = now_s();
+    st.receive_forces(f, dt);
+  });
+  fluid.join();
+  EXPECT_TRUE(so.threw);
+  EXPECT_TRUE(contains(so.what,
+                       "timed out after 0.5 s waiting for the forces of step 1 "
+                       "(coupling.step_timeout) from fluid"))
+      << so.what;
+  EXPECT_GT(so.at - t0, 0.9 * s.step_timeout);
+  EXPECT_LT(so.at - t0, s.peer_timeout);
+}
+
 // A fluid that handshakes, takes the state and then says nothing, not even heartbeats: the
 // structure, blocked in receive_forces, reports it silent within peer_timeout (plus a tick).
 TEST(ChannelLiveness, ASilentPeerIsReportedWithinItsTimeout) {

@@ -172,14 +172,18 @@ class Channel::SolverAtSocket {
     m_.solver_inside.store(true, std::memory_order_release);
   }
   ~SolverAtSocket() {
-    m_.solver_left.store(now_s(), std::memory_order_release);
+    m_.solver_left.store(left_ >= 0 ? left_ : now_s(), std::memory_order_release);
     m_.solver_inside.store(false, std::memory_order_release);
   }
   SolverAtSocket(const SolverAtSocket&) = delete;
   SolverAtSocket& operator=(const SolverAtSocket&) = delete;
+  /// The call read the clock on its way out already: the time it leaves (saves a clock read,
+  /// 70 ns on a virtual machine, of which an exchange used to make 16).
+  void leaving(double t) { left_ = t; }
 
  private:
   Impl& m_;
+  double left_ = -1;
 };
 
 // Sends with the sequence number stamped in; `wait`: block up to the send timeout (data), else
@@ -330,7 +334,7 @@ void Channel::send(std::size_t bytes, const std::function<void(unsigned char*)>&
 
 bool Channel::send_checked(std::size_t bytes, const std::function<bool(unsigned char*)>& encode) {
   Impl& m = *impl_;
-  const SolverAtSocket at(m);
+  SolverAtSocket at(m);
   std::lock_guard<std::mutex> lock(m.mutex);
   if (!m.fault.empty()) throw RunError(m.fault);
   zmq::message_t msg(bytes);
@@ -344,18 +348,21 @@ bool Channel::send_checked(std::size_t bytes, const std::function<bool(unsigned 
     // Not one blocking send: a PAIR socket whose peer has gone takes no message, and waiting the
     // whole peer_timeout would hide what the monitor already knows (PROTOCOL.md: a peer that
     // exits is reported within about 0.1 s, also while we are sending to it).
-    const double t0 = now_s();
+    double t0 = -1;  // when the first try found the pipe full (read only then)
     bool sent = false;
     zmq::pollitem_t mon[] = {{m.monitor.handle(), 0, ZMQ_POLLIN, 0}};
     while (!(sent = m.send_now(msg, false))) {
-      m.connection_events(now_s());
+      const double t = now_s();
+      if (t0 < 0) t0 = t;
+      m.connection_events(t);
       if (m.lost_at >= 0 && !m.peer_closed) {
         m.fail("connection to " + m.opt.peer + " closed without a goodbye: it exited or crashed");
         break;
       }
-      if (now_s() - t0 > m.opt.peer_timeout) break;
+      if (t - t0 > m.opt.peer_timeout) break;
       zmq::poll(mon, 1, std::chrono::milliseconds(2));
     }
+    if (sent) at.leaving(m.last_sent);
     if (!sent && m.fault.empty())
       m.fail("could not send a " + std::string(type_name(h.type)) + " message to " + m.opt.peer +
              " within coupling.peer_timeout = " + seconds(m.opt.peer_timeout) +
@@ -374,10 +381,15 @@ bool Channel::send_checked(std::size_t bytes, const std::function<bool(unsigned 
 // is the full housekeeping of a wait done (connection events, heartbeat due, the peer's silence),
 // so a closed connection or a silent peer is still found within that tick of its happening.
 Received Channel::receive(double timeout_s, const std::string& what) {
+  return receive(timeout_s, [&what] { return what; });
+}
+
+Received Channel::receive(double timeout_s, const std::function<std::string()>& what) {
   Impl& m = *impl_;
-  const SolverAtSocket at(m);
+  SolverAtSocket at(m);
   std::lock_guard<std::mutex> lock(m.mutex);
   const double t0 = now_s();
+  double t = t0;  // the latest clock reading: after each recv (the hot path reads it twice)
   auto stop = [&](const std::string& why) {
     m.stats.wait_s += now_s() - t0;
     throw RunError(why);
@@ -385,9 +397,9 @@ Received Channel::receive(double timeout_s, const std::string& what) {
   for (;;) {
     if (!m.inbox.empty()) break;
     if (!m.fault.empty()) stop(m.fault);
-    const double left = timeout_s - (now_s() - t0);
+    const double left = timeout_s - (t - t0);
     if (left <= 0)
-      stop("timed out after " + seconds(timeout_s) + " waiting for " + what + " from " +
+      stop("timed out after " + seconds(timeout_s) + " waiting for " + what() + " from " +
            m.opt.peer);
     try {
       // A lost connection: wake often until its grace (pump) has passed.
@@ -399,7 +411,7 @@ Received Channel::receive(double timeout_s, const std::string& what) {
       }
       auto msg = std::make_shared<zmq::message_t>();
       const zmq::recv_result_t r = m.net.recv(*msg, zmq::recv_flags::none);
-      const double t = now_s();
+      t = now_s();
       if (r) {
         m.incoming(std::move(msg), t);  // checks framing, version, sequence; queues data
         if (m.fault.empty()) m.keep_alive(t);
@@ -407,11 +419,12 @@ Received Channel::receive(double timeout_s, const std::string& what) {
         m.pump(t);  // nothing for a tick: the wait's full housekeeping
       }
     } catch (const zmq::error_t& e) {
-      if (e.num() == EINTR) stop(m.opt.self + ": interrupted while waiting for " + what);
+      if (e.num() == EINTR) stop(m.opt.self + ": interrupted while waiting for " + what());
       m.fail(std::string("ZeroMQ: ") + e.what());
     }
   }
-  m.stats.wait_s += now_s() - t0;
+  m.stats.wait_s += t - t0;
+  at.leaving(t);
   std::shared_ptr<zmq::message_t> msg = std::move(m.inbox.front());
   m.inbox.pop_front();
   Received r;

@@ -130,9 +130,9 @@ bool FluidEndpoint::receive_state(std::vector<double>& x, std::vector<double>& v
   if (state_received_)
     throw RunError("receive_state: the state of step " + std::to_string(step_) +
                    " was already received; send its forces first");
-  Received r =
-      channel_->receive(settings_.step_timeout,
-                        "the state of step " + std::to_string(step_) + " (coupling.step_timeout)");
+  Received r = channel_->receive(settings_.step_timeout, [this] {
+    return "the state of step " + std::to_string(step_) + " (coupling.step_timeout)";
+  });
   auto refuse = [&](const std::string& msg) {
     fail(msg);
     throw RunError(msg);

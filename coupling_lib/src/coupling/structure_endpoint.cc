@@ -145,9 +145,9 @@ void StructureEndpoint::send_state(const std::vector<double>& x, const std::vect
 bool StructureEndpoint::receive_forces(std::vector<double>& forces, double& dt) {
   if (!state_sent_)
     throw RunError("receive_forces before send_state at step " + std::to_string(step_));
-  Received r =
-      channel_->receive(settings_.step_timeout,
-                        "the forces of step " + std::to_string(step_) + " (coupling.step_timeout)");
+  Received r = channel_->receive(settings_.step_timeout, [this] {
+    return "the forces of step " + std::to_string(step_) + " (coupling.step_timeout)";
+  });
   auto refuse = [&](const std::string& msg) {
     fail(msg);
     throw RunError(msg);

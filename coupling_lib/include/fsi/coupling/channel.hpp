@@ -74,6 +74,8 @@ class Channel {
   /// (malformed message, version mismatch, lost message, silent peer, no peer at all) or when
   /// nothing arrives within `timeout_s` ("waiting for <what>").
   Received receive(double timeout_s, const std::string& what);
+  /// Same, with `what` made only when it is needed for a message (the hot path builds no string).
+  Received receive(double timeout_s, const std::function<std::string()>& what);
   /// After our goodbye or error: stop heartbeats and stop watching the peer's silence.
   void closing();
   /// The peer has said goodbye (or sent an error): its silence from now on is no fault.
