@@ -178,7 +178,7 @@ class Channel::SolverAtSocket {
   SolverAtSocket(const SolverAtSocket&) = delete;
   SolverAtSocket& operator=(const SolverAtSocket&) = delete;
   /// The call read the clock on its way out already: the time it leaves (saves a clock read,
-  /// 70 ns on a virtual machine, of which an exchange used to make 16).
+  /// 70 ns on a virtual machine; an exchange now makes 6 instead of 12).
   void leaving(double t) { left_ = t; }
 
  private:
