@@ -29,6 +29,18 @@ HydrostaticProbe::HydrostaticProbe(const Solver& s, double average_from) : from_
   H_ = zhi - zlo;
   rho_g_ = s.params().density * gnorm(s);
   MgH_ = s.total_mass() * gnorm(s) * H_;
+  // Normal class of each cell: an axis when the normal is (within 1e-6) a unit axis vector.
+  const auto& c = s.cells();
+  cell_class_.assign(c.size(), kFaceClasses - 1);
+  for (const auto& w : s.walls()) wall_names_.push_back(w.name);
+  face_sum_.assign(wall_names_.size(), {});
+  face_cells_.assign(wall_names_.size(), {});
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const double n[3] = {c.nx[k], c.ny[k], c.nz[k]};
+    for (int a = 0; a < 3; ++a)
+      if (std::fabs(std::fabs(n[a]) - 1.0) < 1e-6) cell_class_[k] = 2 * a + (n[a] > 0 ? 1 : 0);
+    ++face_cells_[c.wall[k]][cell_class_[k]];
+  }
 }
 
 std::vector<double> HydrostaticProbe::sample(const Solver& s) {
@@ -57,6 +69,20 @@ std::vector<double> HydrostaticProbe::sample(const Solver& s) {
     sum_bottom_ += bottom;
     sum_rms_ += rms;
     ++samples_;
+    const auto& f = s.cell_forces();
+    const auto& c = s.cells();
+    // Walls and cells of bodies added after construction count as "other".
+    for (std::size_t w = wall_names_.size(); w < s.walls().size(); ++w) {
+      wall_names_.push_back(s.walls()[w].name);
+      face_sum_.push_back({});
+      face_cells_.push_back({});
+      face_cells_.back()[kFaceClasses - 1] = 1;
+    }
+    for (std::size_t k = 0; k < c.size() && 3 * k + 2 < f.size(); ++k) {
+      const int cls = k < cell_class_.size() ? cell_class_[k] : kFaceClasses - 1;
+      auto& acc = face_sum_.at(c.wall[k]);
+      for (int a = 0; a < 3; ++a) acc[3 * cls + a] += f[3 * k + a];
+    }
   }
   return {bottom, rms, ke};
 }
@@ -68,6 +94,21 @@ void HydrostaticProbe::summarise(fsi::Json& j) const {
   j.set("pressure_rms_rel_error", samples_ ? sum_rms_ / samples_ : std::nan(""));
   j.set("kinetic_energy_final_over_MgH", ke_last_);
   j.set("kinetic_energy_max_over_MgH", ke_max_);
+  static const char* names[kFaceClasses] = {"x-", "x+", "y-", "y+", "z-", "z+", "other"};
+  fsi::Json faces;
+  for (std::size_t w = 0; w < wall_names_.size(); ++w) {
+    fsi::Json e;
+    for (int k = 0; k < kFaceClasses; ++k) {
+      if (face_cells_[w][k] == 0) continue;
+      std::vector<double> v(3);
+      for (int a = 0; a < 3; ++a) v[a] = samples_ ? face_sum_[w][3 * k + a] / samples_ : 0.0;
+      e.set(names[k], v);
+    }
+    faces.set(wall_names_[w], e);
+  }
+  // Force (N) averaged over the window per wall and cell normal class (the normal points into
+  // the fluid: a tank's floor is "z+", a block's bottom face "z-").
+  j.set("wall_faces_force_avg_N", faces);
 }
 
 DamBreakProbe::DamBreakProbe(const Solver& s, double length_scale) : L_(length_scale) {

@@ -550,6 +550,7 @@ std::size_t Solver::pressure_gradient_pass(std::vector<double>& gx, std::vector<
   for (auto& tf : thread_force_) tf.assign(3 * cells_.size(), 0.0);
   gx.resize(p_.size()), gy.resize(p_.size()), gz.resize(p_.size());
   pressure_pass(gx, gy, gz);
+  reduce_cell_forces();  // Eq. 41 forces of this pass (cell_forces(), wall_force())
   return ff_.pairs() + fw_.pairs();
 }
 

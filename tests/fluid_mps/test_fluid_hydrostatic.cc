@@ -105,9 +105,12 @@ TEST(HydrostaticTank, ThreeLevels) {
 TEST(HydrostaticTank, BlockHeldStillFeelsTheBuoyancy) {
   // A block 8 x 6 x 6 spacings across the tank's thickness. Measured -2.07 % over 0.8-1.0 s:
   // this test allows 3 %, the issue asks 2 %. The figure is a transient, not a steady value: the
-  // force falls from +9 % at 0.3 s to -6 % at 2 s and -8 % at 4 s (fluid_mps/README.md, "Known
-  // limits"); this test guards the first second against regressions, it does not certify the
-  // steady buoyancy.
+  // force falls from +12 % at 0.3 s to -6 % at 1.5-2 s and -8 % at 4 s. Two causes, measured
+  // (fluid_mps/README.md, "Known limits"): the block touches the tank's y-walls, which costs
+  // -8.13 % even on the ideal lattice (test_fluid_wall_density, WallForce.*), and the particles
+  // drift into the hollows between ghost cells (a block clear of the walls: -1.8 % at 1.75-2 s,
+  // -3.5 % at 3.5-3.75 s). This test guards the first second against regressions, it does not
+  // certify the steady buoyancy.
   const std::string block = R"([[fluid.wall]]
 name = "block"
 shape = "box"
@@ -121,5 +124,10 @@ max = [0.21, 0.09, 0.18]
   const double rgv =
       mps_test::json_number(f.summary.substr(f.summary.find("\"block\"")), "rho_g_volume_N");
   std::printf("block: buoyancy %.4f N, rho g V %.4f N (%+.2f %%)\n", b, rgv, 100 * (b / rgv - 1));
+  // Which faces carry it (summary wall_faces_force_avg_N: z of each cell normal class).
+  const std::string faces = f.summary.substr(f.summary.find("\"wall_faces_force_avg_N\""));
+  for (const char* c : {"z-", "z+", "x-", "x+", "y-", "y+"})
+    std::printf("  block cells %s: Fz %.4f N\n", c,
+                mps_test::json_array_item(faces, "block", c, 2));
   EXPECT_NEAR(b / rgv, 1.0, 0.03);
 }

@@ -33,6 +33,14 @@ class HydrostaticProbe {
   double ke_max_ = 0, ke_last_ = 0;
   double sum_bottom_ = 0, sum_rms_ = 0;
   long samples_ = 0;
+  // Eq. 41 force of each wall split by its cells' normal class (x-, x+, y-, y+, z-, z+, other:
+  // edges, corners, cells without a normal), summed over the averaging window: which faces carry
+  // the weight (summary "wall_faces").
+  static constexpr int kFaceClasses = 7;
+  std::vector<int> cell_class_;
+  std::vector<std::array<double, 3 * kFaceClasses>> face_sum_;
+  std::vector<std::string> wall_names_;
+  std::vector<std::array<int, kFaceClasses>> face_cells_;
 };
 
 /// Dam break: front_x = the leading edge of the water on the floor, from the upstream wall.

@@ -132,8 +132,8 @@ class Solver {
   /// One number-density pass (Eq. 16 + 33, then Eq. 9-10) over the current lists, for
   /// benchmarks; returns the pair entries visited.
   std::size_t number_density_pass();
-  /// One pressure-gradient pass (Eq. 22 + 39) into g (3 arrays of n), for benchmarks; returns
-  /// the pair entries visited.
+  /// One pressure-gradient pass (Eq. 22 + 39) into g (3 arrays of n) at the particles' current
+  /// pressures, with its Eq. 41 cell forces (benchmarks, tests); returns the pair entries visited.
   std::size_t pressure_gradient_pass(std::vector<double>& gx, std::vector<double>& gy,
                                      std::vector<double>& gz);
 
