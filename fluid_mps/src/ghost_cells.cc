@@ -9,6 +9,11 @@ void GhostCells::clear() {
   wall.clear();
 }
 
+void GhostCells::truncate(std::size_t n) {
+  for (auto* v : {&x, &y, &z, &l, &volume, &vx, &vy, &vz, &nx, &ny, &nz}) v->resize(n);
+  wall.resize(n);
+}
+
 void GhostCells::add(double cx, double cy, double cz, double vol, std::int32_t wall_id, double nxc,
                      double nyc, double nzc) {
   nx.push_back(nxc);

@@ -37,7 +37,8 @@ void PointGrid::build(const double* x, const double* y, const double* z,
   nz_ = static_cast<int>(std::floor((hi[2] - lo[2]) * inv_h_)) + 1;
   const std::size_t ncell = static_cast<std::size_t>(nx_) * ny_ * nz_;
   // Counting sort of the points by linear cell index (x fastest).
-  std::vector<std::int32_t> cell(ids.size());
+  auto& cell = cell_;
+  cell.resize(ids.size());
   start_.assign(ncell + 1, 0);
   for (std::size_t q = 0; q < ids.size(); ++q) {
     const auto i = ids[q];
@@ -45,7 +46,8 @@ void PointGrid::build(const double* x, const double* y, const double* z,
     ++start_[cell[q] + 1];
   }
   for (std::size_t c = 0; c < ncell; ++c) start_[c + 1] += start_[c];
-  std::vector<std::int32_t> fill(start_.begin(), start_.end() - 1);
+  auto& fill = fill_;
+  fill.assign(start_.begin(), start_.end() - 1);
   ids_.resize(ids.size());
   for (std::size_t q = 0; q < ids.size(); ++q) ids_[fill[cell[q]]++] = ids[q];
 }

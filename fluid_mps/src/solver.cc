@@ -144,58 +144,96 @@ void Solver::reorder() {
   p_.permute(g.sorted_ids());
 }
 
-void Solver::build_wall_views() {
-  // For each resolution level, every ghost cell as that level's particles see it: the cell
-  // itself (l_c <= l_i, Eq. 30) or its m^3 sub-cells (l_c > l_i, Eq. 31-32) as points of their
-  // own. Splitting once per level instead of per pair lets a fine particle search only within
-  // its own radius k l_i around sub-cell points, and evaluates each sub-cell once.
-  const std::size_t nl = spacing_.size();
-  wpts_.clear();  // keeps the storage: no reallocation and page faults on every list build
-  wparent_.clear();
-  wfx_.clear(), wfy_.clear(), wfz_.clear(), wvf_.clear(), moving_pts_.clear();
-  // Cells of hexahedral bodies (prescribed or coupled motion) move between list builds: their
-  // points are kept at fixed fractions of the cell (refresh_moving_points).
-  std::size_t first_moving = cells_.size();
-  for (const auto& b : bodies_) first_moving = std::min(first_moving, b.first);
+std::size_t Solver::first_moving_cell() const {
+  // Bodies append their cells after the static ones (add_hex_body).
+  std::size_t first = cells_.size();
+  for (const auto& b : bodies_) first = std::min(first, b.first);
+  return first;
+}
+
+void Solver::add_view_points(std::size_t level, std::size_t c0, std::size_t c1, bool moving) {
+  // Cells c0 .. c1 - 1 as the particles of `level` see them: the cell itself (l_c <= l_i,
+  // Eq. 30) or its m^3 sub-cells (l_c > l_i, Eq. 31-32) as points of their own. Moving points
+  // keep their fractions of the cell so that refresh_moving_points can follow the cell.
+  const double li = spacing_[level];
   const auto add_point = [&](std::size_t c, double fx, double fy, double fz, double vf) {
-    if (c >= first_moving) {  // only moving points need their fractions kept
-      moving_pts_.push_back(static_cast<std::int32_t>(wpts_.size()));
-      wfx_.push_back(fx), wfy_.push_back(fy), wfz_.push_back(fz), wvf_.push_back(vf);
-    }
+    if (moving) wfx_.push_back(fx), wfy_.push_back(fy), wfz_.push_back(fz), wvf_.push_back(vf);
     wpts_.add(cells_.x[c] + fx * cells_.l[c], cells_.y[c] + fy * cells_.l[c],
               cells_.z[c] + fz * cells_.l[c], cells_.volume[c] * vf, cells_.wall[c]);
     wparent_.push_back(static_cast<std::int32_t>(c));
   };
-  view_begin_.assign(nl + 1, 0);
-  view_grids_.resize(nl);
-  for (std::size_t L = 0; L < nl; ++L) {
-    view_begin_[L] = wpts_.size();
-    const double li = spacing_[L];
-    for (std::size_t c = 0; c < cells_.size(); ++c) {
-      const int m = wall_split_order(prm_, li, cells_.l[c]);
-      if (m == 1) {
-        add_point(c, 0.0, 0.0, 0.0, 1.0);
-        continue;
-      }
-      const double s = prm_.split_offset_scale, vf = 1.0 / (m * m * m);
-      for (int a = 0; a < m; ++a)
-        for (int b = 0; b < m; ++b)
-          for (int d = 0; d < m; ++d)
-            add_point(c, ((a + 0.5) / m - 0.5) * s, ((b + 0.5) / m - 0.5) * s,
-                      ((d + 0.5) / m - 0.5) * s, vf);
+  for (std::size_t c = c0; c < c1; ++c) {
+    const int m = wall_split_order(prm_, li, cells_.l[c]);
+    if (m == 1) {
+      add_point(c, 0.0, 0.0, 0.0, 1.0);
+      continue;
     }
-  }
-  view_begin_[nl] = wpts_.size();
-  for (std::size_t L = 0; L < nl; ++L) {
-    const std::size_t b = view_begin_[L], n = view_begin_[L + 1] - b;
-    view_grids_[L].build(wpts_.x.data() + b, wpts_.y.data() + b, wpts_.z.data() + b,
-                         wpts_.l.data() + b, n, prm_.radius_factor, skin_);
+    const double s = prm_.split_offset_scale, vf = 1.0 / (m * m * m);
+    for (int a = 0; a < m; ++a)
+      for (int b = 0; b < m; ++b)
+        for (int d = 0; d < m; ++d)
+          add_point(c, ((a + 0.5) / m - 0.5) * s, ((b + 0.5) / m - 0.5) * s,
+                    ((d + 0.5) / m - 0.5) * s, vf);
   }
 }
 
+void Solver::build_static_views() {
+  // For each resolution level, every static ghost cell as that level's particles see it.
+  // Splitting once per level instead of per pair lets a fine particle search only within its
+  // own radius k l_i around sub-cell points, and evaluates each sub-cell once. Static cells
+  // never move, so this (the bulk of the points: a tank's walls) is done once; only the bodies'
+  // points are redone on each list build (build_moving_views).
+  const std::size_t nl = spacing_.size();
+  static_cells_ = first_moving_cell();
+  wpts_.clear();
+  wparent_.clear();
+  static_begin_.assign(nl + 1, 0);
+  for (std::size_t L = 0; L < nl; ++L) {
+    static_begin_[L] = wpts_.size();
+    add_view_points(L, 0, static_cells_, false);
+  }
+  static_begin_[nl] = static_pts_ = wpts_.size();
+  static_grids_.resize(nl);
+  for (std::size_t L = 0; L < nl; ++L) {
+    const std::size_t b = static_begin_[L], n = static_begin_[L + 1] - b;
+    static_grids_[L].build(wpts_.x.data() + b, wpts_.y.data() + b, wpts_.z.data() + b,
+                           wpts_.l.data() + b, n, prm_.radius_factor, skin_);
+  }
+  static_views_valid_ = true;
+}
+
+void Solver::build_moving_views() {
+  // The bodies' cells, split per level after the static points and gridded on their own (their
+  // grids span only the bodies, a few thousand points).
+  const std::size_t nl = spacing_.size();
+  wpts_.truncate(static_pts_);  // keeps the storage
+  wparent_.resize(static_pts_);
+  wfx_.clear(), wfy_.clear(), wfz_.clear(), wvf_.clear();
+  moving_begin_.assign(nl + 1, 0);
+  for (std::size_t L = 0; L < nl; ++L) {
+    moving_begin_[L] = wpts_.size();
+    add_view_points(L, static_cells_, cells_.size(), true);
+  }
+  moving_begin_[nl] = wpts_.size();
+  moving_grids_.resize(nl);
+  for (std::size_t L = 0; L < nl; ++L) {
+    const std::size_t b = moving_begin_[L], n = moving_begin_[L + 1] - b;
+    moving_grids_[L].build(wpts_.x.data() + b, wpts_.y.data() + b, wpts_.z.data() + b,
+                           wpts_.l.data() + b, n, prm_.radius_factor, skin_);
+  }
+}
+
+int Solver::wall_point_level(std::size_t pt) const {
+  const auto& r = pt < static_pts_ ? static_begin_ : moving_begin_;
+  return static_cast<int>(std::upper_bound(r.begin(), r.end(), pt) - r.begin()) - 1;
+}
+
 void Solver::refresh_moving_points() {
-  for (std::size_t k = 0; k < moving_pts_.size(); ++k) {
-    const std::int32_t pt = moving_pts_[k], c = wparent_[pt];
+  // Between list builds the moving points follow their cells at fixed fractions.
+  const std::size_t m = wpts_.size() - static_pts_;
+  for (std::size_t k = 0; k < m; ++k) {
+    const std::size_t pt = static_pts_ + k;
+    const std::int32_t c = wparent_[pt];
     wpts_.x[pt] = cells_.x[c] + wfx_[k] * cells_.l[c];
     wpts_.y[pt] = cells_.y[c] + wfy_[k] * cells_.l[c];
     wpts_.z[pt] = cells_.z[c] + wfz_[k] * cells_.l[c];
@@ -205,63 +243,54 @@ void Solver::refresh_moving_points() {
 
 void Solver::build_wall_candidates() {
   const std::size_t n = p_.size(), nl = spacing_.size();
-  fw_.start.assign(n + 1, 0);
-  fw_.idx.clear();
-  if (cells_.size() == 0) return;
-  // One list per level (its particles against its view), merged into per-particle rows.
-  std::vector<NeighborList> lists(nl);
-  std::vector<std::vector<std::int32_t>> members(nl);
-  for (std::size_t i = 0; i < n; ++i) members[p_.level[i]].push_back(static_cast<std::int32_t>(i));
-  std::vector<std::size_t> row_of(n);
-  for (std::size_t L = 0; L < nl; ++L) {
-    const auto& m = members[L];
-    std::vector<double> qx(m.size()), qy(m.size()), qz(m.size()), ql(m.size());
-    for (std::size_t k = 0; k < m.size(); ++k) {
-      qx[k] = p_.x[m[k]], qy[k] = p_.y[m[k]], qz[k] = p_.z[m[k]], ql[k] = p_.l[m[k]];
-      row_of[m[k]] = k;
-    }
-    const std::size_t b = view_begin_[L];
-    build_candidates(qx.data(), qy.data(), qz.data(), ql.data(), m.size(), wpts_.x.data() + b,
-                     wpts_.y.data() + b, wpts_.z.data() + b, wpts_.l.data() + b, view_grids_[L],
-                     prm_.radius_factor, skin_, false, lists[L]);
+  if (cells_.size() == 0) {
+    fw_.start.assign(n + 1, 0);
+    fw_.idx.clear();
+    return;
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto& nl_i = lists[p_.level[i]];
-    const std::size_t k = row_of[i];
-    fw_.start[i + 1] = fw_.start[i] + (nl_i.start[k + 1] - nl_i.start[k]);
-  }
-  fw_.idx.resize(fw_.start[n]);
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    const int L = p_.level[i];
-    const auto& nl_i = lists[L];
-    const std::size_t k = row_of[i];
-    const auto off = static_cast<std::int32_t>(view_begin_[L]);
-    std::int64_t o = fw_.start[i];
-    for (auto q = nl_i.start[k]; q < nl_i.start[k + 1]; ++q) fw_.idx[o++] = nl_i.idx[q] + off;
-  }
+  // Each particle searches its own level's view: the static grids, then the moving ones. The
+  // list stores indices into wpts_ directly (no per-level lists to merge).
+  wall_targets_.resize(nl);
+  const auto targets = [&](const LevelGrids& g, std::size_t b) {
+    return CandidateTargets{&g,
+                            wpts_.x.data() + b,
+                            wpts_.y.data() + b,
+                            wpts_.z.data() + b,
+                            wpts_.l.data() + b,
+                            static_cast<std::int32_t>(b)};
+  };
+  for (std::size_t L = 0; L < nl; ++L)
+    wall_targets_[L] = {targets(static_grids_[L], static_begin_[L]),
+                        targets(moving_grids_[L], moving_begin_[L])};
+  build_candidates(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n, p_.level.data(),
+                   wall_targets_, prm_.radius_factor, skin_, false, fw_);
 }
 
 void Solver::build_lists() {
   const double t0 = fsi::wall_seconds();
   const std::size_t n = p_.size();
-  LevelGrids fluid_grids;
-  fluid_grids.build(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n, prm_.radius_factor,
-                    skin_);
+  fluid_grids_.build(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n, prm_.radius_factor,
+                     skin_);
   build_candidates(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n, p_.x.data(), p_.y.data(),
-                   p_.z.data(), p_.l.data(), fluid_grids, prm_.radius_factor, skin_, true, ff_);
+                   p_.z.data(), p_.l.data(), fluid_grids_, prm_.radius_factor, skin_, true, ff_);
+  // Static views once (again only if the set of static cells changed); moving views whenever
+  // a body moved or was added.
+  if (!static_views_valid_ || static_cells_ != first_moving_cell()) {
+    build_static_views();
+    cells_dirty_ = true;
+  }
   if (cells_dirty_ || max_cell_shift() > 0.0) {
-    build_wall_views();
+    build_moving_views();
     cells_dirty_ = false;
   }
   build_wall_candidates();
   bx_ = p_.x;
   by_ = p_.y;
   bz_ = p_.z;
-  cbx_ = cells_.x;
-  cby_ = cells_.y;
-  cbz_ = cells_.z;
-  cbl_ = cells_.l;
+  cbx_.assign(cells_.x.begin() + static_cells_, cells_.x.end());
+  cby_.assign(cells_.y.begin() + static_cells_, cells_.y.end());
+  cbz_.assign(cells_.z.begin() + static_cells_, cells_.z.end());
+  cbl_.assign(cells_.l.begin() + static_cells_, cells_.l.end());
   lists_valid_ = true;
   ++list_builds_;
   list_s_ += fsi::wall_seconds() - t0;
@@ -279,16 +308,22 @@ double Solver::max_particle_shift() const {
 }
 
 double Solver::max_cell_shift() const {
-  double d2 = 0.0;
-  if (cbx_.size() != cells_.size()) return 1e300;
-  for (std::size_t c = 0; c < cells_.size(); ++c) {
-    const double dx = cells_.x[c] - cbx_[c], dy = cells_.y[c] - cby_[c], dz = cells_.z[c] - cbz_[c];
-    // A cell that grew reaches further (cutoff k max(l_i, l_c)): count that as displacement.
-    const double dl = prm_.radius_factor * std::max(0.0, cells_.l[c] - cbl_[c]);
-    const double d = std::sqrt(dx * dx + dy * dy + dz * dz) + dl;
-    d2 = std::max(d2, d * d);
+  // Static cells never move: only the bodies' cells count. A wall point is its cell's centre
+  // plus f l_c with |f| <= sqrt(3)/2 * split_offset_scale (add_view_points), so it moves by at
+  // most |dx_c| + that |dl_c|; a cell that grew also reaches further (cutoff k max(l_i, l_c)).
+  const std::size_t m = cells_.size() - static_cells_;
+  if (cbx_.size() != m) return 1e300;
+  const double frac = 0.5 * std::sqrt(3.0) * prm_.split_offset_scale;
+  double dmax = 0.0;
+  for (std::size_t q = 0; q < m; ++q) {
+    const std::size_t c = static_cells_ + q;
+    const double dx = cells_.x[c] - cbx_[q], dy = cells_.y[c] - cby_[q], dz = cells_.z[c] - cbz_[q];
+    const double dl = cells_.l[c] - cbl_[q];
+    const double d = std::sqrt(dx * dx + dy * dy + dz * dz) + frac * std::fabs(dl) +
+                     prm_.radius_factor * std::max(0.0, dl);
+    dmax = std::max(dmax, d);
   }
-  return std::sqrt(d2);
+  return dmax;
 }
 
 void Solver::ensure_lists(bool allow_reorder) {

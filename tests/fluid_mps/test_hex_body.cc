@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -153,4 +154,120 @@ TEST(HexBody, MovedBodyIsSeenWhereItIsWhileTheListsAreKept) {
   const auto fa = a.body_force(body), fb = b.body_force(body_b);
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(fa[c], fb[c], 1e-9 * (1 + std::fabs(fb[c])));
   EXPECT_GT(std::fabs(fa[2]), 0.0);
+}
+
+namespace {
+// Sorted rows of a candidate list.
+std::vector<std::vector<std::int32_t>> sorted_rows(const NeighborList& nl) {
+  std::vector<std::vector<std::int32_t>> r(nl.start.size() - 1);
+  for (std::size_t i = 0; i + 1 < nl.start.size(); ++i) {
+    r[i].assign(nl.idx.begin() + nl.start[i], nl.idx.begin() + nl.start[i + 1]);
+    std::sort(r[i].begin(), r[i].end());
+  }
+  return r;
+}
+
+// The wall candidates by brute force: every wall point of particle i's level within
+// k max(l_i, l_point) + skin (Eq. 24-25 with the skin), from the solver's own wall points.
+std::vector<std::vector<std::int32_t>> brute_force_wall_rows(const Solver& s) {
+  const auto& p = s.particles();
+  const auto& w = s.wall_view_points();
+  const double k = s.params().radius_factor;
+  const double skin = s.params().skin_fraction * s.spacings().front();
+  std::vector<std::vector<std::int32_t>> r(p.size());
+  for (std::size_t q = 0; q < w.size(); ++q) {
+    const int level = s.wall_point_level(q);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.level[i] != level) continue;
+      const double dx = w.x[q] - p.x[i], dy = w.y[q] - p.y[i], dz = w.z[q] - p.z[i];
+      const double rc = k * std::max(p.l[i], w.l[q]) + skin;
+      if (dx * dx + dy * dy + dz * dz < rc * rc) r[i].push_back(static_cast<std::int32_t>(q));
+    }
+  }
+  return r;
+}
+
+// Two-level water (fine 10 mm below, coarse 20 mm above) in a static tank of 20 mm cells (the
+// fine level sees them split), with a hexahedral body of 12 mm cells standing in the water.
+Solver make_tank_with_body(int* body, const std::vector<double>* body_nodes = nullptr) {
+  Particles p;
+  for (double x = 0.005; x < 0.3; x += 0.01)
+    for (double y = 0.005; y < 0.04; y += 0.01)
+      for (double z = 0.005; z < 0.1; z += 0.01)
+        if (x < 0.12 || x > 0.17) p.add(x, y, z, 0.01);
+  for (double x = 0.01; x < 0.3; x += 0.02)
+    for (double y = 0.01; y < 0.04; y += 0.02) p.add(x, y, 0.11, 0.02);
+  GhostCells cells;
+  TankShape({0.0, 0.0, 0.0}, {0.3, 0.04, 0.3}, 0.06).voxelise(0.02, 0, cells);
+  SolverParams prm;
+  prm.sound_speed = 10.0;
+  Solver s(prm, p, {{"tank", false, false}}, cells);
+  std::vector<double> nodes;
+  std::vector<std::uint32_t> hexes;
+  box_hexahedra({0.12, 0.0, 0.0}, {0.048, 0.036, 0.096}, {4, 3, 8}, nodes, hexes);
+  *body = s.add_hex_body("plate", true, nodes, hexes);
+  if (body_nodes) {
+    const std::vector<double> v(body_nodes->size(), 0.0);
+    s.set_body_state(*body, *body_nodes, v);
+  }
+  return s;
+}
+}  // namespace
+
+TEST(HexBody, WallCandidatesWithStaticTankAndMovingBodyEqualBruteForceAfterMoves) {
+  // The static tank's points are split and gridded once, the body's on every rebuild; after
+  // each move (translation, bending, swelling) the wall list must still be exactly the brute
+  // force one, and the wall points and number densities those of a solver built afresh there.
+  int body = -1;
+  Solver s = make_tank_with_body(&body);
+  s.build_lists();
+  const std::size_t static_pts = s.static_wall_points();
+  ASSERT_GT(static_pts, 0u);
+  ASSERT_GT(s.wall_points(), static_pts);
+  EXPECT_EQ(sorted_rows(s.wall_list()), brute_force_wall_rows(s));
+  const std::vector<double> x0 = s.body(body).positions();
+  const GhostCells static_view = s.wall_view_points();
+  for (int move = 1; move <= 4; ++move) {
+    // Bend the body about its foot (x += a z^2), grow it a little, and shift it.
+    std::vector<double> x = x0, v(x0.size(), 0.0);
+    const double a = 0.5 * move, grow = 1.0 + 0.05 * move;
+    for (std::size_t q = 0; q < x.size(); q += 3) {
+      x[q] = 0.12 + (x0[q] - 0.12) * grow + a * x0[q + 2] * x0[q + 2] + 0.002 * move;
+      x[q + 2] = x0[q + 2] * grow;
+      v[q] = 0.1;
+    }
+    s.set_body_state(body, x, v);
+    if (move == 4) s.step();  // a step in between: the particles move too
+    s.build_lists();
+    const auto rows = sorted_rows(s.wall_list());
+    const auto expected = brute_force_wall_rows(s);
+    ASSERT_EQ(rows.size(), expected.size());
+    std::size_t differing = 0, moving_pairs = 0;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      differing += rows[i] != expected[i];
+      for (auto q : rows[i]) moving_pairs += static_cast<std::size_t>(q) >= static_pts;
+    }
+    EXPECT_EQ(differing, 0u) << "move " << move;
+    EXPECT_GT(moving_pairs, 0u) << "move " << move;  // the body is seen
+    // The static points were not touched.
+    ASSERT_EQ(s.static_wall_points(), static_pts);
+    for (std::size_t q = 0; q < static_pts; ++q) {
+      ASSERT_EQ(s.wall_view_points().x[q], static_view.x[q]);
+      ASSERT_EQ(s.wall_view_points().z[q], static_view.z[q]);
+    }
+    // A solver built with the body already there: the same wall points and n_i, bit for bit.
+    if (move != 4) {
+      int body_b = -1;
+      Solver b = make_tank_with_body(&body_b, &x);
+      s.compute_number_density();
+      b.compute_number_density();
+      ASSERT_EQ(s.wall_points(), b.wall_points());
+      for (std::size_t q = 0; q < s.wall_points(); ++q) {
+        ASSERT_EQ(s.wall_view_points().x[q], b.wall_view_points().x[q]);
+        ASSERT_EQ(s.wall_view_points().volume[q], b.wall_view_points().volume[q]);
+      }
+      for (std::size_t i = 0; i < s.particles().size(); ++i)
+        ASSERT_EQ(s.particles().n[i], b.particles().n[i]) << "move " << move << " i " << i;
+    }
+  }
 }

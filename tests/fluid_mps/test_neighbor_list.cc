@@ -67,3 +67,54 @@ TEST(NeighborList, QueriesAgainstCellsOfAnotherSet) {
                          tz.data(), tl.data(), nt, 2.9, 0.0, false, b);
   EXPECT_EQ(rows(a), rows(b));
 }
+
+TEST(NeighborList, GroupedQueriesAgainstTwoGriddedSetsEqualBruteForce) {
+  // The solver's wall search: one index space holding, per query group, a large set gridded
+  // once and a small set gridded again after it moved; each query searches its group's sets.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 0.2), s(0.008, 0.025);
+  const std::size_t nq = 600, nt = 2000;
+  std::vector<double> qx(nq), qy(nq), qz(nq), ql(nq), tx(nt), ty(nt), tz(nt), tl(nt);
+  std::vector<std::int32_t> group(nq);
+  for (std::size_t i = 0; i < nq; ++i)
+    qx[i] = u(rng), qy[i] = u(rng), qz[i] = u(rng), ql[i] = s(rng), group[i] = i % 2;
+  for (std::size_t i = 0; i < nt; ++i)
+    tx[i] = u(rng), ty[i] = u(rng), tz[i] = u(rng), tl[i] = s(rng);
+  // Group 0 sees targets [0, 700) + [1500, 1700), group 1 [700, 1500) + [1700, 2000).
+  const std::size_t bounds[2][2][2] = {{{0, 700}, {1500, 1700}}, {{700, 1500}, {1700, 2000}}};
+  std::vector<LevelGrids> grids(4);
+  std::vector<std::vector<CandidateTargets>> sets(2);
+  for (int g = 0; g < 2; ++g)
+    for (int h = 0; h < 2; ++h) {
+      const std::size_t b = bounds[g][h][0], n = bounds[g][h][1] - b;
+      grids[2 * g + h].build(tx.data() + b, ty.data() + b, tz.data() + b, tl.data() + b, n, 2.9,
+                             0.002);
+      sets[g].push_back({&grids[2 * g + h], tx.data() + b, ty.data() + b, tz.data() + b,
+                         tl.data() + b, static_cast<std::int32_t>(b)});
+    }
+  NeighborList a;
+  for (int rebuild = 0; rebuild < 2; ++rebuild)  // a rebuild into the same list reuses it
+    build_candidates(qx.data(), qy.data(), qz.data(), ql.data(), nq, group.data(), sets, 2.9, 0.002,
+                     false, a);
+  NeighborList b;
+  brute_force_candidates(qx.data(), qy.data(), qz.data(), ql.data(), nq, tx.data(), ty.data(),
+                         tz.data(), tl.data(), nt, 2.9, 0.002, false, b);
+  auto expected = rows(b);
+  for (std::size_t i = 0; i < nq; ++i) {
+    auto& r = expected[i];
+    r.erase(std::remove_if(r.begin(), r.end(),
+                           [&](std::int32_t j) {
+                             const std::size_t g = group[i];
+                             const auto in = [&](int h) {
+                               return static_cast<std::size_t>(j) >= bounds[g][h][0] &&
+                                      static_cast<std::size_t>(j) < bounds[g][h][1];
+                             };
+                             return !in(0) && !in(1);
+                           }),
+            r.end());
+  }
+  EXPECT_EQ(rows(a), expected);
+  std::size_t pairs = 0;
+  for (const auto& r : expected) pairs += r.size();
+  EXPECT_GT(pairs, nq);  // the test sees candidates at all
+}

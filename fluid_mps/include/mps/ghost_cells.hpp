@@ -35,6 +35,9 @@ struct GhostCells {
            double nyc = 0.0, double nzc = 0.0);
   /// Removes every cell but keeps the storage (the solver refills its wall views often).
   void clear();
+  /// Keeps the first n cells (n <= size()) and their storage: the solver drops the moving
+  /// bodies' points after its static wall points before re-splitting the bodies.
+  void truncate(std::size_t n);
   /// Appends all cells of `o` with their wall ids shifted by `wall_offset`.
   void append(const GhostCells& o, std::int32_t wall_offset = 0);
 };

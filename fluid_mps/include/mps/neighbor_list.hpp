@@ -19,6 +19,9 @@ struct NeighborList {
   std::vector<std::int64_t> start;  // size n + 1
   std::vector<std::int32_t> idx;
   std::size_t pairs() const { return idx.size(); }
+  /// Per-thread row buffers of build_candidates, kept between builds so that a rebuild does not
+  /// reallocate (and page-fault) them every time; not part of the list.
+  std::vector<std::vector<std::int32_t>> scratch;
 };
 
 /// Points grouped into size classes (spacings within 20 % of each other: the resolution levels of
@@ -35,6 +38,18 @@ class LevelGrids {
  private:
   std::vector<PointGrid> grids_;
   std::vector<double> lmax_;
+  std::vector<double> sorted_;                      // scratch: the sorted spacings
+  std::vector<std::vector<std::int32_t>> members_;  // scratch: the points of each class
+};
+
+/// One set of target points for build_candidates: its bucket grids, its coordinates and spacings
+/// (indexed by the grids' local indices) and the offset that turns a local index into the index
+/// stored in the list. Several sets can share one index space (the solver's static and moving
+/// wall points: the static ones are gridded once, the moving ones on every rebuild).
+struct CandidateTargets {
+  const LevelGrids* grids = nullptr;
+  const double *x = nullptr, *y = nullptr, *z = nullptr, *l = nullptr;
+  std::int32_t offset = 0;
 };
 
 /// Builds the candidate list between "query" points (qx, qy, qz with spacing ql) and "target"
@@ -44,6 +59,15 @@ class LevelGrids {
 void build_candidates(const double* qx, const double* qy, const double* qz, const double* ql,
                       std::size_t nq, const double* tx, const double* ty, const double* tz,
                       const double* tl, const LevelGrids& grids, double k, double skin,
+                      bool exclude_self, NeighborList& out);
+
+/// General form: query i searches the target sets sets[group[i]] one after the other (group ==
+/// nullptr: every query searches sets[0]) and stores offset + local index of each candidate; the
+/// same criterion. `exclude_self`: skip a target whose stored index equals i. Rows come out in
+/// the order of the sets, then of the grids' classes and cells (the passes sum in this order).
+void build_candidates(const double* qx, const double* qy, const double* qz, const double* ql,
+                      std::size_t nq, const std::int32_t* group,
+                      const std::vector<std::vector<CandidateTargets>>& sets, double k, double skin,
                       bool exclude_self, NeighborList& out);
 
 /// The same pairs by an O(n^2) search with the same criterion, for tests.

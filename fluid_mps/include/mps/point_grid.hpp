@@ -47,8 +47,9 @@ class PointGrid {
   static int clampi(int v, int n) { return v < 0 ? 0 : (v >= n ? n - 1 : v); }
   double ox_ = 0, oy_ = 0, oz_ = 0, h_ = 1, inv_h_ = 1;
   int nx_ = 0, ny_ = 0, nz_ = 0;
-  std::vector<std::int32_t> start_;  // nx*ny*nz + 1 offsets into ids_
-  std::vector<std::int32_t> ids_;    // point indices sorted by cell
+  std::vector<std::int32_t> start_;        // nx*ny*nz + 1 offsets into ids_
+  std::vector<std::int32_t> ids_;          // point indices sorted by cell
+  std::vector<std::int32_t> cell_, fill_;  // scratch of build, kept between rebuilds
 };
 
 }  // namespace mps

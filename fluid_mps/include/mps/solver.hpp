@@ -127,6 +127,12 @@ class Solver {
   const NeighborList& wall_list() const { return fw_; }
   /// Number of wall integration points over all levels' views (cells, or sub-cells where split).
   std::size_t wall_points() const { return wpts_.size(); }
+  /// The wall integration points themselves (fw_ indexes them), static ones first.
+  const GhostCells& wall_view_points() const { return wpts_; }
+  /// The resolution level whose particles see wall point `pt` (tests: brute-force lists).
+  int wall_point_level(std::size_t pt) const;
+  /// How many wall points belong to static cells (split and gridded once).
+  std::size_t static_wall_points() const { return static_pts_; }
   /// Builds the candidate lists at the current positions (normally done inside step()).
   void build_lists();
   /// One number-density pass (Eq. 16 + 33, then Eq. 9-10) over the current lists, for
@@ -163,23 +169,32 @@ class Solver {
   double l_min_ = 0.0, skin_ = 0.0;
   NeighborList ff_, fw_;  // fw_ indexes wpts_
   // Wall views: per level, the ghost cells as integration points (split where l_c > l_i).
+  // wpts_ holds first the static cells' points of every level (split and gridded once), then
+  // the moving bodies' points of every level (re-split and re-gridded on every list build).
   GhostCells wpts_;
   std::vector<std::int32_t> wparent_;          // cell of each point
   std::vector<double> wfx_, wfy_, wfz_, wvf_;  // per moving point: offset / l_c, volume / V_c
-  std::vector<std::int32_t> moving_pts_;       // points of moving (body) cells
-  std::vector<std::size_t> view_begin_;
-  std::vector<LevelGrids> view_grids_;
-  void build_wall_views();
+  std::size_t static_cells_ = 0;  // cells_[0, static_cells_) are static; the bodies' follow
+  std::size_t static_pts_ = 0;    // wpts_[0, static_pts_) are the static cells' points
+  std::vector<std::size_t> static_begin_, moving_begin_;  // per level (size levels + 1)
+  std::vector<LevelGrids> static_grids_, moving_grids_;   // per level, over those ranges
+  bool static_views_valid_ = false;
+  LevelGrids fluid_grids_;                                   // kept to reuse its storage
+  std::vector<std::vector<CandidateTargets>> wall_targets_;  // per level: static, moving
+  std::size_t first_moving_cell() const;
+  void add_view_points(std::size_t level, std::size_t c0, std::size_t c1, bool moving);
+  void build_static_views();
+  void build_moving_views();
   void build_wall_candidates();
   bool cells_dirty_ = true;
   std::vector<double> n_wall_;
   std::vector<double> cell_force_;                 // 3 per cell
   std::vector<std::vector<double>> thread_force_;  // per-thread accumulation buffers
   std::vector<double> bx_, by_, bz_;               // positions at list build
-  std::vector<double> cbx_, cby_, cbz_, cbl_;      // ghost-cell positions, sizes at list build
+  std::vector<double> cbx_, cby_, cbz_, cbl_;      // moving cells' positions, sizes at list build
   bool lists_valid_ = false;
   std::int64_t last_reorder_ = 0, list_builds_ = 0;
-  /// Largest particle and ghost-cell displacement since the lists were built.
+  /// Largest particle and moving wall-point displacement since the lists were built.
   double max_particle_shift() const;
   double max_cell_shift() const;
   void refresh_moving_points();
