@@ -9,6 +9,11 @@ void GhostCells::clear() {
   wall.clear();
 }
 
+void GhostCells::reserve(std::size_t n) {
+  for (auto* v : {&x, &y, &z, &l, &volume, &vx, &vy, &vz, &nx, &ny, &nz}) v->reserve(n);
+  wall.reserve(n);
+}
+
 void GhostCells::truncate(std::size_t n) {
   for (auto* v : {&x, &y, &z, &l, &volume, &vx, &vy, &vz, &nx, &ny, &nz}) v->resize(n);
   wall.resize(n);

@@ -53,48 +53,73 @@ void build_candidates(const double* qx, const double* qy, const double* qz, cons
                       bool exclude_self, NeighborList& out) {
   out.start.resize(nq + 1);
   out.start[0] = 0;
+  const auto row = [&](std::size_t i, std::vector<std::int32_t>& dst) {
+    const double xi = qx[i], yi = qy[i], zi = qz[i], li = ql[i];
+    for (const auto& ts : sets[group ? group[i] : 0]) {
+      const LevelGrids& grids = *ts.grids;
+      const double *tx = ts.x, *ty = ts.y, *tz = ts.z, *tl = ts.l;
+      const std::int32_t off = ts.offset;
+      for (std::size_t c = 0; c < grids.levels(); ++c) {
+        const double search = k * std::max(li, grids.max_spacing(c)) + skin;
+        grids.grid(c).for_each_candidate(xi, yi, zi, search, [&](std::int32_t j) {
+          if (exclude_self && static_cast<std::size_t>(j + off) == i) return;
+          const double dx = tx[j] - xi, dy = ty[j] - yi, dz = tz[j] - zi;
+          const double rc = k * std::max(li, tl[j]) + skin;
+          if (dx * dx + dy * dy + dz * dz < rc * rc) dst.push_back(j + off);
+        });
+      }
+    }
+  };
   const int nthreads = omp_get_max_threads();
-  // Each thread fills a contiguous block of rows into its own buffer (one distance test per
-  // candidate, no second counting pass); the buffers are then concatenated. With one thread the
-  // rows go straight into the list. All buffers keep their capacity between builds.
-  if (nthreads > 1) out.scratch.resize(nthreads);
-  std::vector<std::size_t> first(nthreads + 1, 0), last(nthreads, 0);
+  if (nthreads == 1) {  // rows straight into the list, whose storage is kept between builds
+    out.idx.clear();
+    for (std::size_t i = 0; i < nq; ++i) {
+      row(i, out.idx);
+      out.start[i + 1] = static_cast<std::int64_t>(out.idx.size());
+    }
+    return;
+  }
+  // Threads take chunks of rows dynamically (the rows near walls, clustered after sorting the
+  // particles by cell, cost far more than the others) and append them to their own buffers; a
+  // chunk's rows are then copied to their place in chunk order. One distance test per
+  // candidate, no counting pass; the buffers keep their storage between builds.
+  constexpr std::size_t kChunk = 256;
+  const std::size_t nchunks = (nq + kChunk - 1) / kChunk;
+  out.scratch.resize(nthreads);
+  std::vector<int> chunk_thread(nchunks);
+  std::vector<std::size_t> chunk_at(nchunks + 1);  // chunk's first entry in its thread's buffer
 #pragma omp parallel num_threads(nthreads)
   {
     const int t = omp_get_thread_num();
-    const std::size_t b = nq * t / nthreads, e = nq * (t + 1) / nthreads;
-    auto& mine = nthreads > 1 ? out.scratch[t] : out.idx;
+    auto& mine = out.scratch[t];
     mine.clear();
-    for (std::size_t i = b; i < e; ++i) {
-      const double xi = qx[i], yi = qy[i], zi = qz[i], li = ql[i];
-      for (const auto& ts : sets[group ? group[i] : 0]) {
-        const LevelGrids& grids = *ts.grids;
-        const double *tx = ts.x, *ty = ts.y, *tz = ts.z, *tl = ts.l;
-        const std::int32_t off = ts.offset;
-        for (std::size_t c = 0; c < grids.levels(); ++c) {
-          const double search = k * std::max(li, grids.max_spacing(c)) + skin;
-          grids.grid(c).for_each_candidate(xi, yi, zi, search, [&](std::int32_t j) {
-            if (exclude_self && static_cast<std::size_t>(j + off) == i) return;
-            const double dx = tx[j] - xi, dy = ty[j] - yi, dz = tz[j] - zi;
-            const double rc = k * std::max(li, tl[j]) + skin;
-            if (dx * dx + dy * dy + dz * dz < rc * rc) mine.push_back(j + off);
-          });
-        }
+#pragma omp for schedule(dynamic, 1)
+    for (std::size_t ch = 0; ch < nchunks; ++ch) {
+      chunk_thread[ch] = t;
+      chunk_at[ch] = mine.size();
+      for (std::size_t i = ch * kChunk, e = std::min(nq, (ch + 1) * kChunk); i < e; ++i) {
+        row(i, mine);
+        out.start[i + 1] = static_cast<std::int64_t>(mine.size() - chunk_at[ch]);  // local
       }
-      out.start[i + 1] = static_cast<std::int64_t>(mine.size());  // local count, fixed below
     }
-    first[t] = b;
-    last[t] = e;
   }
-  if (nthreads == 1) return;
   std::size_t total = 0;
   for (int t = 0; t < nthreads; ++t) total += out.scratch[t].size();
   out.idx.resize(total);
-  std::size_t base = 0;
-  for (int t = 0; t < nthreads; ++t) {
-    for (std::size_t i = first[t]; i < last[t]; ++i) out.start[i + 1] += base;
-    std::copy(out.scratch[t].begin(), out.scratch[t].end(), out.idx.begin() + base);
-    base += out.scratch[t].size();
+  std::vector<std::size_t> chunk_base(nchunks + 1, 0);
+  for (std::size_t ch = 0; ch < nchunks; ++ch) {
+    const std::size_t e = std::min(nq, (ch + 1) * kChunk);
+    const std::size_t count = static_cast<std::size_t>(out.start[e]);  // local end of the chunk
+    chunk_base[ch + 1] = chunk_base[ch] + count;
+  }
+#pragma omp parallel for schedule(static) num_threads(nthreads)
+  for (std::size_t ch = 0; ch < nchunks; ++ch) {
+    const std::size_t b = ch * kChunk, e = std::min(nq, (ch + 1) * kChunk);
+    const std::size_t base = chunk_base[ch];
+    const auto& src = out.scratch[chunk_thread[ch]];
+    std::copy(src.begin() + chunk_at[ch], src.begin() + chunk_at[ch] + (chunk_base[ch + 1] - base),
+              out.idx.begin() + base);
+    for (std::size_t i = b; i < e; ++i) out.start[i + 1] += static_cast<std::int64_t>(base);
   }
 }
 

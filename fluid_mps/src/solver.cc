@@ -135,13 +135,14 @@ double Solver::stable_dt() const {
   return std::min(dt, prm_.dt_max);
 }
 
-void Solver::reorder() {
+std::vector<std::int32_t> Solver::reorder() {
   // Sorting particles by bucket cell keeps each particle's neighbours close in memory.
   std::vector<std::int32_t> all(p_.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<std::int32_t>(i);
   PointGrid g;
   g.build(p_.x.data(), p_.y.data(), p_.z.data(), all, prm_.radius_factor * l_min_);
   p_.permute(g.sorted_ids());
+  return g.sorted_ids();
 }
 
 std::size_t Solver::first_moving_cell() const {
@@ -187,6 +188,15 @@ void Solver::build_static_views() {
   static_cells_ = first_moving_cell();
   wpts_.clear();
   wparent_.clear();
+  // Hundreds of thousands of points for a tank: allocate them once, not by doubling.
+  std::size_t count = 0;
+  for (std::size_t L = 0; L < nl; ++L)
+    for (std::size_t c = 0; c < static_cells_; ++c) {
+      const std::size_t m = wall_split_order(prm_, spacing_[L], cells_.l[c]);
+      count += m * m * m;
+    }
+  wpts_.reserve(count);
+  wparent_.reserve(count);
   static_begin_.assign(nl + 1, 0);
   for (std::size_t L = 0; L < nl; ++L) {
     static_begin_[L] = wpts_.size();
@@ -266,13 +276,19 @@ void Solver::build_wall_candidates() {
                    wall_targets_, prm_.radius_factor, skin_, false, fw_);
 }
 
-void Solver::build_lists() {
-  const double t0 = fsi::wall_seconds();
+void Solver::build_fluid_list() {
   const std::size_t n = p_.size();
   fluid_grids_.build(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n, prm_.radius_factor,
                      skin_);
   build_candidates(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n, p_.x.data(), p_.y.data(),
                    p_.z.data(), p_.l.data(), fluid_grids_, prm_.radius_factor, skin_, true, ff_);
+  bx_ = p_.x;
+  by_ = p_.y;
+  bz_ = p_.z;
+  ++list_builds_;
+}
+
+void Solver::build_wall_list() {
   // Static views once (again only if the set of static cells changed); moving views whenever
   // a body moved or was added.
   if (!static_views_valid_ || static_cells_ != first_moving_cell()) {
@@ -284,24 +300,55 @@ void Solver::build_lists() {
     cells_dirty_ = false;
   }
   build_wall_candidates();
-  bx_ = p_.x;
-  by_ = p_.y;
-  bz_ = p_.z;
+  bwx_ = p_.x;
+  bwy_ = p_.y;
+  bwz_ = p_.z;
   cbx_.assign(cells_.x.begin() + static_cells_, cells_.x.end());
   cby_.assign(cells_.y.begin() + static_cells_, cells_.y.end());
   cbz_.assign(cells_.z.begin() + static_cells_, cells_.z.end());
   cbl_.assign(cells_.l.begin() + static_cells_, cells_.l.end());
+  ++wall_list_builds_;
+}
+
+void Solver::build_lists() {
+  const double t0 = fsi::wall_seconds();
+  build_fluid_list();
+  build_wall_list();
   lists_valid_ = true;
-  ++list_builds_;
   list_s_ += fsi::wall_seconds() - t0;
 }
 
-double Solver::max_particle_shift() const {
+void Solver::permute_wall_list(const std::vector<std::int32_t>& perm) {
+  // After the particles were sorted (new k = old perm[k]) the kept wall list follows them: its
+  // rows are per particle, its entries wall points, which did not change.
+  const std::size_t n = perm.size();
+  NeighborList& o = fw_permuted_;
+  o.start.resize(n + 1);
+  o.start[0] = 0;
+  for (std::size_t k = 0; k < n; ++k)
+    o.start[k + 1] = o.start[k] + (fw_.start[perm[k] + 1] - fw_.start[perm[k]]);
+  o.idx.resize(fw_.idx.size());
+#pragma omp parallel for schedule(static)
+  for (std::size_t k = 0; k < n; ++k)
+    std::copy(fw_.idx.begin() + fw_.start[perm[k]], fw_.idx.begin() + fw_.start[perm[k] + 1],
+              o.idx.begin() + o.start[k]);
+  std::swap(fw_.start, o.start);
+  std::swap(fw_.idx, o.idx);
+  for (auto* v : {&bwx_, &bwy_, &bwz_}) {
+    std::vector<double>& w = fw_permuted_shift_;
+    w.resize(n);
+    for (std::size_t k = 0; k < n; ++k) w[k] = (*v)[perm[k]];
+    std::swap(*v, w);
+  }
+}
+
+double Solver::max_particle_shift(const std::vector<double>& bx, const std::vector<double>& by,
+                                  const std::vector<double>& bz) const {
   double d2 = 0.0;
   const std::size_t n = p_.size();
 #pragma omp parallel for reduction(max : d2) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    const double dx = p_.x[i] - bx_[i], dy = p_.y[i] - by_[i], dz = p_.z[i] - bz_[i];
+    const double dx = p_.x[i] - bx[i], dy = p_.y[i] - by[i], dz = p_.z[i] - bz[i];
     d2 = std::max(d2, dx * dx + dy * dy + dz * dz);
   }
   return std::sqrt(d2);
@@ -327,24 +374,42 @@ double Solver::max_cell_shift() const {
 }
 
 void Solver::ensure_lists(bool allow_reorder) {
-  // Verlet-list reuse: a pair missing from the lists was at least (cutoff + skin) apart when they
-  // were built; it cannot have come within the cutoff while the two largest displacements sum
-  // to less than the skin. The lists stay exact and are rebuilt only when that may fail.
+  // Verlet-list reuse: a pair missing from a list was at least (cutoff + skin) apart when the
+  // list was built; it cannot have come within the cutoff while the displacements of its two
+  // members sum to less than the skin. Fluid-fluid pairs: both particles move (2 max shift);
+  // fluid-wall pairs: the particle and, for a body, the wall point (max shift since the wall
+  // list was built + max_cell_shift), so a static wall's list lasts about twice as long. Each
+  // list is rebuilt only when that may fail, and both stay exact.
+  bool need_ff = true, need_fw = true;
   if (lists_valid_) {
-    const double dp = max_particle_shift();
+    const double dp = max_particle_shift(bx_, by_, bz_);
+    const double dw = max_particle_shift(bwx_, bwy_, bwz_);
     const double dc = cells_.size() ? max_cell_shift() : 0.0;
-    if (2.0 * dp < skin_ && dp + dc < skin_) {
+    need_ff = !(2.0 * dp < skin_);
+    need_fw = !(dw + dc < skin_);
+    if (!need_ff && !need_fw) {
       // The lists still hold, but the passes must see moving cells where they are now.
       if (cells_dirty_) refresh_moving_points();
       return;
     }
   }
-  if (allow_reorder && prm_.reorder_interval > 0 &&
+  // Sorting the particles renumbers them: the fluid list (whose entries are particles) is
+  // rebuilt then anyway; a kept wall list only has its rows moved.
+  if (need_ff && allow_reorder && prm_.reorder_interval > 0 &&
       steps_ - last_reorder_ >= prm_.reorder_interval) {
-    reorder();
+    const auto perm = reorder();
     last_reorder_ = steps_;
+    if (!need_fw) permute_wall_list(perm);
   }
-  build_lists();
+  const double t0 = fsi::wall_seconds();
+  if (need_ff) build_fluid_list();
+  if (need_fw) {
+    build_wall_list();
+  } else if (cells_dirty_) {
+    refresh_moving_points();
+  }
+  lists_valid_ = true;
+  list_s_ += fsi::wall_seconds() - t0;
 }
 
 // ---- the passes: gather form, each particle writes only its own entries ----

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <stdexcept>
 
 #include "lattice_helpers.hpp"
@@ -201,6 +202,7 @@ Solver make_tank_with_body(int* body, const std::vector<double>* body_nodes = nu
   TankShape({0.0, 0.0, 0.0}, {0.3, 0.04, 0.3}, 0.06).voxelise(0.02, 0, cells);
   SolverParams prm;
   prm.sound_speed = 10.0;
+  prm.reorder_interval = 1;  // re-sort at every fluid-list rebuild inside step()
   Solver s(prm, p, {{"tank", false, false}}, cells);
   std::vector<double> nodes;
   std::vector<std::uint32_t> hexes;
@@ -270,4 +272,54 @@ TEST(HexBody, WallCandidatesWithStaticTankAndMovingBodyEqualBruteForceAfterMoves
         ASSERT_EQ(s.particles().n[i], b.particles().n[i]) << "move " << move << " i " << i;
     }
   }
+}
+
+TEST(HexBody, KeptListsHoldEveryPairWithinTheCutoffThroughMovesAndReordering) {
+  // The fluid-fluid list is rebuilt when 2 max shift >= skin, the wall list only when its own
+  // shift (+ the body's) reaches the skin, and a kept wall list follows the particles when they
+  // are re-sorted. After every move: no pair within k max(l_i, l_j) is missing from either list.
+  int body = -1;
+  Solver s = make_tank_with_body(&body);
+  const double k = s.params().radius_factor, skin = s.params().skin_fraction * s.spacings()[0];
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> x = s.body(body).positions(), v(x.size(), 0.0);
+  for (int it = 0; it < 40; ++it) {
+    auto& p = s.particles();
+    // A drift of 0.25 skin along x (so that particles change bucket cells and the re-sorting
+    // really permutes them) plus 0.1 skin in a random direction.
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double dx = u(rng), dy = u(rng), dz = u(rng),
+                   r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      p.x[i] += skin * (0.25 + 0.1 * dx / r), p.y[i] += 0.1 * skin * dy / r;
+      p.z[i] += 0.1 * skin * dz / r;
+    }
+    for (std::size_t q = 0; q < x.size(); q += 3) x[q] += 0.1 * skin * x[q + 2] / 0.1;  // bend
+    s.set_body_state(body, x, v);
+    if (it % 2 == 1) s.step();  // re-sorts the particles when the fluid list is rebuilt there
+    s.update_lists();
+    const auto& w = s.wall_view_points();
+    const auto fw = sorted_rows(s.wall_list()), ff = sorted_rows(s.fluid_list());
+    std::size_t missing = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      for (std::size_t q = 0; q < w.size(); ++q) {
+        if (s.wall_point_level(q) != p.level[i]) continue;
+        const double dx = w.x[q] - p.x[i], dy = w.y[q] - p.y[i], dz = w.z[q] - p.z[i];
+        const double rc = k * std::max(p.l[i], w.l[q]);
+        if (dx * dx + dy * dy + dz * dz < rc * rc)
+          missing += !std::binary_search(fw[i].begin(), fw[i].end(), static_cast<int>(q));
+      }
+      for (std::size_t j = 0; j < p.size(); ++j) {
+        if (j == i) continue;
+        const double dx = p.x[j] - p.x[i], dy = p.y[j] - p.y[i], dz = p.z[j] - p.z[i];
+        const double rc = k * std::max(p.l[i], p.l[j]);
+        if (dx * dx + dy * dy + dz * dz < rc * rc)
+          missing += !std::binary_search(ff[i].begin(), ff[i].end(), static_cast<int>(j));
+      }
+    }
+    ASSERT_EQ(missing, 0u) << "iteration " << it;
+  }
+  // The wall list was kept through some fluid-list rebuilds.
+  EXPECT_GT(s.list_builds(), s.wall_list_builds());
+  EXPECT_GT(s.wall_list_builds(), 2);
 }

@@ -35,6 +35,8 @@ struct GhostCells {
            double nyc = 0.0, double nzc = 0.0);
   /// Removes every cell but keeps the storage (the solver refills its wall views often).
   void clear();
+  /// Reserves storage for n cells in every array.
+  void reserve(std::size_t n);
   /// Keeps the first n cells (n <= size()) and their storage: the solver drops the moving
   /// bodies' points after its static wall points before re-splitting the bodies.
   void truncate(std::size_t n);

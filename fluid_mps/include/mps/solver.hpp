@@ -117,8 +117,10 @@ class Solver {
   double total_mass() const;
   /// Pair evaluations (fluid-fluid + fluid-wall list entries visited, all passes) so far.
   std::int64_t pair_evaluations() const { return pair_evals_; }
-  /// How often the candidate lists were built (they are kept while exact, see ensure_lists).
+  /// How often the fluid-fluid candidate list was built (kept while exact, see ensure_lists).
   std::int64_t list_builds() const { return list_builds_; }
+  /// How often the fluid-wall list was built (kept longer than the fluid list: ensure_lists).
+  std::int64_t wall_list_builds() const { return wall_list_builds_; }
   /// Seconds spent in the pair passes and in list building so far.
   double pass_seconds() const { return pass_s_; }
   double list_seconds() const { return list_s_; }
@@ -133,6 +135,9 @@ class Solver {
   int wall_point_level(std::size_t pt) const;
   /// How many wall points belong to static cells (split and gridded once).
   std::size_t static_wall_points() const { return static_pts_; }
+  /// Rebuilds whichever candidate list may have lost a pair since it was built, at the current
+  /// positions (normally done inside step(); tests move particles and bodies by hand).
+  void update_lists() { ensure_lists(false); }
   /// Builds the candidate lists at the current positions (normally done inside step()).
   void build_lists();
   /// One number-density pass (Eq. 16 + 33, then Eq. 9-10) over the current lists, for
@@ -155,7 +160,8 @@ class Solver {
   void pressure_pass(std::vector<double>& gx, std::vector<double>& gy, std::vector<double>& gz);
   void reduce_cell_forces();
   void check_state() const;
-  void reorder();
+  /// Sorts the particles by bucket cell; returns the permutation (new k = old perm[k]).
+  std::vector<std::int32_t> reorder();
 
   SolverParams prm_;
   Particles p_;
@@ -190,13 +196,21 @@ class Solver {
   std::vector<double> n_wall_;
   std::vector<double> cell_force_;                 // 3 per cell
   std::vector<std::vector<double>> thread_force_;  // per-thread accumulation buffers
-  std::vector<double> bx_, by_, bz_;               // positions at list build
+  std::vector<double> bx_, by_, bz_;               // positions at the fluid list's build
+  std::vector<double> bwx_, bwy_, bwz_;            // positions at the wall list's build
   std::vector<double> cbx_, cby_, cbz_, cbl_;      // moving cells' positions, sizes at list build
   bool lists_valid_ = false;
-  std::int64_t last_reorder_ = 0, list_builds_ = 0;
-  /// Largest particle and moving wall-point displacement since the lists were built.
-  double max_particle_shift() const;
+  std::int64_t last_reorder_ = 0, list_builds_ = 0, wall_list_builds_ = 0;
+  NeighborList fw_permuted_;               // scratch of permute_wall_list
+  std::vector<double> fw_permuted_shift_;  // scratch of permute_wall_list
+  /// Largest particle displacement since the positions (bx, by, bz), and largest moving
+  /// wall-point displacement since the wall list was built.
+  double max_particle_shift(const std::vector<double>& bx, const std::vector<double>& by,
+                            const std::vector<double>& bz) const;
   double max_cell_shift() const;
+  void build_fluid_list();
+  void build_wall_list();
+  void permute_wall_list(const std::vector<std::int32_t>& perm);
   void refresh_moving_points();
   /// Rebuilds the lists unless every pair within k max(l_i, l_j) is still in them.
   void ensure_lists(bool allow_reorder);
