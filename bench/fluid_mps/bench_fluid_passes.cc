@@ -1,6 +1,7 @@
 // Pair evaluations per second per core of the fluid solver's passes.
 //   build/bin/bench_fluid_mps                      all cases
 //   build/bin/bench_fluid_mps --benchmark_filter=Density
+//   build/bin/bench_fluid_mps --benchmark_filter=ListBuildWithWalls   (tank + moving plate)
 // Counters: pairs_per_s (all threads) and pairs_per_s_per_thread. A "pair evaluation" is one
 // entry of the candidate list visited by a pass (for a fine particle next to a coarse one the 8
 // virtual points of Eq. 14-15 count as one pair).
@@ -9,6 +10,8 @@
 
 #include <memory>
 
+#include "mps/hex_body.hpp"
+#include "mps/shapes.hpp"
 #include "mps/solver.hpp"
 
 namespace {
@@ -85,6 +88,64 @@ void ListBuild(benchmark::State& st) {
   st.counters["pairs"] = static_cast<double>(s.fluid_list().pairs());
 }
 
+// The dam-break-elastic slice's wall set-up at the seed's spacings: 4.06 mm water (multi: the
+// upper half at 8.11 mm) in a 23.5 mm thick tank of 8.11 mm cells (the fine level sees them split
+// 2 x 2 x 2), with a 12 mm plate of 3 x 4 x 20 hexahedra at the water's edge. Each iteration
+// moves the plate and rebuilds both lists: the static tank's points are not re-split.
+struct WallScene {
+  std::unique_ptr<mps::Solver> solver;
+  int body = -1;
+  std::vector<double> nodes;
+};
+
+WallScene make_wall_scene(bool multires) {
+  const double lf = 0.0040555, lc = 0.008111, depth = 0.016222;
+  mps::Particles p;
+  for (double z = 0.5 * lf; z < 0.146; z += lf)
+    for (double y = 0.5 * lf; y < depth; y += lf)
+      for (double x = 0.5 * lf; x < 0.284; x += lf) p.add(x, y, z, lf);
+  const double l2 = multires ? lc : lf;
+  for (double z = 0.146 + 0.5 * l2; z < 0.292; z += l2)
+    for (double y = 0.5 * l2; y < depth; y += l2)
+      for (double x = 0.5 * l2; x < 0.284; x += l2) p.add(x, y, z, l2);
+  mps::GhostCells cells;
+  mps::TankShape({0.0, 0.0, 0.0}, {0.584, depth, 1.168}, 0.023522).voxelise(lc, 0, cells);
+  mps::SolverParams prm;
+  prm.sound_speed = 24.0;
+  WallScene w;
+  w.solver = std::make_unique<mps::Solver>(
+      prm, p, std::vector<mps::WallInfo>{{"tank", false, false}}, cells);
+  std::vector<std::uint32_t> hexes;
+  mps::box_hexahedra({0.292, 0.0, 0.0}, {0.012, depth, 0.08}, {3, 4, 20}, w.nodes, hexes);
+  w.body = w.solver->add_hex_body("plate", true, w.nodes, hexes);
+  w.solver->build_lists();
+  return w;
+}
+
+WallScene& wall_scene(bool multires) {
+  static WallScene single, multi;
+  auto& w = multires ? multi : single;
+  if (!w.solver) w = make_wall_scene(multires);
+  return w;
+}
+
+void ListBuildWithWalls(benchmark::State& st) {
+  auto& w = wall_scene(st.range(0));
+  omp_set_num_threads(static_cast<int>(st.range(1)));
+  std::vector<double> x = w.nodes, v(x.size(), 0.0);
+  int it = 0;
+  for (auto _ : st) {
+    const double bend = 1e-4 * (it++ % 10);  // the plate's top moves by up to 1 mm
+    for (std::size_t q = 0; q < x.size(); q += 3) x[q] = w.nodes[q] + bend * w.nodes[q + 2] / 0.08;
+    w.solver->set_body_state(w.body, x, v);
+    w.solver->build_lists();
+  }
+  st.counters["particles"] = static_cast<double>(w.solver->particles().size());
+  st.counters["wall_points"] = static_cast<double>(w.solver->wall_points());
+  st.counters["fluid_pairs"] = static_cast<double>(w.solver->fluid_list().pairs());
+  st.counters["wall_pairs"] = static_cast<double>(w.solver->wall_list().pairs());
+}
+
 }  // namespace
 
 // Arguments: {multi-resolution (0/1), threads}.
@@ -94,4 +155,8 @@ BENCHMARK(PressureGradient)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(ListBuild)->ArgsProduct({{0, 1}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(ListBuildWithWalls)
+    ->ArgsProduct({{0, 1}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_MAIN();
