@@ -73,7 +73,7 @@ void CouplingDriver::step() {
   // Walls at x^n moving with v^n during the window (PROTOCOL.md "Time stepping").
   const double tau = window_->dt();
   for (std::size_t i = 0; i < x_.size(); ++i) xj_[i] = x_[i] + v_[i] * tau;
-  s_.set_body_state(body_, xj_, v_);
+  s_.set_body_state(body_, xj_, v_, a_);
   // Never past end_time: the last window ends on it (on the endpoint's clock, T^n + sum dt_j,
   // which both sides compute identically).
   const double left = end_ - (ep_->time() + tau);
@@ -90,18 +90,26 @@ void CouplingDriver::step() {
                window_->steps(), total[0], total[1], total[2]);
   std::fflush(sent_);
   const double t0 = fsi::wall_seconds();
-  ep_->send_forces(window_->dt(), mean, window_->steps());
+  const double window_dt = window_->dt();
+  ep_->send_forces(window_dt, mean, window_->steps());
   window_->reset();
-  receive();
+  receive(window_dt);
   exchange_s_ += fsi::wall_seconds() - t0;
 }
 
-void CouplingDriver::receive() {
+void CouplingDriver::receive(double window_dt) {
+  v_old_ = v_;
   if (!ep_->receive_state(x_, v_)) {
     done_ = ended_by_structure_ = true;
     return;
   }
-  s_.set_body_state(body_, x_, v_);  // where the structure is now (frames; the next window)
+  // The wire carries positions and velocities only: the nodes' acceleration over the window
+  // just exchanged is the velocity change over its length (backward difference), for the wall
+  // pressure of fluid accelerating with the wall (SolverParams::wall_acceleration).
+  a_.assign(v_.size(), 0.0);
+  if (window_dt > 0.0)
+    for (std::size_t i = 0; i < v_.size(); ++i) a_[i] = (v_[i] - v_old_[i]) / window_dt;
+  s_.set_body_state(body_, x_, v_, a_);  // where the structure is now (frames; the next window)
   done_ = ep_->time() >= end_ * (1 - 1e-12);
 }
 

@@ -59,7 +59,7 @@ class CouplingDriver {
   bool ended_by_structure() const { return ended_by_structure_; }
 
  private:
-  void receive();
+  void receive(double window_dt);
   fsi::coupling::Settings settings_;
   std::string out_dir_;
   Solver& s_;
@@ -69,6 +69,7 @@ class CouplingDriver {
   fsi::coupling::InterfaceLayout layout_;
   std::unique_ptr<fsi::coupling::ForceWindow> window_;
   std::vector<double> x_, v_, xj_;
+  std::vector<double> v_old_, a_;  // velocities before the last exchange; node accelerations
   int body_ = -1;
   bool done_ = false, ended_by_structure_ = false;
   double exchange_s_ = 0.0;

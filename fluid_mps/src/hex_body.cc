@@ -1,5 +1,6 @@
 #include "mps/hex_body.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -20,6 +21,7 @@ HexBody::HexBody(std::vector<double> nodes, std::vector<std::uint32_t> hexes,
                  std::vector<double> normals)
     : x_(std::move(nodes)),
       v_(x_.size(), 0.0),
+      a_(x_.size(), 0.0),
       hex_(std::move(hexes)),
       normals_(std::move(normals)) {
   if (!normals_.empty() && normals_.size() != hex_.size() / 8 * 3)
@@ -36,12 +38,26 @@ HexBody::HexBody(std::vector<double> nodes, std::vector<std::uint32_t> hexes,
                                   " is inverted or degenerate (check the VTK node order)");
 }
 
-void HexBody::set_state(const std::vector<double>& x, const std::vector<double>& v) {
-  if (x.size() != x_.size() || v.size() != x_.size())
+void HexBody::set_state(const std::vector<double>& x, const std::vector<double>& v,
+                        const std::vector<double>& a) {
+  if (x.size() != x_.size() || v.size() != x_.size() || (!a.empty() && a.size() != x_.size()))
     throw std::invalid_argument("body state has " + std::to_string(x.size() / 3) +
                                 " nodes, expected " + std::to_string(this->nodes()));
   x_ = x;
   v_ = v;
+  if (a.empty())
+    std::fill(a_.begin(), a_.end(), 0.0);
+  else
+    a_ = a;
+}
+
+void HexBody::fill_accelerations(std::vector<double>& acc, std::size_t first) const {
+  for (std::size_t h = 0; h < cells(); ++h)
+    for (int a = 0; a < 3; ++a) {
+      double s = 0.0;
+      for (int q = 0; q < 8; ++q) s += 0.125 * a_[3 * hex_[8 * h + q] + a];
+      acc[3 * (first + h) + a] = s;
+    }
 }
 
 double HexBody::volume(std::size_t h) const {

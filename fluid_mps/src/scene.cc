@@ -44,7 +44,7 @@ std::unique_ptr<Shape> read_shape(const fsi::CaseFile& cf, const std::string& w,
 }  // namespace
 
 void PrescribedMotion::apply(Solver& s, double t) const {
-  std::vector<double> x(x0.size()), v(x0.size());
+  std::vector<double> x(x0.size()), v(x0.size()), acc(x0.size(), 0.0);
   const double w = 2.0 * M_PI * frequency;
   for (std::size_t q = 0; q < x0.size(); q += 3)
     for (int a = 0; a < 3; ++a) {
@@ -54,9 +54,10 @@ void PrescribedMotion::apply(Solver& s, double t) const {
       } else {  // oscillate
         x[q + a] = x0[q + a] + amplitude[a] * std::sin(w * t);
         v[q + a] = amplitude[a] * w * std::cos(w * t);
+        acc[q + a] = -amplitude[a] * w * w * std::sin(w * t);
       }
     }
-  s.set_body_state(body, x, v);
+  s.set_body_state(body, x, v, acc);
 }
 
 Scene build_scene(const fsi::CaseFile& cf) {
@@ -95,6 +96,7 @@ Scene build_scene(const fsi::CaseFile& cf) {
   prm.wall_pressure = wp == "mirror"        ? SolverParams::WallPressure::Mirror
                       : wp == "hydrostatic" ? SolverParams::WallPressure::Hydrostatic
                                             : SolverParams::WallPressure::Particle;
+  prm.wall_acceleration = cf.get_bool("fluid.wall_acceleration", true);
   const std::string grad = cf.get_string("fluid.pressure_gradient", "sum");
   cf.require(grad == "sum" || grad == "min_shift", "fluid.pressure_gradient",
              "choose \"sum\" (Eq. 6) or \"min_shift\"");

@@ -101,10 +101,13 @@ int Solver::add_hex_body(const std::string& name, bool no_slip, std::vector<doub
   return static_cast<int>(bodies_.size()) - 1;
 }
 
-void Solver::set_body_state(int body, const std::vector<double>& x, const std::vector<double>& v) {
+void Solver::set_body_state(int body, const std::vector<double>& x, const std::vector<double>& v,
+                            const std::vector<double>& a) {
   auto& b = bodies_.at(body);
-  b.hex->set_state(x, v);
+  b.hex->set_state(x, v, a);
   b.hex->fill_cells(cells_, b.first, b.wall);
+  cell_acc_.resize(3 * cells_.size(), 0.0);
+  b.hex->fill_accelerations(cell_acc_, b.first);
   cells_dirty_ = true;
 }
 
@@ -442,6 +445,11 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
   const int nt = omp_get_max_threads();
   const auto mode = prm_.wall_pressure;
   const bool clamp = prm_.clamp_negative_pressure;
+  if (!prm_.wall_acceleration || cell_acc_.size() != 3 * cells_.size())
+    zero_acc_.assign(3 * cells_.size(), 0.0);
+  const double* acc = prm_.wall_acceleration && cell_acc_.size() == 3 * cells_.size()
+                          ? cell_acc_.data()
+                          : zero_acc_.data();
 #pragma omp parallel num_threads(nt)
   {
     double* tf = thread_force_[omp_get_thread_num()].data();
@@ -498,7 +506,10 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
         const double ox = wpts_.x[pt] - cells_.x[c], oy = wpts_.y[pt] - cells_.y[c],
                      oz = wpts_.z[pt] - cells_.z[c];
         const double ncx = cells_.nx[c], ncy = cells_.ny[c], ncz = cells_.nz[c];
-        const double gn = g[0] * ncx + g[1] * ncy + g[2] * ncz;
+        // Effective gravity of fluid moving with the wall: g - a_c (zero a_c for static walls).
+        const double* ac = acc + 3 * static_cast<std::size_t>(c);
+        const double ex_g = g[0] - ac[0], ey_g = g[1] - ac[1], ez_g = g[2] - ac[2];
+        const double gn = ex_g * ncx + ey_g * ncy + ez_g * ncz;
         const bool mirror =
             mode == SolverParams::WallPressure::Mirror && (ncx != 0.0 || ncy != 0.0 || ncz != 0.0);
         const bool particle = mode == SolverParams::WallPressure::Particle;
@@ -511,7 +522,7 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
                      else if (particle)
                        pc = pw + rho * (g[0] * ox + g[1] * oy + g[2] * oz);
                      else
-                       pc = pw + rho * (g[0] * ex + g[1] * ey + g[2] * ez);
+                       pc = pw + rho * (ex_g * ex + ey_g * ey + ez_g * ez);
                      if (clamp && pc < 0.0) pc = 0.0;
                      const double f = (pi + pc) * w * inv_r2;
                      cx += f * ex, cy += f * ey, cz += f * ez;

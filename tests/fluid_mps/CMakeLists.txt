@@ -11,3 +11,5 @@ add_dependencies(test_fluid_cli fluid_mps)
 fsi_add_gtest(test_fluid_hydrostatic SOURCES test_fluid_hydrostatic.cc LIBS fluid_mps_core
   LABELS integration TIMEOUT 600)
 add_dependencies(test_fluid_hydrostatic fluid_mps)
+fsi_add_gtest(test_fluid_wall_acceleration SOURCES test_wall_acceleration.cc LIBS fluid_mps_core
+  LABELS unit)

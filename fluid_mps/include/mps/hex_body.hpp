@@ -25,8 +25,11 @@ class HexBody {
           std::vector<double> normals = {});
   std::size_t nodes() const { return x_.size() / 3; }
   std::size_t cells() const { return hex_.size() / 8; }
-  /// New node positions and velocities (N x 3 each).
-  void set_state(const std::vector<double>& x, const std::vector<double>& v);
+  /// New node positions and velocities (N x 3 each), and accelerations (N x 3, or empty: zero).
+  void set_state(const std::vector<double>& x, const std::vector<double>& v,
+                 const std::vector<double>& a = {});
+  /// Mean acceleration of each cell's nodes (M x 3) into `acc` from cell `first` on.
+  void fill_accelerations(std::vector<double>& acc, std::size_t first) const;
   /// Writes this body's M ghost cells into `cells` from index `first` on.
   void fill_cells(GhostCells& cells, std::size_t first, std::int32_t wall) const;
   /// Nodal forces (N x 3) from the cells' forces (M x 3, this body's slice).
@@ -37,7 +40,7 @@ class HexBody {
   double volume(std::size_t h) const;
 
  private:
-  std::vector<double> x_, v_;
+  std::vector<double> x_, v_, a_;
   std::vector<std::uint32_t> hex_;
   std::vector<double> normals_;
 };

@@ -59,6 +59,10 @@ struct SolverParams {
   ///               on vertical walls); cells without a normal fall back to Hydrostatic.
   enum class WallPressure { Particle, Hydrostatic, Mirror };
   WallPressure wall_pressure = WallPressure::Hydrostatic;
+  /// Moving walls: the Hydrostatic / Mirror extrapolation uses g - a_c (a_c the cell's
+  /// acceleration), the pressure field of fluid that accelerates with the wall (Adami et al.
+  /// 2012's generalised wall condition; Eq. 35 is silent). false: g alone, as for a static wall.
+  bool wall_acceleration = true;
   bool adaptive_split = true;       // m^3 virtual split, m = ceil(l_j/l_i - 0.2); false: seed's 8
   double split_offset_scale = 1.0;  // 1: sub-cube centres (+/- l/4 for 8); 0.5: the seed's l/8
   int reorder_interval = 10;        // steps between sorting particles by cell (locality)
@@ -75,8 +79,11 @@ class Solver {
   /// body_wall(body).
   int add_hex_body(const std::string& name, bool no_slip, std::vector<double> nodes,
                    std::vector<std::uint32_t> hexes, std::vector<double> normals = {});
-  /// Node positions and velocities (N x 3 each) of a body before the next step.
-  void set_body_state(int body, const std::vector<double>& x, const std::vector<double>& v);
+  /// Node positions and velocities (N x 3 each) of a body before the next step, and optionally
+  /// the nodes' accelerations (N x 3; empty: zero), which enter the wall pressure
+  /// (SolverParams::wall_acceleration).
+  void set_body_state(int body, const std::vector<double>& x, const std::vector<double>& v,
+                      const std::vector<double>& a = {});
   /// The fluid force on each node (N x 3, N) from the last step (Eq. 41, 1/8 per node).
   const std::vector<double>& body_node_forces(int body) const;
   Vec3 body_force(int body) const { return wall_force(body_wall(body)); }
@@ -174,6 +181,8 @@ class Solver {
   bool cells_dirty_ = true;
   std::vector<double> n_wall_;
   std::vector<double> cell_force_;                 // 3 per cell
+  std::vector<double> cell_acc_;                   // 3 per cell: wall acceleration (0: static)
+  std::vector<double> zero_acc_;                   // stands in for it when it is off
   std::vector<std::vector<double>> thread_force_;  // per-thread accumulation buffers
   std::vector<double> bx_, by_, bz_;               // positions at list build
   std::vector<double> cbx_, cby_, cbz_, cbl_;      // ghost-cell positions, sizes at list build
