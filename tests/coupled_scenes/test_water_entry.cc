@@ -47,7 +47,7 @@ TEST(WaterEntry, CoarsenedImpactIsStableAndFollowsTheReference) {
   const std::string ss = slurp(dir + "/structure/summary.json");
   EXPECT_TRUE(contains(fs, "\"status\": \"ok\""));
 
-  // It entered at the seed's 2.955 m/s (started 2 mm above the water at 2.9484 m/s).
+  // It entered at the seed's 2.955 m/s (started 0.2 m above the water at 2.1838 m/s).
   EXPECT_NEAR(json_number(ss, "impact_velocity_m_s"), -2.955, 0.005);
   EXPECT_GE(json_number(ss, "t_sqrt_g_over_D_end"), 1.9);
 
@@ -63,10 +63,11 @@ TEST(WaterEntry, CoarsenedImpactIsStableAndFollowsTheReference) {
 
   // The depth curve against the BEM reference, recomputed here from water_entry.csv: the run's
   // own figures must agree. Within 0.1 D through the slam and the early penetration
-  // (t sqrt(g/D) <= 0.5; measured at coarsen 2: 0.07 D). Over the whole range the model lags
-  // the deep-water BEM curve more and more (measured 0.62 D at t sqrt(g/D) = 1.81 at coarsen 2,
-  // cases/water_entry/README.md says why): 0.75 D bounds that, and catches a cylinder that
-  // stops, sticks or falls through.
+  // (t sqrt(g/D) <= 0.5; measured at coarsen 2: 0.06 D). Over the whole range the model lags
+  // the deep-water BEM curve more and more (measured 0.45 D at t sqrt(g/D) = 1.81 at coarsen 2,
+  // cases/water_entry/README.md says why): 0.6 D bounds that, and catches a cylinder that
+  // stops, sticks or falls through, or water that still rings when the cylinder arrives
+  // (0.60 D without the settling fall).
   const auto bem = read_bem();
   const std::string we = dir + "/structure/water_entry.csv";
   const int tc = column(we, "t_sqrt_g_over_D"), dc = column(we, "depth_over_D");
@@ -89,5 +90,5 @@ TEST(WaterEntry, CoarsenedImpactIsStableAndFollowsTheReference) {
   EXPECT_NEAR(json_number(ss, "depth_rmse_over_D"), rmse, 0.01);
   EXPECT_NEAR(json_number(ss, "depth_max_abs_over_D"), worst, 0.01);
   EXPECT_LT(early, 0.10);
-  EXPECT_LT(worst, 0.75);
+  EXPECT_LT(worst, 0.6);
 }
