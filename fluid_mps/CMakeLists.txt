@@ -5,7 +5,8 @@
 #                   run with a structure solver: src/coupling_driver.cc).
 add_library(fluid_mps_core STATIC
   src/kernel.cc src/particles.cc src/point_grid.cc src/neighbor_list.cc src/ghost_cells.cc
-  src/shapes.cc src/hex_body.cc src/solver.cc src/scene.cc src/probes.cc src/draft_probe.cc)
+  src/shapes.cc src/hex_body.cc src/solver.cc src/scene.cc src/probes.cc src/draft_probe.cc
+  src/wall_collision.cc)
 target_include_directories(fluid_mps_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fluid_mps_core PUBLIC fsi_runtime OpenMP::OpenMP_CXX)
 target_compile_options(fluid_mps_core PRIVATE -march=native)

@@ -97,6 +97,16 @@ Scene build_scene(const fsi::CaseFile& cf) {
                       : wp == "hydrostatic" ? SolverParams::WallPressure::Hydrostatic
                                             : SolverParams::WallPressure::Particle;
   prm.wall_acceleration = cf.get_bool("fluid.wall_acceleration", true);
+  const std::string wc = cf.get_string("fluid.wall_collision", "none");
+  cf.require(wc == "none" || wc == "koshizuka", "fluid.wall_collision",
+             "choose \"none\" or \"koshizuka\" (one-sided particle collision with walls)");
+  const double cd = cf.get_double("fluid.collision_distance", 0.9);
+  cf.require(cd > 0.0 && cd < 1.0, "fluid.collision_distance",
+             "must lie in (0, 1): a fraction of (l_i + l_c) / 2");
+  prm.collision_distance = wc == "koshizuka" ? cd : 0.0;
+  prm.restitution = cf.get_double("fluid.restitution", 0.2);
+  cf.require(prm.restitution >= 0.0 && prm.restitution <= 1.0, "fluid.restitution",
+             "must lie in [0, 1]");
   const std::string grad = cf.get_string("fluid.pressure_gradient", "sum");
   cf.require(grad == "sum" || grad == "min_shift", "fluid.pressure_gradient",
              "choose \"sum\" (Eq. 6) or \"min_shift\"");

@@ -613,6 +613,7 @@ double Solver::step(double dt_limit) {
     p_.y[i] += dt * duy;
     p_.z[i] += dt * duz;
   }
+  wall_collision_pass(dt);
   reduce_cell_forces();
   pass_s_ += fsi::wall_seconds() - t1;
   evals += 2 * static_cast<std::int64_t>(ff_.pairs() + fw_.pairs());

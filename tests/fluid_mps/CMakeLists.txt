@@ -13,3 +13,5 @@ fsi_add_gtest(test_fluid_hydrostatic SOURCES test_fluid_hydrostatic.cc LIBS flui
 add_dependencies(test_fluid_hydrostatic fluid_mps)
 fsi_add_gtest(test_fluid_wall_acceleration SOURCES test_wall_acceleration.cc LIBS fluid_mps_core
   LABELS unit)
+fsi_add_gtest(test_fluid_wall_collision SOURCES test_wall_collision.cc LIBS fluid_mps_core
+  LABELS unit)

@@ -63,6 +63,11 @@ struct SolverParams {
   /// acceleration), the pressure field of fluid that accelerates with the wall (Adami et al.
   /// 2012's generalised wall condition; Eq. 35 is silent). false: g alone, as for a static wall.
   bool wall_acceleration = true;
+  /// Wall collision (wall_collision.cc): a particle nearer a wall integration point than
+  /// collision_distance (l_i + l_c) / 2 and approaching it loses (1 + restitution) of its
+  /// approach velocity (0 = off).
+  double collision_distance = 0.0;
+  double restitution = 0.2;
   bool adaptive_split = true;       // m^3 virtual split, m = ceil(l_j/l_i - 0.2); false: seed's 8
   double split_offset_scale = 1.0;  // 1: sub-cube centres (+/- l/4 for 8); 0.5: the seed's l/8
   int reorder_interval = 10;        // steps between sorting particles by cell (locality)
@@ -126,6 +131,8 @@ class Solver {
   std::int64_t pair_evaluations() const { return pair_evals_; }
   /// How often the candidate lists were built (they are kept while exact, see ensure_lists).
   std::int64_t list_builds() const { return list_builds_; }
+  /// Wall collisions (wall_collision.cc) so far: particle-point corrections applied.
+  std::size_t wall_collisions() const { return collisions_; }
   /// Seconds spent in the pair passes and in list building so far.
   double pass_seconds() const { return pass_s_; }
   double list_seconds() const { return list_s_; }
@@ -155,6 +162,7 @@ class Solver {
   void density_pass();
   void pressure_pass(std::vector<double>& gx, std::vector<double>& gy, std::vector<double>& gz);
   void reduce_cell_forces();
+  std::size_t wall_collision_pass(double dt);
   void check_state() const;
   void reorder();
 
@@ -182,7 +190,8 @@ class Solver {
   std::vector<double> n_wall_;
   std::vector<double> cell_force_;                 // 3 per cell
   std::vector<double> cell_acc_;                   // 3 per cell: wall acceleration (0: static)
-  std::vector<double> zero_acc_;                   // stands in for it when it is off
+  std::vector<double> zero_acc_;
+  std::size_t collisions_ = 0;  // wall collisions so far (wall_collision_pass)                   // stands in for it when it is off
   std::vector<std::vector<double>> thread_force_;  // per-thread accumulation buffers
   std::vector<double> bx_, by_, bz_;               // positions at list build
   std::vector<double> cbx_, cby_, cbz_, cbl_;      // ghost-cell positions, sizes at list build

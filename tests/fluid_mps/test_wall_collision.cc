@@ -1,0 +1,85 @@
+// Wall collision (fluid_mps/src/wall_collision.cc): a free-surface particle (P = 0, Eq. 9) gets
+// no pressure push from a wall, so without the collision model a fast one flies into it. With
+// the model it bounces with the restitution's share of its approach speed, never gets closer
+// than the collision distance, and the wall receives the momentum it gave (Eq. 41's balance).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lattice_helpers.hpp"
+#include "mps/solver.hpp"
+
+using namespace mps;
+
+namespace {
+struct Shot {
+  double min_z = 1e300, final_vz = 0, wall_impulse_z = 0, mass = 0;
+  std::size_t collisions = 0;
+};
+
+// One particle of spacing l shot at -speed along z onto a slab of cells whose top is z = 0,
+// over a corner between four cells (x = y = 0: the hardest place) or over a cell's centre.
+Shot shoot(double collision_distance, double speed, double cell, double x0 = 0.0) {
+  const double l = 0.01;
+  Particles p;
+  p.add(x0, x0, 2.0 * l, l);
+  p.vz[0] = -speed;
+  GhostCells cells;
+  mps_test::add_cell_slab(cells, cell, -4.0 * cell, 0.0, 6.0 * l);
+  SolverParams prm;
+  prm.sound_speed = 10.0;
+  prm.gravity = {0.0, 0.0, 0.0};
+  prm.collision_distance = collision_distance;
+  prm.restitution = 0.2;
+  Solver s(prm, p, {{"floor", false, false}}, cells);
+  Shot r;
+  r.mass = prm.density * l * l * l;
+  // Until it has left the wall's reach (or 200 steps).
+  for (int k = 0; k < 200 && s.particles().z[0] < 3.0 * l; ++k) {
+    const double dt = s.step();
+    r.wall_impulse_z += s.wall_force(0)[2] * dt;
+    r.min_z = std::min(r.min_z, s.particles().z[0]);
+  }
+  r.final_vz = s.particles().vz[0];
+  r.collisions = s.wall_collisions();
+  return r;
+}
+}  // namespace
+
+TEST(WallCollision, AFastSurfaceParticleBouncesOffAWallAndTheWallFeelsIt) {
+  for (double cell : {0.01, 0.02, 0.005})
+    for (double x0 : {0.0, 0.5 * cell}) {
+      const Shot on = shoot(0.9, 5.0, cell, x0);
+      SCOPED_TRACE("cell " + std::to_string(cell) + " x0 " + std::to_string(x0));
+      EXPECT_GT(on.collisions, 0u);
+      // It stays out of the wall (z > 0 is the fluid side of its surface).
+      EXPECT_GT(on.min_z, 0.0);
+      // Bounced straight back with the restitution's share of its speed, 0.2 x 5 m/s.
+      EXPECT_NEAR(on.final_vz, 1.0, 0.05);
+      // Momentum: the wall's impulse is minus the particle's momentum change.
+      const double dp = on.mass * (on.final_vz - (-5.0));
+      EXPECT_NEAR(on.wall_impulse_z, -dp, 0.02 * dp);
+    }
+}
+
+TEST(WallCollision, ALatticeAtRestBesideAWallIsLeftAlone) {
+  // The collision distance sits below the lattice distance: still water never collides.
+  const double l = 0.01;
+  Particles p;
+  mps_test::add_particle_slab(p, l, 0.0, 0.05, 0.05);
+  GhostCells cells;
+  mps_test::add_cell_slab(cells, l, -0.04, 0.0, 0.08);
+  SolverParams prm;
+  prm.sound_speed = 10.0;
+  prm.gravity = {0.0, 0.0, 0.0};
+  prm.collision_distance = 0.9;
+  Solver s(prm, p, {{"floor", false, false}}, cells);
+  for (int k = 0; k < 5; ++k) s.step();
+  EXPECT_EQ(s.wall_collisions(), 0u);
+}
+
+TEST(WallCollision, WithoutItTheSameParticleGetsIntoTheWall) {
+  const Shot off = shoot(0.0, 5.0, 0.01);
+  EXPECT_EQ(off.collisions, 0u);
+  EXPECT_LT(off.min_z, 0.0);  // below the wall's surface
+}
