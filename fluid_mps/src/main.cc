@@ -300,6 +300,7 @@ int run(int argc, char** argv) {
                 s.pass_seconds() > 0 ? s.pair_evaluations() / s.pass_seconds() : 0.0);
     summary.set("list_build_s", s.list_seconds());
     summary.set("list_builds", s.list_builds());
+    summary.set("wall_list_builds", s.wall_list_builds());
     summary.set("wall_collisions", static_cast<std::int64_t>(s.wall_collisions()));
     summary.set("pass_s", s.pass_seconds());
     const double g = std::sqrt(s.params().gravity[0] * s.params().gravity[0] +

@@ -1,9 +1,9 @@
 // cases/dam_break_elastic (seed section 5.3): the water column hits the elastic plate.
-// fluid_mps + structure_fem through `fsi run` on the quasi-2D slice of the scene at the seed's
-// spacings (slice_multi.toml: 4.06 / 8.11 mm, 5,832 particles, the 3 x 4 x 20 Q1 plate), to
-// t = 0.3 s, past the first impact and the peak of the plate's deflection. Checks that the run
-// survives the impact (no NaN, no particle through the plate, none leaving the tank, at most a
-// few grazing its surface),
+// fluid_mps + structure_fem through `fsi run` on the 3D two-level model coarsened by 2
+// (multi.toml, coarsen = 2: 8.11 / 16.2 mm particles, 6,561 of them, the seed's 3 x 37 x 20 Q1
+// plate), to t = 0.3 s, past the first impact and the peak of the plate's deflection. Checks
+// that the run survives the impact (no NaN, no particle through the 12 mm plate though it is
+// thinner than 1.5 particle spacings: the wall collision model's job, none leaving the tank),
 // that the plate bends the right way by the right amount (the peak within 25 % of the published
 // band 0.041-0.049 m at 0.23-0.255 s, ../shared/reference/SOURCES.md), that the per-exchange
 // forces sent are the forces applied, and that the fluid force pushes the plate downstream.
@@ -20,13 +20,14 @@ using namespace fsi::scene_test;
 
 TEST(DamBreakElastic, SurvivesTheImpactAndBendsThePlateIntoThePublishedBand) {
   const std::string dir = scene_dir("dam_break_elastic");
-  Process p = fsi_run(source("cases/dam_break_elastic/slice_multi.toml"), dir, {"end_time=0.3"});
+  Process p = fsi_run(source("cases/dam_break_elastic/multi.toml"), dir,
+                      {"coarsen=2", "end_time=0.3"});
   ASSERT_EQ(wait(p, 1700), 0) << slurp(p.log);
 
   // The fluid: finished, and no particle through the plate (PenetrationProbe, every step: a
-  // particle that enters by one face and leaves by the opposite one). Water running up the
-  // plate's face at 2-3 m/s grazes it: a few particle centres get up to ~0.5 l inside the
-  // outer cells and come out where they went in (measured: at most 3 of 5,832 at a time).
+  // particle that enters by one face and leaves by the opposite one), and hardly any inside it
+  // (measured: none ever, with the wall collision model; without it water crossed the plate at
+  // 0.196 s).
   const std::string fsum = slurp(dir + "/fluid/summary.json");
   EXPECT_TRUE(contains(fsum, "\"status\": \"ok\"")) << fsum;
   const std::string fts = dir + "/fluid/timeseries.csv";
@@ -48,9 +49,9 @@ TEST(DamBreakElastic, SurvivesTheImpactAndBendsThePlateIntoThePublishedBand) {
   }
   EXPECT_EQ(f.back()[through], 0.0) << "particles went through the plate";
   EXPECT_TRUE(contains(fsum, "\"particles_through\": 0")) << fsum;
-  EXPECT_LE(max_inside, 12.0) << "more than 0.2 % of the particles inside the plate at once";
-  // The surge pushes the plate downstream (+x): tens of newtons on the 16 mm slice at impact.
-  EXPECT_GT(fx_max, 1.0);
+  EXPECT_LE(max_inside, 3.0) << "particles inside the plate";
+  // The surge pushes the plate downstream (+x): about 40 N on the plate at impact.
+  EXPECT_GT(fx_max, 10.0);
 
   // The structure: the tip's x-displacement (watch point "tip" at the top-left edge).
   const std::string sts = dir + "/structure/timeseries.csv";
@@ -71,7 +72,7 @@ TEST(DamBreakElastic, SurvivesTheImpactAndBendsThePlateIntoThePublishedBand) {
     }
   }
   std::printf(
-      "dam_break_elastic slice: tip_dx peak %.4f m at %.3f s (published 0.041-0.049 m "
+      "dam_break_elastic 3D coarsen 2: tip_dx peak %.4f m at %.3f s (published 0.041-0.049 m "
       "at 0.23-0.255 s)\n",
       peak, t_peak);
   EXPECT_GT(peak, 0.75 * 0.041);
