@@ -545,7 +545,9 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
   const int nt = omp_get_max_threads();
   const auto mode = prm_.wall_pressure;
   const bool clamp = prm_.clamp_negative_pressure;
-  if (!prm_.wall_acceleration || cell_acc_.size() != 3 * cells_.size())
+  // Only ever zeros: refilled when the cell count changes, not on every step.
+  if ((!prm_.wall_acceleration || cell_acc_.size() != 3 * cells_.size()) &&
+      zero_acc_.size() != 3 * cells_.size())
     zero_acc_.assign(3 * cells_.size(), 0.0);
   const double* acc = prm_.wall_acceleration && cell_acc_.size() == 3 * cells_.size()
                           ? cell_acc_.data()
