@@ -71,16 +71,18 @@ class Laps {
         static_cast<double>(n);
     return s;
   }
-  void report(benchmark::State& state) {
-    if (laps_.empty()) return;
+  /// The summary as counters named prefix + "min_us", ... ("ours_", "raw_" in the paired runs).
+  Summary report(benchmark::State& state, const std::string& prefix = "") {
     const Summary s = summary();
-    state.counters["min_us"] = s.min;
-    state.counters["p10_us"] = s.p10;
-    state.counters["p50_us"] = s.p50;
-    state.counters["p90_us"] = s.p90;
-    state.counters["p99_us"] = s.p99;
-    state.counters["mean_us"] = s.mean;
-    state.counters["slow"] = s.slow;
+    if (laps_.empty()) return s;
+    state.counters[prefix + "min_us"] = s.min;
+    state.counters[prefix + "p10_us"] = s.p10;
+    state.counters[prefix + "p50_us"] = s.p50;
+    state.counters[prefix + "p90_us"] = s.p90;
+    state.counters[prefix + "p99_us"] = s.p99;
+    state.counters[prefix + "mean_us"] = s.mean;
+    state.counters[prefix + "slow"] = s.slow;
+    return s;
   }
 
  private:
@@ -232,20 +234,8 @@ void paired(benchmark::State& state, bool tcp) {
     }
     ours_first = !ours_first;
   }
-  const Laps::Summary o = ours_laps.summary(), r = raw_laps.summary();
-  state.counters["ours_min_us"] = o.min;
-  state.counters["ours_p10_us"] = o.p10;
-  state.counters["ours_p50_us"] = o.p50;
-  state.counters["raw_min_us"] = r.min;
-  state.counters["raw_p10_us"] = r.p10;
-  state.counters["raw_p50_us"] = r.p50;
-  state.counters["ours_p90_us"] = o.p90;
-  state.counters["raw_p90_us"] = r.p90;
-  state.counters["ours_mean_us"] = o.mean;
-  state.counters["raw_mean_us"] = r.mean;
+  const Laps::Summary o = ours_laps.report(state, "ours_"), r = raw_laps.report(state, "raw_");
   state.counters["ratio_min"] = o.min / r.min;
-  state.counters["ours_slow"] = o.slow;
-  state.counters["raw_slow"] = r.slow;
   state.counters["ratio_p10"] = o.p10 / r.p10;
   state.counters["ratio_p50"] = o.p50 / r.p50;
   state.counters["nodes"] = n;

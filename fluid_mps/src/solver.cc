@@ -83,6 +83,7 @@ Solver::Solver(const SolverParams& params, Particles particles, std::vector<Wall
     if (cells_.wall[c] < 0 || static_cast<std::size_t>(cells_.wall[c]) >= walls_.size())
       throw std::invalid_argument("ghost cell with an unknown wall id");
   n_wall_.assign(p_.size(), 0.0);
+  cell_acc_.assign(3 * cells_.size(), 0.0);  // static walls: zero, for good
   reorder();
 }
 
@@ -94,6 +95,7 @@ int Solver::add_hex_body(const std::string& name, bool no_slip, std::vector<doub
   walls_.push_back({name, no_slip, true});
   b.first = cells_.size();
   for (std::size_t h = 0; h < b.hex->cells(); ++h) cells_.add(0, 0, 0, 1, b.wall);
+  cell_acc_.resize(3 * cells_.size(), 0.0);  // at rest until set_body_state says otherwise
   b.hex->fill_cells(cells_, b.first, b.wall);
   b.node_force.assign(b.hex->nodes() * 3, 0.0);
   bodies_.push_back(std::move(b));
@@ -106,8 +108,7 @@ void Solver::set_body_state(int body, const std::vector<double>& x, const std::v
   auto& b = bodies_.at(body);
   b.hex->set_state(x, v, a);
   b.hex->fill_cells(cells_, b.first, b.wall);
-  cell_acc_.resize(3 * cells_.size(), 0.0);
-  b.hex->fill_accelerations(cell_acc_, b.first);
+  if (prm_.wall_acceleration) b.hex->fill_accelerations(cell_acc_, b.first);  // else: zeros
   cells_dirty_ = true;
 }
 
@@ -545,13 +546,7 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
   const int nt = omp_get_max_threads();
   const auto mode = prm_.wall_pressure;
   const bool clamp = prm_.clamp_negative_pressure;
-  // Only ever zeros: refilled when the cell count changes, not on every step.
-  if ((!prm_.wall_acceleration || cell_acc_.size() != 3 * cells_.size()) &&
-      zero_acc_.size() != 3 * cells_.size())
-    zero_acc_.assign(3 * cells_.size(), 0.0);
-  const double* acc = prm_.wall_acceleration && cell_acc_.size() == 3 * cells_.size()
-                          ? cell_acc_.data()
-                          : zero_acc_.data();
+  const double* acc = cell_acc_.data();  // 3 per cell, zero for static walls
 #pragma omp parallel num_threads(nt)
   {
     double* tf = thread_force_[omp_get_thread_num()].data();

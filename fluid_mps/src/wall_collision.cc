@@ -57,21 +57,21 @@ std::size_t Solver::wall_collision_pass(double dt) {
       if (un >= 0.0) continue;  // leaving or sliding: nothing to stop
       const double dv = -e1 * un;
       p_.vx[i] += dv * nx, p_.vy[i] += dv * ny, p_.vz[i] += dv * nz;
-      p_.x[i] += dt * dv * nx, p_.y[i] += dt * dv * ny, p_.z[i] += dt * dv * nz;
       ++hits;
-      // The reaction, minus the particle's momentum change per unit time, shared by weight.
+      // The reaction, minus the particle's momentum change per unit time, shared by the same
+      // weights as above (the particle is moved only after this loop).
       const double f = rho * li * li * li * dv / (dt * ws);
       for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
         const std::int32_t pt = fw_.idx[q], c = wparent_[pt];
-        const double dx = p_.x[i] - dt * dv * nx - wpts_.x[pt],
-                     dy = p_.y[i] - dt * dv * ny - wpts_.y[pt],
-                     dz = p_.z[i] - dt * dv * nz - wpts_.z[pt];
+        const double dx = p_.x[i] - wpts_.x[pt], dy = p_.y[i] - wpts_.y[pt],
+                     dz = p_.z[i] - wpts_.z[pt];
         const double dcol = 0.5 * alpha * (li + wpts_.l[pt]);
         const double r2 = dx * dx + dy * dy + dz * dz;
         if (r2 >= dcol * dcol || r2 == 0.0) continue;
         const double w = (dcol - std::sqrt(r2)) / dcol;
         tf[3 * c] -= f * w * nx, tf[3 * c + 1] -= f * w * ny, tf[3 * c + 2] -= f * w * nz;
       }
+      p_.x[i] += dt * dv * nx, p_.y[i] += dt * dv * ny, p_.z[i] += dt * dv * nz;
     }
   }
   collisions_ += hits;

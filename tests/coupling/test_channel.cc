@@ -68,6 +68,24 @@ void record(Outcome& o, F&& body) {
   o.at = now_s();
 }
 
+// A fluid side that answers every state with constant forces until the structure ends the run;
+// with `stats` it says goodbye and reports its channel's counters.
+std::thread echo_fluid(const Settings& s, std::size_t n3, Outcome& o,
+                       ChannelStats* stats = nullptr) {
+  return std::thread([&s, n3, &o, stats] {
+    record(o, [&] {
+      FluidEndpoint f(s, "test_fluid", 0.0);
+      f.handshake();
+      std::vector<double> x, v, forces(n3, 1.0);
+      while (f.receive_state(x, v)) f.send_forces(1e-3, forces, 1);
+      if (stats) {
+        f.goodbye();
+        *stats = f.stats();
+      }
+    });
+  });
+}
+
 // ---- a bare ZeroMQ socket playing one side of the protocol ----
 
 struct RawPeer {
@@ -193,14 +211,7 @@ TEST(ChannelNaN, ANaNStateIsRefusedBeforeItLeavesAndThePeerIsTold) {
   const InterfaceLayout l = layout(4);
   const std::size_t n3 = 3 * std::size_t(l.node_count);
   Outcome fo;
-  std::thread fluid([&] {
-    record(fo, [&] {
-      FluidEndpoint f(s, "test_fluid", 0.0);
-      f.handshake();
-      std::vector<double> x, v, forces(n3, 1.0);
-      while (f.receive_state(x, v)) f.send_forces(1e-3, forces, 1);
-    });
-  });
+  std::thread fluid = echo_fluid(s, n3, fo);
   Outcome so;
   record(so, [&] {
     StructureEndpoint st(s, "test_structure", 0.0);
@@ -375,16 +386,7 @@ TEST(ChannelLiveness, TheWatchdogStaysOffASocketInUseAndStepsInWhenTheSolverIsAw
   const std::size_t n3 = 3 * std::size_t(l.node_count);
   Outcome fo;
   ChannelStats fluid_stats;
-  std::thread fluid([&] {
-    record(fo, [&] {
-      FluidEndpoint f(s, "test_fluid", 0.0);
-      f.handshake();
-      std::vector<double> x, v, forces(n3, 1.0);
-      while (f.receive_state(x, v)) f.send_forces(1e-3, forces, 1);
-      f.goodbye();
-      fluid_stats = f.stats();
-    });
-  });
+  std::thread fluid = echo_fluid(s, n3, fo, &fluid_stats);
   Outcome so;
   ChannelStats fast, after;
   int exchanges = 0;

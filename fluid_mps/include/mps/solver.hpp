@@ -209,10 +209,9 @@ class Solver {
   void build_wall_candidates();
   bool cells_dirty_ = true;
   std::vector<double> n_wall_;
-  std::vector<double> cell_force_;                 // 3 per cell
-  std::vector<double> cell_acc_;                   // 3 per cell: wall acceleration (0: static)
-  std::vector<double> zero_acc_;
-  std::size_t collisions_ = 0;  // wall collisions so far (wall_collision_pass)                   // stands in for it when it is off
+  std::vector<double> cell_force_;  // 3 per cell
+  std::vector<double> cell_acc_;    // 3 per cell: wall acceleration (0: static, or the option off)
+  std::size_t collisions_ = 0;      // wall collisions so far (wall_collision_pass)
   std::vector<std::vector<double>> thread_force_;  // per-thread accumulation buffers
   std::vector<double> bx_, by_, bz_;               // positions at the fluid list's build
   std::vector<double> bwx_, bwy_, bwz_;            // positions at the wall list's build
