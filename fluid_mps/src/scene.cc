@@ -71,6 +71,12 @@ Scene build_scene(const fsi::CaseFile& cf) {
   prm.gravity = vec3(g);
   prm.gravity_ramp_time = cf.get_double("fluid.gravity_ramp_time", 0.0);
   cf.require(prm.gravity_ramp_time >= 0.0, "fluid.gravity_ramp_time", "must be >= 0");
+  prm.settle_time = cf.get_double("fluid.settle_time", 0.0);
+  cf.require(prm.settle_time >= 0.0, "fluid.settle_time", "must be >= 0");
+  prm.settle_damping = cf.get_double("fluid.settle_damping", 0.0);
+  cf.require(prm.settle_damping >= 0.0, "fluid.settle_damping", "must be >= 0 (1/s)");
+  cf.require(prm.settle_damping == 0.0 || prm.settle_time > 0.0, "fluid.settle_damping",
+             "needs fluid.settle_time > 0");
   prm.density = cf.get_positive("fluid.density", 1000.0);
   prm.viscosity = cf.get_double("fluid.viscosity", 1.0e-6);
   cf.require(prm.viscosity >= 0.0, "fluid.viscosity", "must be >= 0");

@@ -712,6 +712,7 @@ double Solver::step(double dt_limit) {
     p_.z[i] += dt * duz;
   }
   wall_collision_pass(dt);
+  settle(dt);
   reduce_cell_forces();
   pass_s_ += fsi::wall_seconds() - t1;
   evals += 2 * static_cast<std::int64_t>(ff_.pairs() + fw_.pairs());
@@ -746,6 +747,19 @@ void Solver::check_state() const {
         << prm_.domain_lo[0] << ", " << prm_.domain_hi[0] << "] x [" << prm_.domain_lo[1] << ", "
         << prm_.domain_hi[1] << "] x [" << prm_.domain_lo[2] << ", " << prm_.domain_hi[2] << "]";
     throw fsi::RunError(msg.str());
+  }
+}
+
+void Solver::settle(double dt) {
+  if (!(t_ < prm_.settle_time) || prm_.settle_damping <= 0.0) return;
+  const double zeta = 0.5 * prm_.settle_damping * (1.0 + std::cos(M_PI * t_ / prm_.settle_time));
+  const double f = std::exp(-zeta * dt);  // exact decay over the step, stable for any zeta dt
+  const std::size_t n = p_.size();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    p_.vx[i] *= f;
+    p_.vy[i] *= f;
+    p_.vz[i] *= f;
   }
 }
 

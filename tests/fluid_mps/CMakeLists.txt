@@ -15,3 +15,4 @@ fsi_add_gtest(test_fluid_wall_acceleration SOURCES test_wall_acceleration.cc LIB
   LABELS unit)
 fsi_add_gtest(test_fluid_wall_collision SOURCES test_wall_collision.cc LIBS fluid_mps_core
   LABELS unit)
+fsi_add_gtest(test_fluid_settle SOURCES test_settle.cc LIBS fluid_mps_core LABELS unit)

@@ -89,17 +89,21 @@ TEST(HydrostaticTank, TwoLevels) {
 }
 
 TEST(HydrostaticTank, ThreeLevels) {
-  // The seed's 10 / 15 / 20 mm (ratios 1.5:1 and 2:1) in a 60 mm thick tank that every lattice
-  // tiles exactly (nested regions aligned to 30 and 60 mm, no gaps), cells of 20 mm.
-  // Measured: bottom pressure -3.25 %, just outside the 3 %: this test allows 4 % and
-  // the report says so. (15 / 22.5 / 30 mm in a 90 mm tank rings: -4.5 % and a tank force 4 %
-  // low at alpha = 0.1, -0.3 % but the tank force 3.6 % low at alpha = 0.15.)
+  // The seed's 10 / 15 / 20 mm (ratios 1.5:1 and 2:1) in a 0.12 m thick tank that every lattice
+  // tiles exactly (nested regions aligned to 30 and 60 mm, no gaps), cells of 20 mm. The
+  // lattices meet out of equilibrium (n off n0 by ~1 %, i.e. ~0.8 rho g H at c = 15), which
+  // rings the column's quarter-wave mode (omega = pi c / 2H = 79 /s): settling damps it,
+  // zeta_0 = 100 /s until 0.5 s. Measured: bottom pressure -1.53 % over 0.8-1 s; without
+  // settling -5.3 % (the bottom layer swinging +-10 % at 0.8-1 s); in the earlier 60 mm tank
+  // (3 coarse layers across) -3.25 % without and -3.9 % with it (a 20 mm single-resolution
+  // tank 60 mm thick: -3.4 %, 0.1 m thick: -0.54 %).
   const auto f =
-      run_tank("three", tank(region("[0.12, 0.0, 0.24]", "[0.18, 0.06, 0.3]", 0.01) +
-                                 region("[0.06, 0.0, 0.18]", "[0.24, 0.06, 0.3]", 0.015) +
-                                 region("[0.0, 0.0, 0.0]", "[0.3, 0.06, 0.3]", 0.02),
-                             0.02, "", "0.06"));
-  expect_settled(f, 0.04);
+      run_tank("three", tank("settle_time = 0.5\nsettle_damping = 100.0\n" +
+                                 region("[0.12, 0.0, 0.24]", "[0.18, 0.12, 0.3]", 0.01) +
+                                 region("[0.06, 0.0, 0.18]", "[0.24, 0.12, 0.3]", 0.015) +
+                                 region("[0.0, 0.0, 0.0]", "[0.3, 0.12, 0.3]", 0.02),
+                             0.02, "", "0.12"));
+  expect_settled(f);
 }
 
 TEST(HydrostaticTank, BlockHeldStillFeelsTheBuoyancy) {

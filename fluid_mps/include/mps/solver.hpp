@@ -43,6 +43,14 @@ struct SolverParams {
   /// Gravity rises smoothly from 0 over this time (s), g (1 - cos(pi t / T)) / 2, so that a tank
   /// released from a regular lattice settles without an impact wave (0 = full gravity at once).
   double gravity_ramp_time = 0.0;
+  /// Settling: for t < settle_time the particle velocities decay as dv/dt = -zeta(t) v with
+  /// zeta(t) = settle_damping (1 + cos(pi t / T)) / 2, switched off smoothly at T. A tank filled
+  /// with lattices of several spacings is not in equilibrium where they meet (n off n0 by ~1 %,
+  /// i.e. c^2 rho / 100 of pressure); the column's acoustic modes that this excites are damped by
+  /// the viscosity only at nu k^2 (~1/s), so without it they ring through the run. Not for scenes
+  /// that start with a flow. 0 = off.
+  double settle_time = 0.0;
+  double settle_damping = 0.0;          // zeta_0 (1/s)
   double skin_fraction = 0.15;          // candidate-list skin in units of l_min
   double r_floor_fraction = 0.05;       // kernel distance floor in units of l_i (singular kernel)
   bool clamp_negative_pressure = true;  // P = max(P, 0) after Eq. 10
@@ -174,6 +182,7 @@ class Solver {
   void pressure_pass(std::vector<double>& gx, std::vector<double>& gy, std::vector<double>& gz);
   void reduce_cell_forces();
   std::size_t wall_collision_pass(double dt);
+  void settle(double dt);  // SolverParams::settle_time
   void check_state() const;
   /// Sorts the particles by bucket cell; returns the permutation (new k = old perm[k]).
   std::vector<std::int32_t> reorder();
