@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "run_helpers.hpp"
 
@@ -104,6 +106,19 @@ TEST(HydrostaticTank, ThreeLevels) {
                                  region("[0.0, 0.0, 0.0]", "[0.3, 0.12, 0.3]", 0.02),
                              0.02, "", "0.12"));
   expect_settled(f);
+  // scripts/hydrostatic_report.py reads the run back: the same bottom figure, a PNG.
+  const std::string dir = std::string(FSI_BINARY_DIR) + "/fluid_test_hydro_three";
+  const std::string png = dir + "/report.png", log = dir + "/report.log";
+  std::remove(png.c_str());
+  const std::string cmd = "/usr/bin/python3 " + std::string(FSI_SOURCE_DIR) +
+                          "/scripts/hydrostatic_report.py " + dir + " --png " + png + " > " + log +
+                          " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << mps_test::read_text(log);
+  char expected[64];
+  std::snprintf(expected, sizeof expected, "bottom pressure %+.2f %%", 100 * f.bottom);
+  EXPECT_NE(mps_test::read_text(log).find(expected), std::string::npos) << expected << " not in\n"
+                                                                        << mps_test::read_text(log);
+  EXPECT_GT(mps_test::read_text(png).size(), 10000u);  // a drawn figure, not an empty file
 }
 
 TEST(HydrostaticTank, BlockHeldStillFeelsTheBuoyancy) {
