@@ -5,7 +5,7 @@ usage: scripts/hydrostatic_report.py OUT_DIR [more OUT_DIRs ...] [--png FILE]
 
 For each run (`[output] analysis = "hydrostatic"`): the particles of the last HDF5 frame
 (OUT_DIR/particles/frame_*.h5), pressure against z coloured by resolution level, with
-rho g (H - z) from OUT_DIR/summary.json (water_depth_m, water_weight_N / volume); and the
+rho g (H - z) (H: summary.json water_depth_m; rho, g: case.resolved.toml); and the
 bottom layer's pressure error over time from OUT_DIR/timeseries.csv. Prints per run the
 summary's figures and the mean relative pressure error in depth bands of the last frame.
 Writes OUT_DIR/pressure.png for one run, or --png FILE (default: the first run's folder) for
@@ -16,6 +16,7 @@ import glob
 import json
 import os
 import sys
+import tomllib
 
 import h5py
 import matplotlib
@@ -42,15 +43,10 @@ def load(run):
         sys.exit(f"hydrostatic_report: cannot read {path}: {e}")
     if "water_depth_m" not in s:
         sys.exit(f"hydrostatic_report: {path} has no water_depth_m (not a hydrostatic run)")
-    g = 9.8
-    rho = 1000.0
-    with open(os.path.join(run, "case.resolved.toml")) as f:
-        for line in f:  # the resolved case names density and gravity explicitly
-            k = line.split("=")[0].strip()
-            if k == "density":
-                rho = float(line.split("=")[1].split("#")[0])
-            elif k == "gravity":
-                g = abs(float(line.split("=")[1].strip(" []\n").split(",")[2]))
+    with open(os.path.join(run, "case.resolved.toml"), "rb") as f:
+        case = tomllib.load(f)
+    rho = case.get("fluid", {}).get("density", 1000.0)  # fluid_mps's defaults where unset
+    g = abs(case.get("gravity", [0.0, 0.0, -9.8])[2])
     with open(os.path.join(run, "timeseries.csv")) as f:
         rows = list(csv.DictReader(f))
     t = [float(r["t"]) for r in rows]
