@@ -538,6 +538,65 @@ void Solver::density_pass() {
   }
 }
 
+void Solver::correction_pass() {
+  // M_i over exactly the weights of the gradient (Eq. 17, 19 and the wall points of Eq. 39).
+  const std::size_t n = p_.size(), nl = spacing_.size();
+  const double k = prm_.radius_factor;
+  corr_.resize(6 * n);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::size_t i = 0; i < n; ++i) {
+    double* ci = &corr_[6 * i];
+    if (p_.surface[i]) {  // an incomplete neighbourhood: M is not invertible in a useful sense
+      ci[0] = ci[1] = ci[2] = 1.0, ci[3] = ci[4] = ci[5] = 0.0;
+      continue;
+    }
+    const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], li = p_.l[i];
+    const int lev = p_.level[i];
+    const double rei = k * li, rei2 = rei * rei, rfloor = prm_.r_floor_fraction * li;
+    double m[6] = {0, 0, 0, 0, 0, 0};
+    auto add = [&](double ex, double ey, double ez, double inv_r2, double w) {
+      const double s = w * inv_r2;
+      m[0] += s * ex * ex, m[1] += s * ey * ey, m[2] += s * ez * ez;
+      m[3] += s * ex * ey, m[4] += s * ex * ez, m[5] += s * ey * ez;
+    };
+    for (auto q = ff_.start[i]; q < ff_.start[i + 1]; ++q) {
+      const std::int32_t j = ff_.idx[q];
+      const double dx = p_.x[j] - xi, dy = p_.y[j] - yi, dz = p_.z[j] - zi;
+      const std::size_t pr = lev * nl + p_.level[j];
+      if (split_m_[pr] == 1) {
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        if (r2 >= rei2) continue;
+        const double r = std::max(std::sqrt(r2), rfloor);
+        add(dx, dy, dz, 1.0 / (r * r), (rei / r - 1.0) * vol_ratio_[pr]);
+      } else {
+        const double vf = vol_ratio_[pr] / static_cast<double>(split_off_[pr].size());
+        for (const auto& o : split_off_[pr])
+          wall_point(dx + o[0], dy + o[1], dz + o[2], rei, rfloor, vf, add);
+      }
+    }
+    const double inv_vi = 1.0 / (li * li * li);
+    for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
+      const std::int32_t pt = fw_.idx[q];
+      wall_point(wpts_.x[pt] - xi, wpts_.y[pt] - yi, wpts_.z[pt] - zi, rei, rfloor,
+                 wpts_.volume[pt] * inv_vi, add);
+    }
+    const double coef = kDim / n0_[lev];
+    for (double& v : m) v *= coef;
+    // Inverse of the symmetric M by cofactors.
+    const double a = m[0], b = m[1], c = m[2], d = m[3], e = m[4], f = m[5];
+    const double c00 = b * c - f * f, c11 = a * c - e * e, c22 = a * b - d * d;
+    const double c01 = e * f - d * c, c02 = d * f - b * e, c12 = d * e - a * f;
+    const double det = a * c00 + d * c01 + e * c02;
+    if (!(det > 0.5)) {
+      ci[0] = ci[1] = ci[2] = 1.0, ci[3] = ci[4] = ci[5] = 0.0;
+      continue;
+    }
+    const double inv = 1.0 / det;
+    ci[0] = c00 * inv, ci[1] = c11 * inv, ci[2] = c22 * inv;
+    ci[3] = c01 * inv, ci[4] = c02 * inv, ci[5] = c12 * inv;
+  }
+}
+
 void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
                            std::vector<double>& gz) {
   const std::size_t n = p_.size(), nl = spacing_.size();
@@ -547,6 +606,14 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
   const auto mode = prm_.wall_pressure;
   const bool clamp = prm_.clamp_negative_pressure;
   const double* acc = cell_acc_.data();  // 3 per cell, zero for static walls
+  const bool corr = prm_.gradient_correction && corr_.size() == 6 * n;
+  static const double kIdentity[6] = {1, 1, 1, 0, 0, 0};
+  // y = C x for a symmetric C stored as (xx, yy, zz, xy, xz, yz).
+  auto apply = [](const double* cm, double& x, double& y, double& z) {
+    const double ax = cm[0] * x + cm[3] * y + cm[4] * z, ay = cm[3] * x + cm[1] * y + cm[5] * z,
+                 az = cm[4] * x + cm[5] * y + cm[2] * z;
+    x = ax, y = ay, z = az;
+  };
 #pragma omp parallel num_threads(nt)
   {
     double* tf = thread_force_[omp_get_thread_num()].data();
@@ -568,30 +635,61 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
         pi = -pmin;
       }
       const double pw = p_.p[i];  // wall pressure P_c = P_i (Eq. 35)
+      const double* cmi = corr ? &corr_[6 * i] : kIdentity;
       double sx = 0, sy = 0, sz = 0;
+      double qx = 0, qy = 0, qz = 0, cbx = 0, cby = 0, cbz = 0;  // corrected form only
       for (auto q = ff_.start[i]; q < ff_.start[i + 1]; ++q) {
         const std::int32_t j = ff_.idx[q];
         const double dx = p_.x[j] - xi, dy = p_.y[j] - yi, dz = p_.z[j] - zi;
         const std::size_t pr = lev * nl + p_.level[j];
         const double pj = p_.p[j];
-        if (split_m_[pr] == 1) {  // Eq. 17
-          const double r2 = dx * dx + dy * dy + dz * dz;
-          if (r2 >= rei2) continue;
-          const double r = std::max(std::sqrt(r2), rfloor);
-          const double f = (pi + pj) * (rei / r - 1.0) * vol_ratio_[pr] / (r * r);
-          sx += f * dx, sy += f * dy, sz += f * dz;
-        } else {  // Eq. 19 with the hydrostatic correction P_jvir = P_j + rho g.(x_jvir - x_j)
-          const double vf = vol_ratio_[pr] / static_cast<double>(split_off_[pr].size());
-          for (const auto& o : split_off_[pr]) {
-            const double ex = dx + o[0], ey = dy + o[1], ez = dz + o[2];
-            const double r2 = ex * ex + ey * ey + ez * ez;
+        if (!corr) {
+          if (split_m_[pr] == 1) {  // Eq. 17
+            const double r2 = dx * dx + dy * dy + dz * dz;
             if (r2 >= rei2) continue;
             const double r = std::max(std::sqrt(r2), rfloor);
-            const double pv = pj + rho * (g[0] * o[0] + g[1] * o[1] + g[2] * o[2]);
-            const double f = (pi + pv) * (rei / r - 1.0) * vf / (r * r);
-            sx += f * ex, sy += f * ey, sz += f * ez;
+            const double f = (pi + pj) * (rei / r - 1.0) * vol_ratio_[pr] / (r * r);
+            sx += f * dx, sy += f * dy, sz += f * dz;
+          } else {  // Eq. 19 with the hydrostatic correction P_jvir = P_j + rho g.(x_jvir - x_j)
+            const double vf = vol_ratio_[pr] / static_cast<double>(split_off_[pr].size());
+            for (const auto& o : split_off_[pr]) {
+              const double ex = dx + o[0], ey = dy + o[1], ez = dz + o[2];
+              const double r2 = ex * ex + ey * ey + ez * ez;
+              if (r2 >= rei2) continue;
+              const double r = std::max(std::sqrt(r2), rfloor);
+              const double pv = pj + rho * (g[0] * o[0] + g[1] * o[1] + g[2] * o[2]);
+              const double f = (pi + pv) * (rei / r - 1.0) * vf / (r * r);
+              sx += f * ex, sy += f * ey, sz += f * ez;
+            }
           }
+          continue;
         }
+        // Corrected: (P_i C_j + P_j C_i) r w / r^2. Symmetric in i and j, so the pair force keeps
+        // its reaction; with P_i = 0 it is C_i sum P_j r w / r^2, which is exact for a linear
+        // field.
+        double bx = 0, by = 0, bz = 0;  // sum r w / r^2 of this neighbour (times C_j P_i)
+        auto point = [&](double ex, double ey, double ez, double pv, double wv) {
+          const double r2 = ex * ex + ey * ey + ez * ez;
+          if (r2 >= rei2) return;
+          const double r = std::max(std::sqrt(r2), rfloor);
+          const double f = (rei / r - 1.0) * wv / (r * r);
+          bx += f * ex, by += f * ey, bz += f * ez;
+          qx += pv * f * ex, qy += pv * f * ey, qz += pv * f * ez;
+        };
+        if (split_m_[pr] == 1) {
+          point(dx, dy, dz, pj, vol_ratio_[pr]);
+        } else {
+          const double vf = vol_ratio_[pr] / static_cast<double>(split_off_[pr].size());
+          for (const auto& o : split_off_[pr])
+            point(dx + o[0], dy + o[1], dz + o[2],
+                  pj + rho * (g[0] * o[0] + g[1] * o[1] + g[2] * o[2]), vf);
+        }
+        apply(&corr_[6 * static_cast<std::size_t>(j)], bx, by, bz);
+        cbx += bx, cby += by, cbz += bz;
+      }
+      if (corr) {  // the P_j part takes C_i once; the P_i part took each C_j
+        apply(cmi, qx, qy, qz);
+        sx += qx + pi * cbx, sy += qy + pi * cby, sz += qz + pi * cbz;
       }
       // Walls (Eq. 34, 36): P_c = P_i, sub-cells hydrostatically corrected; reaction Eq. 41.
       const double inv_vi = 1.0 / (li * li * li), mi = rho * li * li * li;
@@ -624,6 +722,7 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
                      const double f = (pi + pc) * w * inv_r2;
                      cx += f * ex, cy += f * ey, cz += f * ez;
                    });
+        if (corr) apply(cmi, cx, cy, cz);  // the reaction below gets the same corrected vector
         sx += cx, sy += cy, sz += cz;
         const double s = mi / rho * coef;
         tf[3 * c] += s * cx;
@@ -657,6 +756,7 @@ std::size_t Solver::pressure_gradient_pass(std::vector<double>& gx, std::vector<
   thread_force_.resize(nt);
   for (auto& tf : thread_force_) tf.assign(3 * cells_.size(), 0.0);
   gx.resize(p_.size()), gy.resize(p_.size()), gz.resize(p_.size());
+  if (prm_.gradient_correction) correction_pass();
   pressure_pass(gx, gy, gz);
   reduce_cell_forces();  // Eq. 41 forces of this pass (cell_forces(), wall_force())
   return ff_.pairs() + fw_.pairs();
@@ -697,6 +797,7 @@ double Solver::step(double dt_limit) {
   const double t1 = fsi::wall_seconds();
   // Pressure from n* at x* (Eq. 9, 10, 16, 33).
   density_pass();
+  if (prm_.gradient_correction) correction_pass();
   // Corrector: pressure gradient at x*.
   pressure_pass(ax, ay, az);
   const double inv_rho = 1.0 / prm_.density;

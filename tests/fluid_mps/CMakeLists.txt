@@ -16,3 +16,5 @@ fsi_add_gtest(test_fluid_wall_acceleration SOURCES test_wall_acceleration.cc LIB
 fsi_add_gtest(test_fluid_wall_collision SOURCES test_wall_collision.cc LIBS fluid_mps_core
   LABELS unit)
 fsi_add_gtest(test_fluid_settle SOURCES test_settle.cc LIBS fluid_mps_core LABELS unit)
+fsi_add_gtest(test_fluid_gradient_correction SOURCES test_gradient_correction.cc LIBS fluid_mps_core
+  LABELS unit)

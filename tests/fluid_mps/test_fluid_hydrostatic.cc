@@ -122,22 +122,25 @@ TEST(HydrostaticTank, ThreeLevels) {
 }
 
 TEST(HydrostaticTank, BlockHeldStillFeelsTheBuoyancy) {
-  // A block 8 x 6 x 6 spacings across the tank's thickness. Measured -2.07 % over 0.8-1.0 s:
-  // this test allows 3 %, the issue asks 2 %. The figure is a transient, not a steady value: the
-  // force falls from +12 % at 0.3 s to -6 % at 1.5-2 s and -8 % at 4 s. Two causes, measured
-  // (fluid_mps/README.md, "Known limits"): the block touches the tank's y-walls, which costs
-  // -8.13 % even on the ideal lattice (test_fluid_wall_density, WallForce.*), and the particles
-  // drift into the hollows between ghost cells (a block clear of the walls: -1.8 % at 1.75-2 s,
-  // -3.5 % at 3.5-3.75 s). This test guards the first second against regressions, it does not
-  // certify the steady buoyancy.
+  // A block 8 x 6 x 6 spacings (15 mm) held under water, two layers clear of the tank's side
+  // walls (tank 0.15 m thick), with the corrected gradient (fluid.pressure_gradient =
+  // "corrected"). Measured over 0.25 s windows (fluid_mps/README.md, "Held block"): +0.8 %,
+  // +0.3 %, 0.0 % from 1.25 to 2 s, then between -0.1 % and -2.0 % up to 5 s. With Eq. 6's sum
+  // form the same block feels -2.9 to -4.3 % over 1.25-3 s and drifts on; a block across the
+  // tank's thickness has a lattice error of its own (-8.1 % at 15 mm, WallForce.* in
+  // test_fluid_wall_density). Figures: the mean over 1.5-2 s.
   const std::string block = R"([[fluid.wall]]
 name = "block"
 shape = "box"
-min = [0.09, 0.0, 0.09]
-max = [0.21, 0.09, 0.18]
+min = [0.09, 0.03, 0.09]
+max = [0.21, 0.12, 0.18]
 )";
-  const auto f = run_tank(
-      "block", tank(region("[0.0, 0.0, 0.0]", "[0.3, 0.09, 0.3]", 0.015, true), 0.015, block));
+  std::string text = tank("pressure_gradient = \"corrected\"\n" +
+                              region("[0.0, 0.0, 0.0]", "[0.3, 0.15, 0.3]", 0.015, true),
+                          0.015, block, "0.15");
+  text.replace(text.find("end_time = 1.0"), 14, "end_time = 2.0");
+  text.replace(text.find("average_last = 0.2"), 18, "average_last = 0.25");
+  const auto f = run_tank("block", text);
   ASSERT_EQ(f.rc, 0) << f.summary;
   const double b = mps_test::json_array_item(f.summary, "block", "force_avg_N", 2);
   const double rgv =
@@ -148,5 +151,9 @@ max = [0.21, 0.09, 0.18]
   for (const char* c : {"z-", "z+", "x-", "x+", "y-", "y+"})
     std::printf("  block cells %s: Fz %.4f N\n", c,
                 mps_test::json_array_item(faces, "block", c, 2));
-  EXPECT_NEAR(b / rgv, 1.0, 0.03);
+  EXPECT_NEAR(b / rgv, 1.0, 0.02);  // the issue's 2 %
+  // The tank and the block together carry the water's weight (Eq. 41 reactions).
+  const double w = mps_test::json_number(f.summary, "water_weight_N");
+  const double fz = mps_test::json_array_item(f.summary, "tank", "force_avg_N", 2);
+  EXPECT_NEAR((-fz - b) / w, 1.0, 0.02) << "tank " << fz << " N, block " << b << " N, water " << w;
 }

@@ -59,6 +59,15 @@ struct SolverParams {
   /// Pressure-gradient form: false = Eq. 6 as printed (P_i + P_j, antisymmetric pair force);
   /// true = Koshizuka's (P_j - P_min,i) with P_min,i the smallest pressure within r_e,i.
   bool gradient_min_shift = false;
+  /// "corrected": Eq. 6's sum form made first-order consistent with the corrective matrix
+  /// C = M^-1, M_i = (d / n0) sum_j w_ij r_ij r_ij^T / r_ij^2 over the same neighbours and wall
+  /// points (Randles & Libersky 1996; Khayyer & Gotoh 2011 for MPS). A fluid pair contributes
+  /// (P_i C_j + P_j C_i) r_ij w_ij / r_ij^2: symmetric in i and j, so every pair force keeps its
+  /// equal and opposite reaction, and with P_i = 0 it sums to C_i M_i grad P, exact for a linear
+  /// field on any arrangement (Eq. 6 is exact only on the cubic lattice). Wall points use
+  /// (P_i + P_c) C_i, the reaction on the cell the same vector (Eq. 41). C = I for surface
+  /// particles and where det M < 0.5.
+  bool gradient_correction = false;
   /// Wall pressure P_c seen by particle i (tests/fluid_mps/test_fluid_hydrostatic.cc decides):
   ///  Particle:    P_c = P_i (Eq. 35 as printed; sub-cells + rho g.(x_cvir - x_c), Eq. 36);
   ///  Hydrostatic: P_c = P_i + rho g.(x_c - x_i), isotropic extrapolation;
@@ -179,6 +188,7 @@ class Solver {
   };
   void viscosity_pass(std::vector<double>& ax, std::vector<double>& ay, std::vector<double>& az);
   void density_pass();
+  void correction_pass();  // C_i (SolverParams::gradient_correction), after density_pass
   void pressure_pass(std::vector<double>& gx, std::vector<double>& gy, std::vector<double>& gz);
   void reduce_cell_forces();
   std::size_t wall_collision_pass(double dt);
@@ -218,6 +228,7 @@ class Solver {
   void build_wall_candidates();
   bool cells_dirty_ = true;
   std::vector<double> n_wall_;
+  std::vector<double> corr_;  // 6 per particle: C_i (xx, yy, zz, xy, xz, yz), gradient_correction
   std::vector<double> cell_force_;  // 3 per cell
   std::vector<double> cell_acc_;    // 3 per cell: wall acceleration (0: static, or the option off)
   std::size_t collisions_ = 0;      // wall collisions so far (wall_collision_pass)
