@@ -18,7 +18,7 @@ namespace {
 
 // 46^3 = 97,336 particles of 10 mm in a cube; multi-resolution: the lower half at 20 mm
 // (a 2:1 interface across the middle), about the same number of particles in a larger box.
-std::unique_ptr<mps::Solver> make_lattice(bool multires) {
+std::unique_ptr<mps::Solver> make_lattice(bool multires, bool corrected = false) {
   mps::Particles p;
   const double l = 0.01;
   if (!multires) {
@@ -37,16 +37,17 @@ std::unique_ptr<mps::Solver> make_lattice(bool multires) {
   }
   mps::SolverParams prm;
   prm.sound_speed = 20.0;
+  prm.gradient_correction = corrected;
   auto s = std::make_unique<mps::Solver>(prm, p, std::vector<mps::WallInfo>{}, mps::GhostCells{});
   s->build_lists();
   s->number_density_pass();  // pressures for the gradient pass
   return s;
 }
 
-mps::Solver& lattice(bool multires) {
-  static std::unique_ptr<mps::Solver> single, multi;
-  auto& s = multires ? multi : single;
-  if (!s) s = make_lattice(multires);
+mps::Solver& lattice(bool multires, bool corrected = false) {
+  static std::unique_ptr<mps::Solver> cache[2][2];
+  auto& s = cache[multires][corrected];
+  if (!s) s = make_lattice(multires, corrected);
   return *s;
 }
 
@@ -58,8 +59,8 @@ void report(benchmark::State& st, std::size_t pairs, int threads) {
       static_cast<double>(pairs) / threads, benchmark::Counter::kIsIterationInvariantRate);
 }
 
-void Density(benchmark::State& st) {
-  auto& s = lattice(st.range(0));
+void Density(benchmark::State& st) {  // third argument 1: also the corrective matrix
+  auto& s = lattice(st.range(0), st.range(2));
   const int threads = static_cast<int>(st.range(1));
   omp_set_num_threads(threads);
   std::size_t pairs = 0;
@@ -67,8 +68,10 @@ void Density(benchmark::State& st) {
   report(st, pairs, threads);
 }
 
+// Third argument: 1 = the corrected gradient (fluid.pressure_gradient = "corrected"), its
+// corrective-matrix pass included.
 void PressureGradient(benchmark::State& st) {
-  auto& s = lattice(st.range(0));
+  auto& s = lattice(st.range(0), st.range(2));
   const int threads = static_cast<int>(st.range(1));
   omp_set_num_threads(threads);
   std::vector<double> gx, gy, gz;
@@ -148,10 +151,13 @@ void ListBuildWithWalls(benchmark::State& st) {
 
 }  // namespace
 
-// Arguments: {multi-resolution (0/1), threads}.
-BENCHMARK(Density)->ArgsProduct({{0, 1}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
+// Arguments: {multi-resolution (0/1), threads[, corrected gradient (0/1)]}.
+BENCHMARK(Density)
+    ->ArgsProduct({{0, 1}, {1, 2}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(PressureGradient)
-    ->ArgsProduct({{0, 1}, {1, 2}})
+    ->ArgsProduct({{0, 1}, {1, 2}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(ListBuild)->ArgsProduct({{0, 1}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -488,15 +488,31 @@ void Solver::viscosity_pass(std::vector<double>& ax, std::vector<double>& ay,
 }
 
 void Solver::density_pass() {
+  if (prm_.gradient_correction)
+    density_pass_impl<true>();
+  else
+    density_pass_impl<false>();
+}
+
+// Eq. 13-16 and 29-33 for n_i; with kCorrect also the corrective matrix C_i = M_i^-1 of the
+// corrected gradient over the same points and weights (M_i = (d / n0) sum w r r^T / r^2).
+template <bool kCorrect>
+void Solver::density_pass_impl() {
   const std::size_t n = p_.size(), nl = spacing_.size();
   const double k = prm_.radius_factor;
   const double c2rho = prm_.sound_speed * prm_.sound_speed * prm_.density;
+  if (kCorrect) corr_.resize(6 * n);
 #pragma omp parallel for schedule(dynamic, 256)
   for (std::size_t i = 0; i < n; ++i) {
     const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], li = p_.l[i];
     const int lev = p_.level[i];
     const double rei = k * li, rei2 = rei * rei, rfloor = prm_.r_floor_fraction * li;
     double ni = 0.0;
+    double m[6] = {0, 0, 0, 0, 0, 0};
+    auto moment = [&m](double ex, double ey, double ez, double s) {
+      m[0] += s * ex * ex, m[1] += s * ey * ey, m[2] += s * ez * ez;
+      m[3] += s * ex * ey, m[4] += s * ex * ez, m[5] += s * ey * ez;
+    };
     for (auto q = ff_.start[i]; q < ff_.start[i + 1]; ++q) {
       const std::int32_t j = ff_.idx[q];
       const double dx = p_.x[j] - xi, dy = p_.y[j] - yi, dz = p_.z[j] - zi;
@@ -505,7 +521,9 @@ void Solver::density_pass() {
         const double r2 = dx * dx + dy * dy + dz * dz;
         if (r2 >= rei2) continue;
         const double r = std::max(std::sqrt(r2), rfloor);
-        ni += (rei / r - 1.0) * vol_ratio_[pr];
+        const double w = (rei / r - 1.0) * vol_ratio_[pr];
+        ni += w;
+        if constexpr (kCorrect) moment(dx, dy, dz, w / (r * r));
       } else {  // Eq. 14-15
         const double vf = vol_ratio_[pr] / static_cast<double>(split_off_[pr].size());
         for (const auto& o : split_off_[pr]) {
@@ -513,7 +531,9 @@ void Solver::density_pass() {
           const double r2 = ex * ex + ey * ey + ez * ez;
           if (r2 >= rei2) continue;
           const double r = std::max(std::sqrt(r2), rfloor);
-          ni += (rei / r - 1.0) * vf;
+          const double w = (rei / r - 1.0) * vf;
+          ni += w;
+          if constexpr (kCorrect) moment(ex, ey, ez, w / (r * r));
         }
       }
     }
@@ -524,7 +544,10 @@ void Solver::density_pass() {
       const std::int32_t pt = fw_.idx[q];
       wall_point(wpts_.x[pt] - xi, wpts_.y[pt] - yi, wpts_.z[pt] - zi, rei, rfloor,
                  wpts_.volume[pt] * inv_vi,
-                 [&](double, double, double, double, double w) { nw += w; });
+                 [&](double ex, double ey, double ez, double inv_r2, double w) {
+                   nw += w;
+                   if constexpr (kCorrect) moment(ex, ey, ez, w * inv_r2);
+                 });
     }
     n_wall_[i] = nw;
     const double ntot = ni + nw, n0 = n0_[lev];
@@ -535,65 +558,24 @@ void Solver::density_pass() {
     double pi = surf ? 0.0 : c2rho * (ntot / n0 - 1.0);
     if (prm_.clamp_negative_pressure && pi < 0.0) pi = 0.0;
     p_.p[i] = pi;
-  }
-}
-
-void Solver::correction_pass() {
-  // M_i over exactly the weights of the gradient (Eq. 17, 19 and the wall points of Eq. 39).
-  const std::size_t n = p_.size(), nl = spacing_.size();
-  const double k = prm_.radius_factor;
-  corr_.resize(6 * n);
-#pragma omp parallel for schedule(dynamic, 256)
-  for (std::size_t i = 0; i < n; ++i) {
-    double* ci = &corr_[6 * i];
-    if (p_.surface[i]) {  // an incomplete neighbourhood: M is not invertible in a useful sense
-      ci[0] = ci[1] = ci[2] = 1.0, ci[3] = ci[4] = ci[5] = 0.0;
-      continue;
-    }
-    const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], li = p_.l[i];
-    const int lev = p_.level[i];
-    const double rei = k * li, rei2 = rei * rei, rfloor = prm_.r_floor_fraction * li;
-    double m[6] = {0, 0, 0, 0, 0, 0};
-    auto add = [&](double ex, double ey, double ez, double inv_r2, double w) {
-      const double s = w * inv_r2;
-      m[0] += s * ex * ex, m[1] += s * ey * ey, m[2] += s * ez * ez;
-      m[3] += s * ex * ey, m[4] += s * ex * ez, m[5] += s * ey * ez;
-    };
-    for (auto q = ff_.start[i]; q < ff_.start[i + 1]; ++q) {
-      const std::int32_t j = ff_.idx[q];
-      const double dx = p_.x[j] - xi, dy = p_.y[j] - yi, dz = p_.z[j] - zi;
-      const std::size_t pr = lev * nl + p_.level[j];
-      if (split_m_[pr] == 1) {
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        if (r2 >= rei2) continue;
-        const double r = std::max(std::sqrt(r2), rfloor);
-        add(dx, dy, dz, 1.0 / (r * r), (rei / r - 1.0) * vol_ratio_[pr]);
+    if constexpr (kCorrect) {
+      double* ci = &corr_[6 * i];
+      const double coef = kDim / n0;
+      // Inverse of the symmetric M by cofactors; C = I where the neighbourhood is incomplete
+      // (a surface particle) or M is near singular.
+      const double a = coef * m[0], b = coef * m[1], c = coef * m[2], d = coef * m[3],
+                   e = coef * m[4], f = coef * m[5];
+      const double c00 = b * c - f * f, c11 = a * c - e * e, c22 = a * b - d * d;
+      const double c01 = e * f - d * c, c02 = d * f - b * e, c12 = d * e - a * f;
+      const double det = a * c00 + d * c01 + e * c02;
+      if (surf || !(det > 0.5)) {
+        ci[0] = ci[1] = ci[2] = 1.0, ci[3] = ci[4] = ci[5] = 0.0;
       } else {
-        const double vf = vol_ratio_[pr] / static_cast<double>(split_off_[pr].size());
-        for (const auto& o : split_off_[pr])
-          wall_point(dx + o[0], dy + o[1], dz + o[2], rei, rfloor, vf, add);
+        const double inv = 1.0 / det;
+        ci[0] = c00 * inv, ci[1] = c11 * inv, ci[2] = c22 * inv;
+        ci[3] = c01 * inv, ci[4] = c02 * inv, ci[5] = c12 * inv;
       }
     }
-    const double inv_vi = 1.0 / (li * li * li);
-    for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
-      const std::int32_t pt = fw_.idx[q];
-      wall_point(wpts_.x[pt] - xi, wpts_.y[pt] - yi, wpts_.z[pt] - zi, rei, rfloor,
-                 wpts_.volume[pt] * inv_vi, add);
-    }
-    const double coef = kDim / n0_[lev];
-    for (double& v : m) v *= coef;
-    // Inverse of the symmetric M by cofactors.
-    const double a = m[0], b = m[1], c = m[2], d = m[3], e = m[4], f = m[5];
-    const double c00 = b * c - f * f, c11 = a * c - e * e, c22 = a * b - d * d;
-    const double c01 = e * f - d * c, c02 = d * f - b * e, c12 = d * e - a * f;
-    const double det = a * c00 + d * c01 + e * c02;
-    if (!(det > 0.5)) {
-      ci[0] = ci[1] = ci[2] = 1.0, ci[3] = ci[4] = ci[5] = 0.0;
-      continue;
-    }
-    const double inv = 1.0 / det;
-    ci[0] = c00 * inv, ci[1] = c11 * inv, ci[2] = c22 * inv;
-    ci[3] = c01 * inv, ci[4] = c02 * inv, ci[5] = c12 * inv;
   }
 }
 
@@ -756,9 +738,8 @@ std::size_t Solver::pressure_gradient_pass(std::vector<double>& gx, std::vector<
   thread_force_.resize(nt);
   for (auto& tf : thread_force_) tf.assign(3 * cells_.size(), 0.0);
   gx.resize(p_.size()), gy.resize(p_.size()), gz.resize(p_.size());
-  if (prm_.gradient_correction) correction_pass();
-  pressure_pass(gx, gy, gz);
-  reduce_cell_forces();  // Eq. 41 forces of this pass (cell_forces(), wall_force())
+  pressure_pass(gx, gy, gz);  // the corrected form's C_i are the last density pass's
+  reduce_cell_forces();       // Eq. 41 forces of this pass (cell_forces(), wall_force())
   return ff_.pairs() + fw_.pairs();
 }
 
@@ -797,7 +778,6 @@ double Solver::step(double dt_limit) {
   const double t1 = fsi::wall_seconds();
   // Pressure from n* at x* (Eq. 9, 10, 16, 33).
   density_pass();
-  if (prm_.gradient_correction) correction_pass();
   // Corrector: pressure gradient at x*.
   pressure_pass(ax, ay, az);
   const double inv_rho = 1.0 / prm_.density;

@@ -188,7 +188,8 @@ class Solver {
   };
   void viscosity_pass(std::vector<double>& ax, std::vector<double>& ay, std::vector<double>& az);
   void density_pass();
-  void correction_pass();  // C_i (SolverParams::gradient_correction), after density_pass
+  template <bool kCorrect>
+  void density_pass_impl();  // kCorrect: also C_i (SolverParams::gradient_correction)
   void pressure_pass(std::vector<double>& gx, std::vector<double>& gy, std::vector<double>& gz);
   void reduce_cell_forces();
   std::size_t wall_collision_pass(double dt);
