@@ -3,6 +3,7 @@
 // the impact must not blow up (no NaN, no particle through the tank walls, none left inside the
 // cylinder) and the penetration curve must stay within 10 % of D of the BEM reference through
 // the slam and the early penetration (later it lags the deep-water reference; see below).
+// A second run with the corrected pressure gradient must lag less.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -36,13 +37,20 @@ double interp(const std::vector<std::array<double, 2>>& c, double x) {
   return c.back()[1];
 }
 
-}  // namespace
+struct EntryFigures {
+  double rmse = 0, worst = 0, early = 0;
+};
 
-TEST(WaterEntry, CoarsenedImpactIsStableAndFollowsTheReference) {
-  const std::string dir = scene_dir("water_entry");
-  // The multi-resolution model at coarsen 2: 20 / 40 / 60 mm particles, 20 mm cylinder cells.
-  Process p = fsi_run(source("cases/water_entry/multi.toml"), dir, {"coarsen=2"});
-  ASSERT_EQ(wait(p, 880), 0) << slurp(p.log);  // a NaN or a particle leaving the tank fails it
+// Runs the multi-resolution model at coarsen 2 (20 / 40 / 60 mm particles, 20 mm cylinder
+// cells) with `sets`, checks that the impact is stable and the run's own figures, and returns
+// the depth error against the BEM curve (units of D).
+EntryFigures run_entry(const std::string& tag, std::vector<std::string> sets) {
+  const std::string dir = scene_dir(tag);
+  sets.insert(sets.begin(), "coarsen=2");
+  Process p = fsi_run(source("cases/water_entry/multi.toml"), dir, sets);
+  EntryFigures r;
+  EXPECT_EQ(wait(p, 880), 0) << slurp(p.log);  // a NaN or a particle leaving the tank fails it
+  if (::testing::Test::HasFailure()) return r;
   const std::string fs = slurp(dir + "/fluid/summary.json");
   const std::string ss = slurp(dir + "/structure/summary.json");
   EXPECT_TRUE(contains(fs, "\"status\": \"ok\""));
@@ -54,41 +62,61 @@ TEST(WaterEntry, CoarsenedImpactIsStableAndFollowsTheReference) {
   // No fluid particle ends inside the cylinder (counted every step by the fluid).
   const std::string ts = dir + "/fluid/timeseries.csv";
   const int in_col = column(ts, "particles_inside_structure");
-  ASSERT_GE(in_col, 0);
+  EXPECT_GE(in_col, 0);
   const auto rows = csv(ts);
-  ASSERT_FALSE(rows.empty());
-  EXPECT_EQ(rows.back()[in_col], 0.0);
+  EXPECT_FALSE(rows.empty());
+  if (in_col >= 0 && !rows.empty()) {
+    EXPECT_EQ(rows.back()[in_col], 0.0);
+  }
   std::printf("particles inside the cylinder: at most %g at once, %g ever\n",
               json_number(fs, "max_particles_inside"), json_number(fs, "particles_ever_inside"));
 
   // The depth curve against the BEM reference, recomputed here from water_entry.csv: the run's
-  // own figures must agree. Within 0.1 D through the slam and the early penetration
-  // (t sqrt(g/D) <= 0.5; measured at coarsen 2: 0.06 D). Over the whole range the model lags
-  // the deep-water BEM curve more and more (measured 0.45 D at t sqrt(g/D) = 1.81 at coarsen 2,
-  // cases/water_entry/README.md says why): 0.6 D bounds that, and catches a cylinder that
-  // stops, sticks or falls through, or water that still rings when the cylinder arrives
-  // (0.60 D without the settling fall).
+  // own figures must agree.
   const auto bem = read_bem();
   const std::string we = dir + "/structure/water_entry.csv";
   const int tc = column(we, "t_sqrt_g_over_D"), dc = column(we, "depth_over_D");
-  ASSERT_GE(tc, 0);
-  ASSERT_GE(dc, 0);
-  double worst = 0, worst_t = 0, early = 0, s2 = 0;
+  EXPECT_GE(tc, 0);
+  EXPECT_GE(dc, 0);
+  if (tc < 0 || dc < 0) return r;
+  double worst_t = 0, s2 = 0;
   long n = 0;
-  for (const auto& r : csv(we)) {
-    if (!(r[tc] >= bem.front()[0]) || r[tc] > bem.back()[0]) continue;
-    const double e = r[dc] - interp(bem, r[tc]);
-    if (std::abs(e) > worst) worst = std::abs(e), worst_t = r[tc];
-    if (r[tc] <= 0.5) early = std::max(early, std::abs(e));
+  for (const auto& row : csv(we)) {
+    if (!(row[tc] >= bem.front()[0]) || row[tc] > bem.back()[0]) continue;
+    const double e = row[dc] - interp(bem, row[tc]);
+    if (std::abs(e) > r.worst) r.worst = std::abs(e), worst_t = row[tc];
+    if (row[tc] <= 0.5) r.early = std::max(r.early, std::abs(e));
     s2 += e * e, ++n;
   }
-  ASSERT_GT(n, 100);
-  const double rmse = std::sqrt(s2 / n);
+  EXPECT_GT(n, 100);
+  r.rmse = std::sqrt(s2 / std::max(n, 1L));
   std::printf(
-      "depth vs BEM: RMSE %.4f D, worst %.4f D at t sqrt(g/D) = %.3f, worst up to 0.5: %.4f D\n",
-      rmse, worst, worst_t, early);
-  EXPECT_NEAR(json_number(ss, "depth_rmse_over_D"), rmse, 0.01);
-  EXPECT_NEAR(json_number(ss, "depth_max_abs_over_D"), worst, 0.01);
-  EXPECT_LT(early, 0.10);
-  EXPECT_LT(worst, 0.6);
+      "%s: depth vs BEM: RMSE %.4f D, worst %.4f D at t sqrt(g/D) = %.3f, worst up to 0.5: %.4f "
+      "D\n",
+      tag.c_str(), r.rmse, r.worst, worst_t, r.early);
+  EXPECT_NEAR(json_number(ss, "depth_rmse_over_D"), r.rmse, 0.01);
+  EXPECT_NEAR(json_number(ss, "depth_max_abs_over_D"), r.worst, 0.01);
+  return r;
+}
+
+}  // namespace
+
+TEST(WaterEntry, CoarsenedImpactIsStableAndFollowsTheReference) {
+  // Within 0.1 D through the slam and the early penetration (t sqrt(g/D) <= 0.5; measured at
+  // coarsen 2: 0.06 D). Over the whole range the model lags the deep-water BEM curve more and
+  // more (measured 0.45 D at t sqrt(g/D) = 1.81 at coarsen 2, cases/water_entry/README.md says
+  // why): 0.6 D bounds that, and catches a cylinder that stops, sticks or falls through, or
+  // water that still rings when the cylinder arrives (0.60 D without the settling fall).
+  const auto r = run_entry("water_entry", {});
+  EXPECT_LT(r.early, 0.10);
+  EXPECT_LT(r.worst, 0.6);
+}
+
+TEST(WaterEntry, CorrectedGradientLagsLess) {
+  // The same run with fluid.pressure_gradient = "corrected": measured RMSE 0.151 D, worst
+  // 0.326 D (Eq. 6: 0.226 / 0.447 D). The bounds sit between the two.
+  const auto r = run_entry("water_entry_corrected", {"fluid.pressure_gradient=corrected"});
+  EXPECT_LT(r.early, 0.10);
+  EXPECT_LT(r.rmse, 0.19);
+  EXPECT_LT(r.worst, 0.39);
 }
