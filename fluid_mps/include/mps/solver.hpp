@@ -176,6 +176,7 @@ class Solver {
   std::size_t number_density_pass();
   /// One pressure-gradient pass (Eq. 22 + 39) into g (3 arrays of n) at the particles' current
   /// pressures, with its Eq. 41 cell forces (benchmarks, tests); returns the pair entries visited.
+  /// The corrected form uses the C_i of the last density pass (compute_number_density()).
   std::size_t pressure_gradient_pass(std::vector<double>& gx, std::vector<double>& gy,
                                      std::vector<double>& gz);
 
