@@ -110,6 +110,14 @@ Scene build_scene(const fsi::CaseFile& cf) {
   cf.require(cd > 0.0 && cd < 1.0, "fluid.collision_distance",
              "must lie in (0, 1): a fraction of (l_i + l_c) / 2");
   prm.collision_distance = wc == "koshizuka" ? cd : 0.0;
+  const std::string cw = cf.get_string("fluid.collision_walls", "all");
+  cf.require(cw == "all" || cw == "static", "fluid.collision_walls",
+             "choose \"all\" or \"static\" (the tank's walls, not the bodies)");
+  prm.collision_static_only = cw == "static";
+  const std::string cp = cf.get_string("fluid.collision_particles", "all");
+  cf.require(cp == "all" || cp == "surface", "fluid.collision_particles",
+             "choose \"all\" or \"surface\" (free-surface particles only, Eq. 9)");
+  prm.collision_surface_only = cp == "surface";
   prm.restitution = cf.get_double("fluid.restitution", 0.2);
   cf.require(prm.restitution >= 0.0 && prm.restitution <= 1.0, "fluid.restitution",
              "must lie in [0, 1]");

@@ -28,17 +28,22 @@ std::size_t Solver::wall_collision_pass(double dt) {
   const std::size_t n = p_.size();
   const double alpha = prm_.collision_distance, e1 = 1.0 + prm_.restitution;
   const double rho = prm_.density;
+  // Bodies' cells come after the static ones (add_hex_body): with collision_static_only the
+  // points of cells from `last` on are left to the pressure terms alone.
+  const std::size_t last = prm_.collision_static_only ? first_moving_cell() : cells_.size();
   std::size_t hits = 0;
 #pragma omp parallel reduction(+ : hits)
   {
     double* tf = thread_force_[omp_get_thread_num()].data();
 #pragma omp for schedule(dynamic, 256)
     for (std::size_t i = 0; i < n; ++i) {
+      if (prm_.collision_surface_only && !p_.surface[i]) continue;
       const double li = p_.l[i];
       // Contact normal and wall velocity: overlap-weighted over the points in contact.
       double nx = 0, ny = 0, nz = 0, wx = 0, wy = 0, wz = 0, ws = 0;
       for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
         const std::int32_t pt = fw_.idx[q], c = wparent_[pt];
+        if (static_cast<std::size_t>(c) >= last) continue;
         const double dx = p_.x[i] - wpts_.x[pt], dy = p_.y[i] - wpts_.y[pt],
                      dz = p_.z[i] - wpts_.z[pt];
         const double dcol = 0.5 * alpha * (li + wpts_.l[pt]);
@@ -63,6 +68,7 @@ std::size_t Solver::wall_collision_pass(double dt) {
       const double f = rho * li * li * li * dv / (dt * ws);
       for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
         const std::int32_t pt = fw_.idx[q], c = wparent_[pt];
+        if (static_cast<std::size_t>(c) >= last) continue;
         const double dx = p_.x[i] - wpts_.x[pt], dy = p_.y[i] - wpts_.y[pt],
                      dz = p_.z[i] - wpts_.z[pt];
         const double dcol = 0.5 * alpha * (li + wpts_.l[pt]);

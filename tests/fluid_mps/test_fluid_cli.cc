@@ -72,6 +72,22 @@ TEST(FluidCli, NegativeSpacingIsNamed) {
   EXPECT_EQ(lines(r.err), 1) << r.err;
 }
 
+TEST(FluidCli, MistypedChoicesAreNamed) {
+  // A choice key with a value outside its list: the key, the value and the choices, one line.
+  for (const std::string kv : {"fluid.pressure_gradient=corected", "fluid.collision_walls=tank",
+                               "fluid.collision_particles=surfce"}) {
+    const std::string key = kv.substr(0, kv.find('='));
+    const std::string value = kv.substr(kv.find('=') + 1);
+    const auto r = run_fluid(
+        write_case("choice", kBase) + " --out " + out_dir("choice") + " --set " + kv, "choice");
+    EXPECT_EQ(r.rc, 2) << kv;
+    EXPECT_NE(r.err.find(key), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(value), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("choose"), std::string::npos) << r.err;
+    EXPECT_EQ(lines(r.err), 1) << r.err;
+  }
+}
+
 TEST(FluidCli, ParticlesOverlappingAWallAreRejected) {
   auto text = kBase;
   text.replace(text.find("max = [0.1, 0.06, 0.1]"), 22, "max = [0.14, 0.06, 0.1]");

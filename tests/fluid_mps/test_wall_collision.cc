@@ -7,6 +7,8 @@
 #include <cmath>
 
 #include "lattice_helpers.hpp"
+#include "mps/hex_body.hpp"
+#include "mps/shapes.hpp"
 #include "mps/solver.hpp"
 
 using namespace mps;
@@ -82,4 +84,84 @@ TEST(WallCollision, WithoutItTheSameParticleGetsIntoTheWall) {
   const Shot off = shoot(0.0, 5.0, 0.01);
   EXPECT_EQ(off.collisions, 0u);
   EXPECT_LT(off.min_z, 0.0);  // below the wall's surface
+}
+
+namespace {
+// The same shot at a moving body's cells (a 12 x 12 x 4 hex slab at rest, top z = 0), with a
+// static slab far to the side so that the tank's walls exist too.
+Shot shoot_body(bool static_only) {
+  const double l = 0.01;
+  Particles p;
+  p.add(0.0, 0.0, 2.0 * l, l);
+  p.vz[0] = -5.0;
+  GhostCells cells;
+  mps_test::add_cell_slab(cells, l, -4.0 * l, 0.0, 3.0 * l, 1.0, 0.0);
+  SolverParams prm;
+  prm.sound_speed = 10.0;
+  prm.gravity = {0.0, 0.0, 0.0};
+  prm.collision_distance = 0.9;
+  prm.collision_static_only = static_only;
+  Solver s(prm, p, {{"floor", false, false}}, cells);
+  std::vector<double> nodes;
+  std::vector<std::uint32_t> hexes;
+  box_hexahedra({-0.06, -0.06, -0.04}, {0.12, 0.12, 0.04}, {12, 12, 4}, nodes, hexes);
+  const int body = s.add_hex_body("plate", false, nodes, hexes);
+  Shot r;
+  r.mass = prm.density * l * l * l;
+  for (int k = 0; k < 200 && s.particles().z[0] < 3.0 * l && s.particles().z[0] > -0.02; ++k) {
+    const double dt = s.step();
+    r.wall_impulse_z += s.body_force(body)[2] * dt;
+    r.min_z = std::min(r.min_z, s.particles().z[0]);
+  }
+  r.final_vz = s.particles().vz[0];
+  r.collisions = s.wall_collisions();
+  return r;
+}
+}  // namespace
+
+TEST(WallCollision, StaticOnlyLeavesTheBodiesToThePressureTerms) {
+  // fluid.collision_walls = "all": a body's cells stop the particle like a tank wall's.
+  const Shot all = shoot_body(false);
+  EXPECT_GT(all.collisions, 0u);
+  EXPECT_GT(all.min_z, 0.0);
+  EXPECT_NEAR(all.final_vz, 1.0, 0.05);
+  const double dp = all.mass * (all.final_vz - (-5.0));
+  EXPECT_NEAR(all.wall_impulse_z, -dp, 0.02 * dp);
+  // "static": the body is not collided with, and a surface particle flies into it.
+  const Shot stat = shoot_body(true);
+  EXPECT_EQ(stat.collisions, 0u);
+  EXPECT_LT(stat.min_z, 0.0);
+}
+
+namespace {
+// Water (6 x 6 x 5 particles) in a tank whose walls fit it, all moving down at 1 m/s onto the
+// floor: its bottom layer (full neighbourhoods, not free surface) is pushed against the floor.
+std::size_t slam_collisions(bool surface_only) {
+  const double l = 0.01;
+  Particles p;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j)
+      for (int k = 0; k < 5; ++k) {
+        p.add((i + 0.5) * l, (j + 0.5) * l, (k + 0.5) * l, l);
+        p.vz.back() = -1.0;
+      }
+  GhostCells cells;
+  TankShape({0, 0, 0}, {6 * l, 6 * l, 8 * l}, 4 * l).voxelise(l, 0, cells);
+  SolverParams prm;
+  prm.sound_speed = 10.0;
+  prm.gravity = {0.0, 0.0, 0.0};
+  prm.collision_distance = 0.9;
+  prm.collision_surface_only = surface_only;
+  Solver s(prm, p, {{"tank", false, false}}, cells);
+  for (int k = 0; k < 10; ++k) s.step();
+  return s.wall_collisions();
+}
+}  // namespace
+
+TEST(WallCollision, SurfaceOnlyLeavesTheWaterInsideToThePressureTerms) {
+  // fluid.collision_particles = "all": the bottom layer collides with the floor.
+  EXPECT_GT(slam_collisions(false), 20u);
+  // "surface": those particles are not free surface (Eq. 9), so nothing collides; the free
+  // surface (the top layer) is 4 l above the floor.
+  EXPECT_EQ(slam_collisions(true), 0u);
 }

@@ -85,6 +85,12 @@ struct SolverParams {
   /// approach velocity (0 = off).
   double collision_distance = 0.0;
   double restitution = 0.2;
+  /// Collide with the static walls' points only, not with the bodies' (add_hex_body): the
+  /// tank keeps its splash in while a moving body meets the water through pressure alone.
+  bool collision_static_only = false;
+  /// Collide free-surface particles only (Eq. 9: P = 0, no pressure push from a wall): the
+  /// splash; particles inside the water keep the wall terms of Eq. 34-36 alone.
+  bool collision_surface_only = false;
   bool adaptive_split = true;       // m^3 virtual split, m = ceil(l_j/l_i - 0.2); false: seed's 8
   double split_offset_scale = 1.0;  // 1: sub-cube centres (+/- l/4 for 8); 0.5: the seed's l/8
   int reorder_interval = 10;        // steps between sorting particles by cell (locality)
