@@ -14,6 +14,10 @@
 // velocity) and is moved by the velocity change times dt. The momentum the wall gives goes to
 // the points' cells by the same weights as their reaction (Eq. 41's bookkeeping), so the
 // structure feels the impact.
+// Two restrictions (SolverParams): collision_surface_only leaves particles inside the water to
+// the pressure terms (the bounce is inelastic, e < 1, and takes energy out of a flow pressed
+// against a wall), collision_static_only leaves the bodies to them (a body entering water
+// otherwise collides with the surface particles it meets and is braked by them).
 #include <algorithm>
 #include <cmath>
 
