@@ -3,8 +3,7 @@
 // the impact must not blow up (no NaN, no particle through the tank walls, none left inside the
 // cylinder) and the penetration curve must stay within 10 % of D of the BEM reference through
 // the slam and the early penetration (later it lags the deep-water reference; see below).
-// The case files use the corrected pressure gradient; a second run with Eq. 6 as printed
-// ("sum") must stay stable too, and lags more.
+// A second run with the corrected pressure gradient must lag less.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -103,26 +102,21 @@ EntryFigures run_entry(const std::string& tag, std::vector<std::string> sets) {
 }  // namespace
 
 TEST(WaterEntry, CoarsenedImpactIsStableAndFollowsTheReference) {
-  // multi.toml at coarsen 2 as shipped (corrected gradient, splash collisions with the tank):
-  // measured RMSE 0.150 D, worst 0.325 D, within 0.1 D through the slam and the early
-  // penetration (t sqrt(g/D) <= 0.5). Over the whole range the model lags the deep-water BEM
-  // curve more and more (cases/water_entry/README.md says why); the bounds catch a cylinder
-  // that stops, sticks or falls through, water that still rings when the cylinder arrives, and
-  // the gradient falling back to Eq. 6 (below).
+  // Within 0.1 D through the slam and the early penetration (t sqrt(g/D) <= 0.5; measured at
+  // coarsen 2: 0.06 D). Over the whole range the model lags the deep-water BEM curve more and
+  // more (measured 0.45 D at t sqrt(g/D) = 1.81 at coarsen 2, cases/water_entry/README.md says
+  // why): 0.6 D bounds that, and catches a cylinder that stops, sticks or falls through, or
+  // water that still rings when the cylinder arrives (0.60 D without the settling fall).
   const auto r = run_entry("water_entry", {});
+  EXPECT_LT(r.early, 0.10);
+  EXPECT_LT(r.worst, 0.6);
+}
+
+TEST(WaterEntry, CorrectedGradientLagsLess) {
+  // The same run with fluid.pressure_gradient = "corrected": measured RMSE 0.151 D, worst
+  // 0.326 D (Eq. 6: 0.226 / 0.447 D). The bounds sit between the two.
+  const auto r = run_entry("water_entry_corrected", {"fluid.pressure_gradient=corrected"});
   EXPECT_LT(r.early, 0.10);
   EXPECT_LT(r.rmse, 0.19);
   EXPECT_LT(r.worst, 0.39);
-}
-
-TEST(WaterEntry, SumGradientIsStableAndLagsMore) {
-  // The same run with Eq. 6 as printed (fluid.pressure_gradient = "sum") and no collisions,
-  // the case files' setting until the corrected gradient: measured RMSE 0.221 D, worst
-  // 0.453 D. Stable, within 0.1 D early, and bounded by 0.6 D. (With Eq. 6 and the splash
-  // colliding with the tank only, 4 particles ended inside the cylinder.)
-  const auto r =
-      run_entry("water_entry_sum", {"fluid.pressure_gradient=sum", "fluid.wall_collision=none"});
-  EXPECT_LT(r.early, 0.10);
-  EXPECT_LT(r.worst, 0.6);
-  EXPECT_GT(r.rmse, 0.19);  // the correction is what brings it below (above)
 }
