@@ -19,6 +19,23 @@ struct Shot {
   std::size_t collisions = 0;
 };
 
+// Steps the one particle of `s` until it has left the wall's reach (z >= 3 l), has got deeper
+// than z_stop into the wall, or 200 steps; force_z() is the z force on the wall it was shot at.
+template <class ForceZ>
+Shot track(Solver& s, double mass, ForceZ force_z, double z_stop = -1e300) {
+  const double l = s.particles().l[0];
+  Shot r;
+  r.mass = mass;
+  for (int k = 0; k < 200 && s.particles().z[0] < 3.0 * l && s.particles().z[0] > z_stop; ++k) {
+    const double dt = s.step();
+    r.wall_impulse_z += force_z() * dt;
+    r.min_z = std::min(r.min_z, s.particles().z[0]);
+  }
+  r.final_vz = s.particles().vz[0];
+  r.collisions = s.wall_collisions();
+  return r;
+}
+
 // One particle of spacing l shot at -speed along z onto a slab of cells whose top is z = 0,
 // over a corner between four cells (x = y = 0: the hardest place) or over a cell's centre.
 Shot shoot(double collision_distance, double speed, double cell, double x0 = 0.0) {
@@ -34,17 +51,7 @@ Shot shoot(double collision_distance, double speed, double cell, double x0 = 0.0
   prm.collision_distance = collision_distance;
   prm.restitution = 0.2;
   Solver s(prm, p, {{"floor", false, false}}, cells);
-  Shot r;
-  r.mass = prm.density * l * l * l;
-  // Until it has left the wall's reach (or 200 steps).
-  for (int k = 0; k < 200 && s.particles().z[0] < 3.0 * l; ++k) {
-    const double dt = s.step();
-    r.wall_impulse_z += s.wall_force(0)[2] * dt;
-    r.min_z = std::min(r.min_z, s.particles().z[0]);
-  }
-  r.final_vz = s.particles().vz[0];
-  r.collisions = s.wall_collisions();
-  return r;
+  return track(s, prm.density * l * l * l, [&s] { return s.wall_force(0)[2]; });
 }
 }  // namespace
 
@@ -106,16 +113,8 @@ Shot shoot_body(bool static_only) {
   std::vector<std::uint32_t> hexes;
   box_hexahedra({-0.06, -0.06, -0.04}, {0.12, 0.12, 0.04}, {12, 12, 4}, nodes, hexes);
   const int body = s.add_hex_body("plate", false, nodes, hexes);
-  Shot r;
-  r.mass = prm.density * l * l * l;
-  for (int k = 0; k < 200 && s.particles().z[0] < 3.0 * l && s.particles().z[0] > -0.02; ++k) {
-    const double dt = s.step();
-    r.wall_impulse_z += s.body_force(body)[2] * dt;
-    r.min_z = std::min(r.min_z, s.particles().z[0]);
-  }
-  r.final_vz = s.particles().vz[0];
-  r.collisions = s.wall_collisions();
-  return r;
+  return track(
+      s, prm.density * l * l * l, [&s, body] { return s.body_force(body)[2]; }, -0.02);
 }
 }  // namespace
 
