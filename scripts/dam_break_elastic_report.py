@@ -34,9 +34,9 @@ import sys
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-REFERENCE = os.path.join(HERE, "..", "..", "shared", "reference", "dam_break_elastic",
-                         "meduri2018_ryzhakov2010_2D.tsv")
-# Published peaks of this benchmark (../shared/reference/SOURCES.md).
+REFERENCE = os.path.normpath(os.path.join(HERE, "..", "reference", "dam_break_elastic",
+                                          "meduri2018_ryzhakov2010_2D.tsv"))
+# Published peaks of this benchmark (reference/SOURCES.md).
 BAND_PEAK_M = (0.041, 0.049)
 BAND_TIME_S = (0.23, 0.255)
 SNAPSHOT_TIMES = (0.12, 0.36, 0.60, 0.84)

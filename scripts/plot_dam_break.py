@@ -5,7 +5,7 @@ usage: scripts/plot_dam_break.py OUT_DIR [more OUT_DIRs ...] [--png FILE]
 
 Reads OUT_DIR/timeseries.csv (columns t_scaled, front_scaled) and OUT_DIR/summary.json (the
 reference files and the RMSE of the front), plots front/L against t sqrt(2g/L) with the
-references of ../shared/reference/dam_break/, and writes OUT_DIR/front.png (or --png FILE).
+references of reference/dam_break/, and writes OUT_DIR/front.png (or --png FILE).
 Uses Debian's python3 with matplotlib.
 """
 import csv

@@ -26,7 +26,7 @@ MODELS = ["fine", "multi", "coarse"]
 LABELS = {"fine": "fine (10 mm)", "multi": "multi-resolution (10/20/30 mm)",
           "coarse": "coarse (30 mm)"}
 HERE = os.path.dirname(os.path.abspath(__file__))
-REF_DIR = os.path.normpath(os.path.join(HERE, "..", "..", "shared", "reference", "water_entry"))
+REF_DIR = os.path.normpath(os.path.join(HERE, "..", "reference", "water_entry"))
 REFS = [("BEM (Sun & Faltinsen 2006)", "sun2018_rho1000_BEM_SunFaltinsen.csv", 0),
         ("delta+SPH (Sun et al. 2018)", "sun2018_rho1000_deltaplusSPH_D_dx200.csv", 1)]
 

@@ -10,7 +10,7 @@ function(fsi_add_gtest name)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     FSI_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FSI_BINARY_DIR="${PROJECT_BINARY_DIR}"
-    FSI_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+    FSI_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/reference")
   fsi_warnings(${name})
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)

@@ -5,7 +5,7 @@
 // that the run survives the impact (no NaN, no particle through the 12 mm plate though it is
 // thinner than 1.5 particle spacings: the wall collision model's job, none leaving the tank),
 // that the plate bends the right way by the right amount (the peak within 25 % of the published
-// band 0.041-0.049 m at 0.23-0.255 s, ../shared/reference/SOURCES.md), that the per-exchange
+// band 0.041-0.049 m at 0.23-0.255 s, reference/SOURCES.md), that the per-exchange
 // forces sent are the forces applied, and that the fluid force pushes the plate downstream.
 #include <gtest/gtest.h>
 
@@ -20,8 +20,8 @@ using namespace fsi::scene_test;
 
 TEST(DamBreakElastic, SurvivesTheImpactAndBendsThePlateIntoThePublishedBand) {
   const std::string dir = scene_dir("dam_break_elastic");
-  Process p = fsi_run(source("cases/dam_break_elastic/multi.toml"), dir,
-                      {"coarsen=2", "end_time=0.3"});
+  Process p =
+      fsi_run(source("cases/dam_break_elastic/multi.toml"), dir, {"coarsen=2", "end_time=0.3"});
   ASSERT_EQ(wait(p, 1700), 0) << slurp(p.log);
 
   // The fluid: finished, and no particle through the plate (PenetrationProbe, every step: a

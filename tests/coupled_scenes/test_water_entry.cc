@@ -16,11 +16,11 @@ using namespace fsi::scene_test;
 
 namespace {
 
-// The BEM curve (t sqrt(g/D), depth/D), digitised and unsorted in the file (SOURCES.md).
+// The BEM curve (t sqrt(g/D), depth/D), digitised and unsorted in the file (reference/SOURCES.md).
 std::vector<std::array<double, 2>> read_bem() {
   std::vector<std::array<double, 2>> r;
-  for (const auto& l : lines(std::string(FSI_SHARED_DIR) +
-                             "/reference/water_entry/sun2018_rho1000_BEM_SunFaltinsen.csv")) {
+  for (const auto& l : lines(std::string(FSI_REFERENCE_DIR) +
+                             "/water_entry/sun2018_rho1000_BEM_SunFaltinsen.csv")) {
     if (l.empty() || l[0] == '#') continue;
     const auto f = split(l);
     r.push_back({std::strtod(f[0].c_str(), nullptr), std::strtod(f[1].c_str(), nullptr)});
