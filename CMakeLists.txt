@@ -37,6 +37,16 @@ function(fsi_add_part_dirs dir)
 endfunction()
 option(FSI_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FSI_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# Portable by default: a binary built here must run (and run under valgrind) on any x86-64.
+# FSI_NATIVE=ON compiles the fluid solver core and its benchmark for this machine's CPU
+# (-march=native: AVX2/AVX-512 where present); such binaries may die with SIGILL elsewhere.
+# Measured effect: bench/README.md.
+option(FSI_NATIVE "Compile the fluid solver core and its benchmark with -march=native" OFF)
+function(fsi_native target)
+  if(FSI_NATIVE)
+    target_compile_options(${target} PRIVATE -march=native)
+  endif()
+endfunction()
 
 # Warnings for our own targets only (third-party headers are included as SYSTEM).
 function(fsi_warnings target)

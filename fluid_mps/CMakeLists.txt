@@ -9,7 +9,7 @@ add_library(fluid_mps_core STATIC
   src/wall_collision.cc)
 target_include_directories(fluid_mps_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fluid_mps_core PUBLIC fsi_runtime OpenMP::OpenMP_CXX)
-target_compile_options(fluid_mps_core PRIVATE -march=native)
+fsi_native(fluid_mps_core)  # -march=native only with -DFSI_NATIVE=ON
 fsi_warnings(fluid_mps_core)
 
 add_executable(fluid_mps src/main.cc src/coupling_driver.cc)

@@ -2,5 +2,5 @@
 # lattice of about 100,000 particles, single- and multi-resolution, 1 and 2 threads.
 add_executable(bench_fluid_mps bench_fluid_passes.cc)
 target_link_libraries(bench_fluid_mps PRIVATE fluid_mps_core benchmark::benchmark)
-target_compile_options(bench_fluid_mps PRIVATE -march=native)
+fsi_native(bench_fluid_mps)  # build with -DFSI_NATIVE=ON to time the native core
 fsi_warnings(bench_fluid_mps)
