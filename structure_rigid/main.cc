@@ -54,9 +54,11 @@ each exchange sends node positions and velocities and applies the fluid's nodal 
                           (t sqrt(g/D), depth/D; relative to the case), skip_rows: the depth of
                           the body's lowest point below surface_z, written to water_entry.csv
                           (t since impact, depth, force_z, ...) with RMSEs in summary.json
-[output] frame_interval   s between HDF5/XDMF frames (default end_time / 50)
+[output] frame_interval   s between HDF5/XDMF frames (default end_time / 20, the fluid's)
 
-Output in DIR: timeseries.csv, summary.json, cells.xdmf + nodes.xdmf (ParaView),
+Output in DIR: timeseries.csv, summary.json, nodes.xdmf (the interface hexahedra where the
+body is, velocity and fluid force per node) + cells.xdmf (one point per interface cell) for
+ParaView (docs/output.md),
 case.resolved.toml, coupling_trace.csv when [coupling] trace = true, water_entry.csv with
 [structure.water_entry].
 )";
@@ -86,7 +88,9 @@ int body(int argc, char** argv) {
   for (std::size_t i = 0; i < nshapes; ++i) shapes.push_back(rigid::read_shape(c, i));
   const auto endpoint = cl.opts.count("--endpoint") ? cl.opts.at("--endpoint") : std::string();
   const coupling::Settings settings = coupling::read_settings(c, endpoint);
-  const double frame_dt = c.get_positive("output.frame_interval", settings.end_time / 50);
+  // The fluid's default too (fluid_mps/src/main.cc): both sides then write frames at the same
+  // times, which is how `fsi run`'s scene.xdmf pairs them.
+  const double frame_dt = c.get_positive("output.frame_interval", settings.end_time / 20);
 
   // ---- the body: voxels, interface cells, mass, motion ----
   const std::string mesh = c.get_string("structure.mesh", "voxels");
@@ -95,6 +99,25 @@ int body(int argc, char** argv) {
   const auto* cylinder = dynamic_cast<const rigid::Cylinder*>(shapes[0].get());
   c.require(mesh != "fitted" || (nshapes == 1 && cylinder), "structure.mesh",
             "\"fitted\" meshes one [[structure.shape]] of type \"cylinder\"");
+  {
+    // The voxel grid's size before it is allocated (a tiny coarsen or cell_size would end in
+    // std::bad_alloc): the grid over the shapes' bounds (two ints and a node id per grid cell,
+    // voxel_body.cc) and the voxels themselves (their centres, nodes, interface cells, frames).
+    Eigen::Vector3d lo = shapes[0]->lower(), hi = shapes[0]->upper();
+    double solid = 0;
+    for (const auto& s : shapes) {
+      lo = lo.cwiseMin(s->lower()), hi = hi.cwiseMax(s->upper());
+      solid += s->volume();
+    }
+    double grid = 1;
+    for (int d = 0; d < 3; ++d) grid *= std::max(1.0, std::ceil((hi[d] - lo[d]) / h)) + 2;
+    const double voxels = solid / (h * h * h);
+    char what[160];
+    std::snprintf(what, sizeof what, "structure: about %.3g voxels of %.3g m (a grid of %.3g)",
+                  voxels, h, grid);
+    c.check_memory(what, 16.0 * grid + 400.0 * voxels,
+                   c.has("coarsen") && coarsen < 1 ? "coarsen" : "structure.cell_size");
+  }
   const rigid::VoxelBody vb =
       mesh == "fitted" ? rigid::fitted_cylinder(*cylinder, h) : rigid::voxelise(shapes, h, shell);
   rigid::MassProperties mass;
@@ -114,125 +137,134 @@ int body(int argc, char** argv) {
   for (std::size_t i = 0; i < offsets.size(); ++i) offsets[i] = vb.nodes[i] - point[i % 3];
 
   make_output_dir(cl.out_dir);
-  write_file_atomic(cl.out_dir + "/case.resolved.toml", c.resolved_toml());
-  std::fprintf(
-      stderr,
-      "structure_rigid: %zu cells of %g m (volume %.6g m^3, shapes %.6g m^3), mass %.6g kg, "
-      "%u interface nodes, %u cells\n",
-      vb.voxels.size(), h, vb.volume(), geometric_volume, mass.mass, vb.layout.node_count,
-      vb.layout.cell_count());
-
-  // ---- handshake ----
-  coupling::StructureEndpoint ep(settings, "structure_rigid", motion->max_substep(),
-                                 cl.out_dir + "/coupling_trace.csv");
-  const coupling::PeerInfo peer = ep.handshake(vb.layout);
-  std::fprintf(stderr, "structure_rigid: coupled with %s at %s\n", peer.solver.c_str(),
-               settings.endpoint.c_str());
-
-  // ---- the staggered loop (PROTOCOL.md "Time stepping"; seed Fig. 5) ----
-  CsvWriter ts(cl.out_dir + "/timeseries.csv",
-               {"t", "x", "y", "z", "vx", "vy", "vz", "Fx", "Fy", "Fz", "Tx", "Ty", "Tz", "angle",
-                "wx", "wy", "wz", "step", "fluid_steps"});
-  PointFrameWriter cells(cl.out_dir, "cells"), nodes(cl.out_dir, "nodes");
-  std::vector<double> x, v, f(3 * std::size_t(vb.layout.node_count), 0.0);
-  Eigen::Vector3d F = Eigen::Vector3d::Zero(), T = Eigen::Vector3d::Zero();
-  double max_force = 0, next_frame = 0;
-  const Eigen::Vector3d p0 = motion->point();
-  auto row = [&](double t, std::uint32_t fluid_steps) {
-    const Eigen::Vector3d& p = motion->point();
-    const Eigen::Vector3d& vp = motion->point_velocity();
-    const Eigen::Vector3d& w = motion->omega();
-    ts.row({t, p[0], p[1], p[2], vp[0], vp[1], vp[2], F[0], F[1], F[2], T[0], T[1], T[2],
-            motion->angle(), w[0], w[1], w[2], static_cast<double>(ep.step()),
-            static_cast<double>(fluid_steps)});
-    if (entry) entry->sample(t, p[2] - p0[2], vp[2], F[2]);
-  };
-  auto frame = [&](double t) {
-    std::vector<double> cx, cv;
-    for (std::size_t k = 0; k < vb.interface_voxel.size(); ++k) {
-      for (int d = 0; d < 3; ++d) {
-        double sx = 0, sv = 0;
-        for (int j = 0; j < 8; ++j) {
-          const std::size_t n = vb.layout.cells[8 * k + j];
-          sx += x[3 * n + d], sv += v[3 * n + d];
-        }
-        cx.push_back(sx / 8), cv.push_back(sv / 8);
-      }
-    }
-    cells.write(t, cx, {{"velocity", 3, cv}});
-    nodes.write(t, x, {{"velocity", 3, v}, {"force", 3, f}});
-  };
-  Progress progress("structure_rigid", settings.end_time);
-  const double t_start = wall_seconds();
-  motion->nodes(offsets, x, v);
-  row(0.0, 0);
-  try {
-    for (;;) {
-      const double t = ep.time();
-      if (t >= next_frame) frame(t), next_frame += frame_dt;
-      ep.send_state(x, v);
-      double dt = 0;
-      if (!ep.receive_forces(f, dt)) break;
-      // Total fluid force and moment about the reference point, summed in node order (the
-      // order in which the fluid sums what it sends, so the totals agree bit for bit).
-      F.setZero();
-      T.setZero();
-      const Eigen::Vector3d& p = motion->point();
-      for (std::size_t i = 0; i < f.size(); i += 3) {
-        const Eigen::Vector3d fi(f[i], f[i + 1], f[i + 2]);
-        F += fi;
-        T += (Eigen::Vector3d(x[i], x[i + 1], x[i + 2]) - p).cross(fi);
-      }
-      max_force = std::max(max_force, F.norm());
-      motion->advance(t, dt, F, T);
-      motion->nodes(offsets, x, v);
-      if (!motion->point().allFinite() || !motion->point_velocity().allFinite() ||
-          !motion->omega().allFinite())
-        throw RunError("non-finite rigid-body state at t = " + std::to_string(ep.time()));
-      row(ep.time(), ep.fluid_steps_last());
-      progress.update(static_cast<std::int64_t>(ep.step()), ep.time());
-    }
-    frame(ep.time());
-    ep.goodbye();
-  } catch (const std::exception& e) {
-    ep.fail(e.what());
-    if (entry) entry->write_csv(cl.out_dir);  // what the run had, readable
-    throw;
-  }
-  if (entry) entry->write_csv(cl.out_dir);
-
-  // ---- summary ----
-  const Eigen::Vector3d& p = motion->point();
-  const Eigen::Vector3d& vp = motion->point_velocity();
-  const coupling::ChannelStats st = ep.stats();
+  // A failure from here on leaves a summary.json saying why (as fluid_mps does).
   Json s;
   s.set("program", std::string("structure_rigid"));
-  s.set("motion", c.get_string("structure.motion", "free"));
-  s.set("fluid_solver", peer.solver);
-  s.set("endpoint", settings.endpoint);
-  s.set("exchanges", static_cast<std::int64_t>(ep.step()));
-  s.set("substeps", static_cast<std::int64_t>(motion->substeps()));
-  s.set("end_time_reached", ep.time());
-  s.set("voxels", static_cast<std::int64_t>(vb.voxels.size()));
-  s.set("cell_size_m", h);
-  s.set("interface_nodes", static_cast<std::int64_t>(vb.layout.node_count));
-  s.set("interface_cells", static_cast<std::int64_t>(vb.layout.cell_count()));
-  s.set("volume_m3", vb.volume());
-  s.set("geometric_volume_m3", geometric_volume);
-  s.set("mass_kg", mass.mass);
-  s.set("initial_point", std::vector<double>{p0[0], p0[1], p0[2]});
-  s.set("final_point", std::vector<double>{p[0], p[1], p[2]});
-  s.set("final_velocity", std::vector<double>{vp[0], vp[1], vp[2]});
-  s.set("displacement", std::vector<double>{p[0] - p0[0], p[1] - p0[1], p[2] - p0[2]});
-  s.set("final_angle_rad", motion->angle());
-  s.set("max_fluid_force_N", max_force);
-  s.set("coupling_wait_s", st.wait_s);
-  s.set("coupling_bytes_sent", static_cast<std::int64_t>(st.bytes_sent));
-  s.set("coupling_bytes_received", static_cast<std::int64_t>(st.bytes_received));
-  s.set("wall_time_s", wall_seconds() - t_start);
-  if (entry) entry->summarise(s);
-  write_summary(cl.out_dir, s);
-  return 0;
+  s.set("case", c.path());
+  try {
+    write_file_atomic(cl.out_dir + "/case.resolved.toml", c.resolved_toml());
+    std::fprintf(
+        stderr,
+        "structure_rigid: %zu cells of %g m (volume %.6g m^3, shapes %.6g m^3), mass %.6g kg, "
+        "%u interface nodes, %u cells\n",
+        vb.voxels.size(), h, vb.volume(), geometric_volume, mass.mass, vb.layout.node_count,
+        vb.layout.cell_count());
+
+    // ---- handshake ----
+    coupling::StructureEndpoint ep(settings, "structure_rigid", motion->max_substep(),
+                                   cl.out_dir + "/coupling_trace.csv");
+    const coupling::PeerInfo peer = ep.handshake(vb.layout);
+    std::fprintf(stderr, "structure_rigid: coupled with %s at %s\n", peer.solver.c_str(),
+                 settings.endpoint.c_str());
+
+    // ---- the staggered loop (PROTOCOL.md "Time stepping"; seed Fig. 5) ----
+    CsvWriter ts(cl.out_dir + "/timeseries.csv",
+                 {"t", "x", "y", "z", "vx", "vy", "vz", "Fx", "Fy", "Fz", "Tx", "Ty", "Tz", "angle",
+                  "wx", "wy", "wz", "step", "fluid_steps"});
+    PointFrameWriter cells(cl.out_dir, "cells"), nodes(cl.out_dir, "nodes");
+    std::vector<double> x, v, f(3 * std::size_t(vb.layout.node_count), 0.0);
+    Eigen::Vector3d F = Eigen::Vector3d::Zero(), T = Eigen::Vector3d::Zero();
+    double max_force = 0, next_frame = 0;
+    const Eigen::Vector3d p0 = motion->point();
+    auto row = [&](double t, std::uint32_t fluid_steps) {
+      const Eigen::Vector3d& p = motion->point();
+      const Eigen::Vector3d& vp = motion->point_velocity();
+      const Eigen::Vector3d& w = motion->omega();
+      ts.row({t, p[0], p[1], p[2], vp[0], vp[1], vp[2], F[0], F[1], F[2], T[0], T[1], T[2],
+              motion->angle(), w[0], w[1], w[2], static_cast<double>(ep.step()),
+              static_cast<double>(fluid_steps)});
+      if (entry) entry->sample(t, p[2] - p0[2], vp[2], F[2]);
+    };
+    auto frame = [&](double t) {
+      std::vector<double> cx, cv;
+      for (std::size_t k = 0; k < vb.interface_voxel.size(); ++k) {
+        for (int d = 0; d < 3; ++d) {
+          double sx = 0, sv = 0;
+          for (int j = 0; j < 8; ++j) {
+            const std::size_t n = vb.layout.cells[8 * k + j];
+            sx += x[3 * n + d], sv += v[3 * n + d];
+          }
+          cx.push_back(sx / 8), cv.push_back(sv / 8);
+        }
+      }
+      cells.write(t, cx, {{"velocity", 3, cv}});
+      nodes.write(t, x, {{"velocity", 3, v}, {"force", 3, f}}, HexCells{vb.layout.cells, {}});
+    };
+    Progress progress("structure_rigid", settings.end_time);
+    const double t_start = wall_seconds();
+    motion->nodes(offsets, x, v);
+    row(0.0, 0);
+    try {
+      for (;;) {
+        const double t = ep.time();
+        if (t >= next_frame) frame(t), next_frame += frame_dt;
+        ep.send_state(x, v);
+        double dt = 0;
+        if (!ep.receive_forces(f, dt)) break;
+        // Total fluid force and moment about the reference point, summed in node order (the
+        // order in which the fluid sums what it sends, so the totals agree bit for bit).
+        F.setZero();
+        T.setZero();
+        const Eigen::Vector3d& p = motion->point();
+        for (std::size_t i = 0; i < f.size(); i += 3) {
+          const Eigen::Vector3d fi(f[i], f[i + 1], f[i + 2]);
+          F += fi;
+          T += (Eigen::Vector3d(x[i], x[i + 1], x[i + 2]) - p).cross(fi);
+        }
+        max_force = std::max(max_force, F.norm());
+        motion->advance(t, dt, F, T);
+        motion->nodes(offsets, x, v);
+        if (!motion->point().allFinite() || !motion->point_velocity().allFinite() ||
+            !motion->omega().allFinite())
+          throw RunError("non-finite rigid-body state at t = " + std::to_string(ep.time()));
+        row(ep.time(), ep.fluid_steps_last());
+        progress.update(static_cast<std::int64_t>(ep.step()), ep.time());
+      }
+      frame(ep.time());
+      ep.goodbye();
+    } catch (const std::exception& e) {
+      ep.fail(e.what());
+      if (entry) entry->write_csv(cl.out_dir);  // what the run had, readable
+      throw;
+    }
+    if (entry) entry->write_csv(cl.out_dir);
+
+    // ---- summary ----
+    const Eigen::Vector3d& p = motion->point();
+    const Eigen::Vector3d& vp = motion->point_velocity();
+    const coupling::ChannelStats st = ep.stats();
+    s.set("status", std::string("ok"));
+    s.set("motion", c.get_string("structure.motion", "free"));
+    s.set("fluid_solver", peer.solver);
+    s.set("endpoint", settings.endpoint);
+    s.set("exchanges", static_cast<std::int64_t>(ep.step()));
+    s.set("substeps", static_cast<std::int64_t>(motion->substeps()));
+    s.set("end_time_reached", ep.time());
+    s.set("voxels", static_cast<std::int64_t>(vb.voxels.size()));
+    s.set("cell_size_m", h);
+    s.set("interface_nodes", static_cast<std::int64_t>(vb.layout.node_count));
+    s.set("interface_cells", static_cast<std::int64_t>(vb.layout.cell_count()));
+    s.set("volume_m3", vb.volume());
+    s.set("geometric_volume_m3", geometric_volume);
+    s.set("mass_kg", mass.mass);
+    s.set("initial_point", std::vector<double>{p0[0], p0[1], p0[2]});
+    s.set("final_point", std::vector<double>{p[0], p[1], p[2]});
+    s.set("final_velocity", std::vector<double>{vp[0], vp[1], vp[2]});
+    s.set("displacement", std::vector<double>{p[0] - p0[0], p[1] - p0[1], p[2] - p0[2]});
+    s.set("final_angle_rad", motion->angle());
+    s.set("max_fluid_force_N", max_force);
+    s.set("coupling_wait_s", st.wait_s);
+    s.set("coupling_bytes_sent", static_cast<std::int64_t>(st.bytes_sent));
+    s.set("coupling_bytes_received", static_cast<std::int64_t>(st.bytes_received));
+    s.set("wall_time_s", wall_seconds() - t_start);
+    if (entry) entry->summarise(s);
+    write_summary(cl.out_dir, s);
+    return 0;
+  } catch (const std::exception& e) {
+    s.set("status", std::string("failed: ") + e.what());
+    write_summary(cl.out_dir, s);
+    throw;
+  }
 }
 
 }  // namespace

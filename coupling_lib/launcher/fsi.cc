@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -22,6 +23,7 @@
 #include "fsi/error.hpp"
 #include "fsi/output.hpp"
 #include "process.hpp"
+#include "scene_index.hpp"
 
 namespace {
 
@@ -116,6 +118,51 @@ std::string fresh_ipc_endpoint() {
   return "ipc://" + path;
 }
 
+// DIR/scene.xdmf: the fluid and the structure in one file for ParaView (scene_index.hpp), also
+// after a failure (what the solvers wrote is readable). It never changes fsi's exit status.
+void write_scene(const std::string& out, const std::string& fluid_out, const std::string& solver) {
+  using fsi::launcher::SceneSource;
+  std::vector<SceneSource> src = {
+      {"particles", fluid_out + "/particles.xdmf"},
+      {"walls", fluid_out + "/walls.xdmf", SceneSource::Pairing::latest}};
+  if (!solver.empty())
+    src.push_back({"structure", out + (solver == "fem" ? "/structure/structure.xdmf"
+                                                       : "/structure/nodes.xdmf")});
+  try {
+    const auto idx = fsi::launcher::write_scene_index(out + "/scene.xdmf", src);
+    std::fprintf(stderr, "fsi: wrote %s/scene.xdmf: %d frames", out.c_str(), idx.frames);
+    if (idx.left_out)
+      std::fprintf(stderr, " (%d fluid frames left out: no structure frame at their time)",
+                   idx.left_out);
+    std::fputc('\n', stderr);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fsi: no scene.xdmf: %s\n", e.what());
+  }
+}
+
+// A fluid-only run writes into DIR itself: its summary.json keeps the fluid's figures (steps,
+// particles, errors) and gains fsi's under "fsi". Without one (the fluid failed before writing
+// it), fsi's stands alone.
+void merge_summary(const std::string& dir, const fsi::Json& ours) {
+  std::ifstream in(dir + "/summary.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string fluid = text.str();
+  const auto close = fluid.find_last_of('}');
+  if (!in || close == std::string::npos || fluid.find('{') == std::string::npos) {
+    fsi::write_summary(dir, ours);
+    return;
+  }
+  std::string nested = ours.dump();
+  nested.erase(nested.find_last_not_of('\n') + 1);
+  for (std::size_t k = 0; (k = nested.find('\n', k)) != std::string::npos; k += 3)
+    nested.replace(k, 1, "\n  ");
+  const bool empty = fluid.find_first_not_of(" \t\r\n", fluid.find('{') + 1) == close;
+  fluid.erase(fluid.find_last_not_of(" \t\r\n", close - 1) + 1);
+  fluid += std::string(empty ? "" : ",") + "\n  \"fsi\": " + nested + "\n}\n";
+  fsi::write_file_atomic(dir + "/summary.json", fluid);
+}
+
 int run(int argc, char** argv) {
   using namespace fsi;
   CommandLine cl = parse_command_line(argc, argv, {"--transport", "--endpoint"});
@@ -158,6 +205,8 @@ int run(int argc, char** argv) {
   }
 
   make_output_dir(cl.out_dir);
+  // A summary left from an earlier run in DIR must not be taken for this run's fluid's.
+  std::remove((cl.out_dir + "/summary.json").c_str());
   write_file_atomic(cl.out_dir + "/case.resolved.toml", c.resolved_toml());
   auto args_for = [&](const std::string& exe, const std::string& out, const char* extra_env) {
     std::vector<std::string> a = {exe, cl.case_path, "--out", out};
@@ -190,7 +239,7 @@ int run(int argc, char** argv) {
   // Watch: forward logs, notice exits and signals. When one child fails, its partner gets a
   // second to stop on its own (it usually learns of the failure from the protocol and says why),
   // then SIGTERM, then SIGKILL 5 s later.
-  std::vector<std::string> failures;
+  std::vector<launcher::ChildProcess*> failures;  // in the order they failed
   int forwarded = 0;
   double failed_at = -1, term_at = -1;
   auto name = [&](launcher::ChildProcess* ch) {
@@ -209,7 +258,7 @@ int run(int argc, char** argv) {
     for (auto* ch : children) {
       const bool was_running = ch->running();
       if (was_running && ch->poll_exit() && ch->exit_code() != 0 && !forwarded && term_at < 0) {
-        failures.push_back(name(ch) + " " + ch->describe());
+        failures.push_back(ch);
         if (failed_at < 0) failed_at = now;
       }
       if (ch->running() || ch->pipes_open()) all_done = false;
@@ -218,8 +267,8 @@ int run(int argc, char** argv) {
     if (failed_at >= 0 && term_at < 0 && now - failed_at > 1.0) {
       for (auto* ch : children)
         if (ch->running()) {
-          std::fprintf(stderr, "fsi: %s; stopping %s\n", failures.front().c_str(),
-                       name(ch).c_str());
+          std::fprintf(stderr, "fsi: %s %s; stopping %s\n", name(failures.front()).c_str(),
+                       failures.front()->describe().c_str(), name(ch).c_str());
           ch->signal(SIGTERM);
         }
       term_at = now;
@@ -228,7 +277,11 @@ int run(int argc, char** argv) {
       for (auto* ch : children)
         if (ch->running()) ch->signal(SIGKILL);
   }
-  if (ipc_file) unlink(endpoint.substr(6).c_str());
+  if (ipc_file) {
+    unlink(endpoint.substr(6).c_str());
+    unlink((endpoint.substr(6) + ".lock").c_str());  // the fluid's bind lock (channel.cc)
+  }
+  write_scene(cl.out_dir, fluid_out, solver);
 
   Json s;
   s.set("program", std::string("fsi"));
@@ -243,16 +296,35 @@ int run(int argc, char** argv) {
   }
   s.set("processes", procs);
   s.set("wall_time_s", wall_seconds() - t0);
-  write_summary(cl.out_dir, s);
+  if (solver.empty())
+    merge_summary(cl.out_dir, s);  // the fluid's own summary.json is in the same folder
+  else
+    write_summary(cl.out_dir, s);
 
   if (forwarded) throw RunError(std::string("stopped by ") + strsignal(forwarded));
+  if (failures.empty())
+    for (auto* ch : children)
+      if (ch->exit_code() != 0) failures.push_back(ch);
   if (!failures.empty()) {
-    std::string all;
-    for (const auto& f : failures) all += (all.empty() ? "" : "; ") + f;
-    throw RunError(all);
+    // The cause: the first process that refused its input (exit 2: fsi exits 2 as well), else
+    // the first that failed; its own error line ends ours, so the last line says why.
+    launcher::ChildProcess* cause = failures.front();
+    for (auto* f : failures)
+      if (f->exit_code() == 2) {
+        cause = f;
+        break;
+      }
+    std::string msg = name(cause) + " " + cause->describe(), then, line = cause->error_line();
+    for (auto* f : failures)
+      if (f != cause) {
+        then += (then.empty() ? "" : ", ") + name(f) + " " + f->describe();
+        if (line.empty()) line = f->error_line();
+      }
+    if (!then.empty()) msg += " (then " + then + ")";
+    if (!line.empty()) msg += ": " + line;
+    if (cause->exit_code() == 2) throw InputError(msg);
+    throw RunError(msg);
   }
-  for (auto* ch : children)
-    if (ch->exit_code() != 0) throw RunError(ch->label() + " " + ch->describe());
   return 0;
 }
 
