@@ -2,7 +2,7 @@
 #
 #   structure_fem_core    deal.II-free: materials, element loops, integrators, Newton, the
 #                         ElasticBody interface, case-file reading. Compiled with our own flags.
-#   structure_fem_dealii  deal.II: mesh, FE_Q, precomputation, point location, DataOut frames.
+#   structure_fem_dealii  deal.II: mesh, FE_Q, precomputation, point location, HDF5 frames.
 #   structure_fem         the executable (standalone, or coupled through fsi_coupling).
 #
 # deal_ii_setup_target() adds deal.II's flags (-g -O2 -pedantic ...) as PUBLIC options; they are
@@ -11,7 +11,10 @@
 find_package(deal.II 9.4 REQUIRED HINTS /usr/share/cmake/deal.II /usr/share/deal.II/cmake
              /usr/lib/x86_64-linux-gnu/cmake)
 
-add_library(structure_fem_dealii_obj OBJECT src/discretization.cc)
+# point_frames.cc is compiled here a second time, against the MPI build of HDF5 that deal.II
+# links (fsi_point_frames uses the serial one; an executable must not link both).
+add_library(structure_fem_dealii_obj OBJECT src/discretization.cc
+  ${PROJECT_SOURCE_DIR}/coupling_lib/src/point_frames.cc)
 target_include_directories(structure_fem_dealii_obj PRIVATE include
   ${PROJECT_SOURCE_DIR}/coupling_lib/include)
 deal_ii_setup_target(structure_fem_dealii_obj)

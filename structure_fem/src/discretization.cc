@@ -8,7 +8,7 @@
 #include <deal.II/dofs/dof_renumbering.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_q.h>
-#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/fe_tools.h>
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/fe/mapping_q.h>
 #include <deal.II/grid/grid_generator.h>
@@ -16,7 +16,6 @@
 #include <deal.II/grid/grid_tools.h>
 #include <deal.II/grid/tria.h>
 #include <deal.II/lac/vector.h>
-#include <deal.II/numerics/data_out.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -25,6 +24,7 @@
 #include <set>
 
 #include "fsi/error.hpp"
+#include "fsi/point_frames.hpp"
 
 namespace fsi::fem {
 
@@ -45,13 +45,13 @@ struct Discretization::Impl {
   std::unique_ptr<FE_Q<3>> fe;
   DoFHandler<3> dofs;
   FeMesh mesh;
-  // Output (built on the first frame): a vector-valued numbering for DataOut and its map to
-  // our node-major (3 per node) layout.
-  std::unique_ptr<FESystem<3>> fe_out;
-  std::unique_ptr<DoFHandler<3>> dofs_out;
-  std::vector<std::size_t> out_to_node_dof;
-  std::vector<XDMFEntry> xdmf;
-  unsigned frame_index = 0;
+  // Output (built on the first frame): each node once, so that neighbouring cells share their
+  // points (ParaView then draws the body's surface, not every internal face), and the linear
+  // hexahedra on them: a Q1 cell itself, a Q2 cell split into its 8 sub-cells.
+  std::vector<std::uint32_t> out_hexahedra;
+  std::size_t out_cells_per_cell = 0;
+  std::unique_ptr<PointFrameWriter> writer;
+  std::string writer_key;
 
   void build_triangulation() {
     if (spec.kind == GeometrySpec::Kind::box) {
@@ -171,20 +171,25 @@ struct Discretization::Impl {
   }
 
   void build_output() {
-    fe_out = std::make_unique<FESystem<3>>(FE_Q<3>(spec.degree), 3);
-    dofs_out = std::make_unique<DoFHandler<3>>(tria);
-    dofs_out->distribute_dofs(*fe_out);
-    out_to_node_dof.assign(dofs_out->n_dofs(), 0);
-    std::vector<types::global_dof_index> scalar(fe->n_dofs_per_cell()),
-        vec(fe_out->n_dofs_per_cell());
-    auto c1 = dofs.begin_active();
-    for (auto c2 = dofs_out->begin_active(); c2 != dofs_out->end(); ++c1, ++c2) {
-      c1->get_dof_indices(scalar);
-      c2->get_dof_indices(vec);
-      for (unsigned i = 0; i < vec.size(); ++i) {
-        const auto [comp, base] = fe_out->system_to_component_index(i);
-        out_to_node_dof[vec[i]] = 3 * scalar[base] + comp;
-      }
+    // FE_Q numbers a cell's nodes hierarchically (vertices, then edges, faces, interior);
+    // h[lexicographic index] is the hierarchic one, lexicographic = i + (p+1) (j + (p+1) k).
+    const unsigned p = unsigned(spec.degree), q = p + 1;
+    const std::vector<unsigned> h = FETools::lexicographic_to_hierarchic_numbering<3>(p);
+    // VTK's hexahedron: the bottom face counter-clockwise, then the top one.
+    constexpr unsigned corner[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
+                                       {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+    out_cells_per_cell = std::size_t(p) * p * p;
+    out_hexahedra.clear();
+    out_hexahedra.reserve(mesh.n_cells * out_cells_per_cell * 8);
+    std::vector<types::global_dof_index> idx(fe->n_dofs_per_cell());
+    for (const auto& cell : dofs.active_cell_iterators()) {
+      cell->get_dof_indices(idx);
+      for (unsigned k = 0; k < p; ++k)
+        for (unsigned j = 0; j < p; ++j)
+          for (unsigned i = 0; i < p; ++i)
+            for (const auto& c : corner)
+              out_hexahedra.push_back(
+                  std::uint32_t(idx[h[(i + c[0]) + q * ((j + c[1]) + q * (k + c[2]))]]));
     }
   }
 };
@@ -234,42 +239,23 @@ PointLocation Discretization::locate(const std::array<double, 3>& p) const {
 
 void Discretization::write_frame(const std::string& dir, const std::string& stem, double time,
                                  const double* u, const double* v, const double* von_mises) {
-  int mpi_on = 0;
-  MPI_Initialized(&mpi_on);
-  if (!mpi_on) throw RunError("HDF5 frames need MPI: create an fsi::fem::MpiSession in main()");
   Impl& d = *impl_;
-  if (!d.dofs_out) d.build_output();
-  Vector<double> disp(d.dofs_out->n_dofs()), vel(d.dofs_out->n_dofs());
-  for (std::size_t i = 0; i < d.out_to_node_dof.size(); ++i) {
-    disp[i] = u[d.out_to_node_dof[i]];
-    vel[i] = v[d.out_to_node_dof[i]];
+  if (d.out_hexahedra.empty()) d.build_output();
+  if (!d.writer || d.writer_key != dir + "/" + stem) {
+    d.writer = std::make_unique<PointFrameWriter>(dir, stem, "frames/" + stem + "_");
+    d.writer_key = dir + "/" + stem;
   }
-  Vector<double> vm(von_mises, von_mises + d.mesh.n_cells);
-
-  DataOut<3> out;
-  out.attach_dof_handler(*d.dofs_out);
-  const std::vector<DataComponentInterpretation::DataComponentInterpretation> vec3(
-      3, DataComponentInterpretation::component_is_part_of_vector);
-  out.add_data_vector(disp, std::vector<std::string>(3, "displacement"), DataOut<3>::type_dof_data,
-                      vec3);
-  out.add_data_vector(vel, std::vector<std::string>(3, "velocity"), DataOut<3>::type_dof_data,
-                      vec3);
-  out.add_data_vector(vm, "von_mises", DataOut<3>::type_cell_data);
-  out.build_patches(d.mapping, d.spec.degree);
-
-  std::filesystem::create_directories(std::filesystem::path(dir) / "frames");
-  char name[64];
-  std::snprintf(name, sizeof name, "%s_%06u.h5", stem.c_str(), d.frame_index++);
-  const std::string rel = std::string("frames/") + name;
-  // Duplicate vertices are kept so that the cell data stays exactly piecewise constant.
-  DataOutBase::DataOutFilter filter(DataOutBase::DataOutFilterFlags(false, true));
-  out.write_filtered_data(filter);
-  out.write_hdf5_parallel(filter, dir + "/" + rel, MPI_COMM_WORLD);
-  d.xdmf.push_back(out.create_xdmf_entry(filter, rel, time, MPI_COMM_WORLD));
-  // Rewrite the index each frame: a run stopped early still opens in ParaView.
-  const std::string xdmf = dir + "/" + stem + ".xdmf";
-  out.write_xdmf_file(d.xdmf, xdmf + ".tmp", MPI_COMM_WORLD);
-  std::filesystem::rename(xdmf + ".tmp", xdmf);
+  const FeMesh& m = d.mesh;
+  // Geometry where the body is now (docs/output.md): x = X + u; u itself as "displacement".
+  std::vector<double> x(3 * m.n_nodes);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = m.X[i] + u[i];
+  std::vector<PointField> nodal = {{"displacement", 3, std::vector<double>(u, u + x.size())},
+                                   {"velocity", 3, std::vector<double>(v, v + x.size())}};
+  HexCells cells{d.out_hexahedra, {{"von_mises", 1, {}}}};
+  cells.fields[0].data.reserve(m.n_cells * d.out_cells_per_cell);
+  for (std::size_t c = 0; c < m.n_cells; ++c)
+    cells.fields[0].data.insert(cells.fields[0].data.end(), d.out_cells_per_cell, von_mises[c]);
+  d.writer->write(time, x, nodal, cells);
 }
 
 struct MpiSession::Impl {

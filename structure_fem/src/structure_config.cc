@@ -173,7 +173,8 @@ StructureConfig read_structure_config(const CaseFile& c) {
   // that both write frames at the same times (and the fluid, which rejects keys it does not
   // know, needs no structure-only keys).
   const std::string fk = c.has("output.interval") ? "output.interval" : "output.frame_interval";
-  s.frame_interval = c.get_double(fk, 0.0);
+  // Without the key, a coupled case takes the fluid's default (end_time / 20) as well.
+  s.frame_interval = c.get_double(fk, c.has("fluid") ? s.end_time / 20 : 0.0);
   c.require(s.frame_interval >= 0, fk, "must be >= 0");
   const std::string tk =
       c.has("output.timeseries_interval") ? "output.timeseries_interval" : "output.log_interval";

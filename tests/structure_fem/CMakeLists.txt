@@ -19,6 +19,13 @@ fsi_add_gtest(test_structure_fem_cli
   SOURCES test_cli.cc
   LIBS fsi_runtime
   LABELS integration)
+# Its frames as ParaView reads them: shared vertices, VTK-order hexahedra, deformed geometry.
+# (Serial HDF5 reads the files; the test links no deal.II.)
+fsi_add_gtest(test_structure_fem_frames
+  SOURCES test_frames.cc
+  LIBS PkgConfig::HDF5S
+  LABELS integration)
+add_dependencies(test_structure_fem_frames structure_fem)
 # Coupled runs over ZeroMQ (ipc://) with the stand-in fluid fsi_fluid_peer, through `fsi run`
 # and as two processes: conservation of the force, the physics through the coupling, a killed
 # fluid, bad input. Needs the coupling tools, which structure_rigid's part builds.

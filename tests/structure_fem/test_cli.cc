@@ -86,8 +86,8 @@ TEST(StructureFemCli, CantileverSceneWritesSummaryAndFrames) {
   for (const auto& e : fs::directory_iterator(out + "/frames")) {
     const std::string h5 = read(e.path().string());
     EXPECT_EQ(h5.substr(0, 4), "\x89HDF") << e.path();
-    // 120 cells x 8 points x (3 + 3 + 3 + 1) doubles at least
-    EXPECT_GT(h5.size(), 120u * 8 * 10 * 8) << e.path();
+    // 252 shared nodes x (3 + 3 + 3) doubles and 120 cells x (8 indices + 1 double) at least
+    EXPECT_GT(h5.size(), 252u * 9 * 8 + 120u * (8 * 4 + 8)) << e.path();
     ++frames;
   }
   EXPECT_GE(frames, 14);  // t = 0 and every 0.05 s up to 0.7 s

@@ -1,7 +1,7 @@
 // The deal.II side of the solver behind a deal.II-free header: mesh generation or reading
 // (GridGenerator / GridIn), the Lagrange finite element FE_Q(1 or 2), node numbering, the
 // precomputation of shape gradients and weights into FeMesh, point location for watch points,
-// and HDF5 + XDMF frames through DataOut. Only discretization.cc includes deal.II.
+// and HDF5 + XDMF frames (fsi::PointFrameWriter). Only discretization.cc includes deal.II.
 #pragma once
 
 #include <array>
@@ -50,8 +50,8 @@ class Discretization {
   PointLocation locate(const std::array<double, 3>& p) const;
 
   /// Writes dir/frames/<stem>_<index>.h5 and (re)writes dir/<stem>.xdmf listing every frame so
-  /// far, with displacement and velocity (3 per node) and the cell von Mises stress. Requires
-  /// MPI to be initialised (MpiSession), since deal.II's HDF5 writer is the parallel one.
+  /// far (docs/output.md): the deformed nodes, each once, with hexahedra on them (a Q2 cell as
+  /// its 8 sub-cells), displacement and velocity per node and the von Mises stress per cell.
   void write_frame(const std::string& dir, const std::string& stem, double time, const double* u,
                    const double* v, const double* von_mises);
 
