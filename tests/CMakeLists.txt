@@ -21,3 +21,20 @@ function(fsi_add_gtest name)
 endfunction()
 
 fsi_add_part_dirs(${CMAKE_CURRENT_SOURCE_DIR})
+
+# The repository stands alone (issue 19): a clone of the committed HEAD, outside the tree, runs a
+# scene and its report against the reference curves the clone carries (tests/repository/).
+if(TARGET fluid_mps)
+  fsi_add_gtest(test_standalone_clone SOURCES repository/test_standalone_clone.cc
+    LABELS integration)
+  add_dependencies(test_standalone_clone fluid_mps)
+endif()
+
+# The documentation kept true by scripts (Debian's python3, no build needed): the README's
+# table of validated scenes against the recorded summaries, and every case-file key the sources
+# read against docs/case_keys.md.
+add_test(NAME test_scene_table
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/scene_table.py --check)
+add_test(NAME test_case_keys_documented
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/case_keys.py --check)
+set_tests_properties(test_scene_table test_case_keys_documented PROPERTIES LABELS unit TIMEOUT 60)
