@@ -175,7 +175,9 @@ int body(int argc, char** argv) {
               static_cast<double>(fluid_steps)});
       if (entry) entry->sample(t, p[2] - p0[2], vp[2], F[2]);
     };
+    double last_frame = -1;
     auto frame = [&](double t) {
+      last_frame = t;
       std::vector<double> cx, cv;
       for (std::size_t k = 0; k < vb.interface_voxel.size(); ++k) {
         for (int d = 0; d < 3; ++d) {
@@ -220,7 +222,7 @@ int body(int argc, char** argv) {
         row(ep.time(), ep.fluid_steps_last());
         progress.update(static_cast<std::int64_t>(ep.step()), ep.time());
       }
-      frame(ep.time());
+      if (ep.time() != last_frame) frame(ep.time());  // the end, unless just written
       ep.goodbye();
     } catch (const std::exception& e) {
       ep.fail(e.what());

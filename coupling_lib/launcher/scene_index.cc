@@ -74,7 +74,7 @@ bool same_time(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(1
 std::string indent(const std::string& body) {
   std::string out;
   std::istringstream in(body);
-  for (std::string line; std::getline(in, line);) out += "  " + line + "\n";
+  for (std::string line; std::getline(in, line);) out += " " + line + "\n";
   return out;
 }
 
@@ -93,9 +93,8 @@ SceneIndex write_scene_index(const std::string& path, const std::vector<SceneSou
     used.push_back(&s);
   }
   SceneIndex idx;
-  std::ostringstream x;
-  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
-    << "  <Grid Name=\"scene\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  // Pair the frames: one scene time per frame of the first source that every other source has.
+  std::vector<std::vector<const Frame*>> steps;  // [time][source]
   if (!used.empty() && used[0] == &sources[0]) {
     for (const auto& s : used) idx.blocks.push_back(s->block);
     for (const Frame& lead : frames[0]) {
@@ -112,18 +111,29 @@ SceneIndex write_scene_index(const std::string& path, const std::vector<SceneSou
         if (!pick) break;
         step.push_back(pick);
       }
-      if (step.size() != frames.size()) {
+      if (step.size() == frames.size())
+        steps.push_back(step);
+      else
         ++idx.left_out;
-        continue;
-      }
-      ++idx.frames;
-      x << "   <Grid Name=\"scene\" GridType=\"Collection\" CollectionType=\"Spatial\">\n"
-        << "    <Time Value=\"" << lead.time_text << "\"/>\n";
-      for (std::size_t b = 0; b < step.size(); ++b)
-        x << "    <Grid Name=\"" << used[b]->block << "\" GridType=\"Uniform\">\n"
-          << indent(step[b]->body) << "    </Grid>\n";
-      x << "   </Grid>\n";
     }
+    idx.frames = static_cast<int>(steps.size());
+  }
+  // A spatial collection of one temporal collection per block, all at the same times. In this
+  // nesting ParaView 5.11's "XDMF Reader" names each block after its collection in every time
+  // step; in a temporal collection of spatial ones every reader makes the names unique across
+  // the file (particles, particles[1], ...), and Xdmf3ReaderS/T leave these blocks unnamed
+  // (docs/paraview.md).
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+    << "  <Grid Name=\"scene\" GridType=\"Collection\" CollectionType=\"Spatial\">\n";
+  for (std::size_t b = 0; b < idx.blocks.size() && !steps.empty(); ++b) {
+    const std::string& name = idx.blocks[b];
+    x << "   <Grid Name=\"" << name << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (const auto& step : steps)
+      x << "    <Grid Name=\"" << name << "\" GridType=\"Uniform\">\n"
+        << "     <Time Value=\"" << step[0]->time_text << "\"/>\n"
+        << indent(step[b]->body) << "    </Grid>\n";
+    x << "   </Grid>\n";
   }
   x << "  </Grid>\n </Domain>\n</Xdmf>\n";
   write_file_atomic(path, x.str());

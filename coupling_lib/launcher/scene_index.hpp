@@ -1,7 +1,7 @@
 // scene.xdmf: one XDMF file that shows a run's fluid and structure together in ParaView
-// (docs/output.md). It holds no data: each time step is a spatial collection whose blocks point
-// at the HDF5 frames the solvers wrote (their own .xdmf files stay as they are), under names that
-// are the same in every time step.
+// (docs/output.md). It holds no data: one block per source (particles, walls, structure), each a
+// time series at the same times whose frames point at the HDF5 files the solvers wrote (their
+// own .xdmf files stay as they are).
 #pragma once
 
 #include <string>
@@ -25,10 +25,10 @@ struct SceneIndex {
   std::vector<std::string> blocks;  // the blocks of every time step (sources with frames)
 };
 
-/// Writes `path` (atomically): one time step per frame time of sources[0], each with one block
-/// per source that has frames. A source whose file is missing or has no frames is left out
-/// (e.g. a run that failed before its first frame); paths inside are relative to `path`.
-/// Throws RunError when a file exists but cannot be read.
+/// Writes `path` (atomically): one time step per frame time of sources[0] at which every other
+/// source has a frame, one block per source that has frames. A source whose file is missing or has
+/// no frames is left out (e.g. a run that failed before its first frame); paths inside are relative
+/// to `path`. Throws RunError when a file exists but cannot be read.
 SceneIndex write_scene_index(const std::string& path, const std::vector<SceneSource>& sources);
 
 }  // namespace fsi::launcher

@@ -31,3 +31,12 @@ if(TARGET fluid_mps AND TARGET structure_rigid AND TARGET fsi)
     LABELS integration slow TIMEOUT 900)
   add_dependencies(test_water_entry fluid_mps structure_rigid fsi)
 endif()
+# Issue 19: scene.xdmf written by `fsi run` (particles, walls, structure at the same times), on
+# two short runs: the elastic plate (structure_fem) and the floating block (structure_rigid).
+if(TARGET fluid_mps AND TARGET structure_fem AND TARGET structure_rigid AND TARGET fsi)
+  fsi_add_gtest(test_scene_index
+    SOURCES test_scene_index.cc
+    LIBS fsi_runtime PkgConfig::HDF5S
+    LABELS integration TIMEOUT 300)
+  add_dependencies(test_scene_index fluid_mps structure_fem structure_rigid fsi)
+endif()
