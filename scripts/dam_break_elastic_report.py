@@ -16,8 +16,8 @@ OUT is an `fsi run` output folder (OUT/fluid, OUT/structure). Writes into OUT:
   tip_dx.png       tip_dx(t) against the references (and --single / --run curves)
   snapshots.png    particles at mid-depth coloured by pressure with the deformed plate, at
                    t = 0.12, 0.36, 0.60, 0.84 s (seed Fig. 16), where frames exist
-  scene.xdmf       the particles and the deformed plate in one file for ParaView
-A run that stopped early (status != "ok", or stopped by a signal) is reported as far as it got:
+(`fsi run` itself writes OUT/scene.xdmf, the particles and the plate for ParaView:
+docs/output.md.) A run that stopped early (status != "ok", or stopped by a signal) is reported as far as it got:
 summary.json says "complete": false and the time reached.
 
 The references are 2D simulations (PFEM-FEM, FEM-ALE); this scene is 3D with the plate
@@ -286,9 +286,9 @@ def plate_faces(h5file, y_mid):
     """x-z outlines of the deformed plate's cells nearest to mid-depth."""
     import h5py
     with h5py.File(h5file, "r") as h:
-        x = h["nodes"][:] + h["displacement"][:]
-        cells = h["cells"][:].astype(int)
-    x0 = h5py.File(h5file, "r")["nodes"][:]
+        x = h["position"][:]  # deformed (docs/output.md)
+        x0 = x - h["displacement"][:]
+        cells = h["hexahedra"][:].astype(int)
     cy = x0[cells].mean(axis=1)[:, 1]
     ymid = cy[np.argmin(np.abs(cy - y_mid))]
     polys = []
@@ -307,7 +307,7 @@ def plot_snapshots(run, path):
     import matplotlib.pyplot as plt
     from matplotlib.collections import PolyCollection
     pf = frame_files(os.path.join(run.out, "fluid", "particles.xdmf"), "position")
-    sf = frame_files(os.path.join(run.out, "structure", "structure.xdmf"), "nodes")
+    sf = frame_files(os.path.join(run.out, "structure", "structure.xdmf"), "position")
     times = [t for t in SNAPSHOT_TIMES if pf and abs(nearest(pf, t)[0] - t) < 0.011]
     if not times:
         return False
@@ -347,84 +347,13 @@ def plot_snapshots(run, path):
     return True
 
 
-def write_scene_xdmf(run):
-    """One XDMF with the particles and the deformed plate at every common frame time. The
-    deformed node positions (reference + displacement) go into scene/plate_NNNNNN.h5; the
-    particle data are referenced where the fluid wrote them."""
-    import h5py
-    pf = frame_files(os.path.join(run.out, "fluid", "particles.xdmf"), "position")
-    sf = frame_files(os.path.join(run.out, "structure", "structure.xdmf"), "nodes")
-    if not pf or not sf:
-        return False
-    os.makedirs(os.path.join(run.out, "scene"), exist_ok=True)
-    grids = []
-    for k, (t, s5) in enumerate(sf):
-        pfr = nearest(pf, t)
-        if abs(pfr[0] - t) > 1e-6 * max(1.0, t):
-            continue  # the fluid's frame times are the structure's (one coupled clock)
-        with h5py.File(s5, "r") as h:
-            xd = h["nodes"][:] + h["displacement"][:]
-            cells = h["cells"][:]
-            vm = h["von_mises"][:]
-            disp = h["displacement"][:]
-        name = f"scene/plate_{k:06d}.h5"
-        with h5py.File(os.path.join(run.out, name), "w") as o:
-            o["nodes"] = xd
-            o["cells"] = cells.astype(np.uint32)
-            o["displacement"] = disp
-            o["von_mises"] = vm
-        with h5py.File(pfr[1], "r") as h:
-            npart = h["position"].shape[0]
-            fields = [(n, h[n].shape) for n in h.keys() if n != "position"]
-        rel = os.path.relpath(pfr[1], run.out)
-        attrs = ""
-        for n, shp in fields:
-            kind = "Vector" if len(shp) == 2 and shp[1] == 3 else "Scalar"
-            dims = " ".join(str(d) for d in shp)
-            attrs += (f'     <Attribute Name="{n}" AttributeType="{kind}" Center="Node">\n'
-                      f'      <DataItem Dimensions="{dims}" NumberType="Float" Precision="8" '
-                      f'Format="HDF">{rel}:/{n}</DataItem>\n     </Attribute>\n')
-        nn, nc = xd.shape[0], cells.shape[0]
-        grids.append(f"""   <Grid Name="t{k}" GridType="Collection" CollectionType="Spatial">
-    <Time Value="{t:.9g}"/>
-    <Grid Name="particles" GridType="Uniform">
-     <Topology TopologyType="Polyvertex" NumberOfElements="{npart}"/>
-     <Geometry GeometryType="XYZ">
-      <DataItem Dimensions="{npart} 3" NumberType="Float" Precision="8" Format="HDF">{rel}:/position</DataItem>
-     </Geometry>
-{attrs}    </Grid>
-    <Grid Name="plate" GridType="Uniform">
-     <Topology TopologyType="Hexahedron" NumberOfElements="{nc}">
-      <DataItem Dimensions="{nc} 8" NumberType="UInt" Precision="4" Format="HDF">{name}:/cells</DataItem>
-     </Topology>
-     <Geometry GeometryType="XYZ">
-      <DataItem Dimensions="{nn} 3" NumberType="Float" Precision="8" Format="HDF">{name}:/nodes</DataItem>
-     </Geometry>
-     <Attribute Name="displacement" AttributeType="Vector" Center="Node">
-      <DataItem Dimensions="{nn} 3" NumberType="Float" Precision="8" Format="HDF">{name}:/displacement</DataItem>
-     </Attribute>
-     <Attribute Name="von_mises" AttributeType="Scalar" Center="Node">
-      <DataItem Dimensions="{" ".join(str(d) for d in vm.shape)}" NumberType="Float" Precision="8" Format="HDF">{name}:/von_mises</DataItem>
-     </Attribute>
-    </Grid>
-   </Grid>
-""")
-    with open(os.path.join(run.out, "scene.xdmf"), "w") as o:
-        o.write('<?xml version="1.0" ?>\n<Xdmf Version="3.0">\n <Domain>\n'
-                '  <Grid Name="dam_break_elastic" GridType="Collection" '
-                'CollectionType="Temporal">\n')
-        o.write("".join(grids))
-        o.write("  </Grid>\n </Domain>\n</Xdmf>\n")
-    return True
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("out", help="fsi run output folder of cases/dam_break_elastic")
     ap.add_argument("--single", help="the single-resolution run to compare with")
     ap.add_argument("--run", action="append", default=[], metavar="LABEL=DIR",
                     help="another run drawn on the plot and listed in summary.json")
-    ap.add_argument("--no-snapshots", action="store_true", help="skip snapshots and scene.xdmf")
+    ap.add_argument("--no-snapshots", action="store_true", help="skip snapshots.png")
     a = ap.parse_args()
     run = Run(a.out)
     single = Run(a.single) if a.single else None
@@ -442,10 +371,9 @@ def main():
         try:
             import h5py  # noqa: F401
         except ImportError:
-            print("dam_break_elastic_report: python3-h5py is missing: no snapshots, no scene.xdmf")
+            print("dam_break_elastic_report: python3-h5py is missing: no snapshots")
         else:
             plot_snapshots(run, os.path.join(a.out, "snapshots.png"))
-            write_scene_xdmf(run)
     print(f"tip_dx peak {s['tip_dx_peak_m']:.4f} m at {s['tip_dx_peak_time_s']:.3f} s "
           f"(published {BAND_PEAK_M[0]}-{BAND_PEAK_M[1]} m at {BAND_TIME_S[0]}-{BAND_TIME_S[1]} s); "
           f"RMSE vs Meduri {s['tip_dx_rmse_vs_reference_m']:.4f} m over "
@@ -458,7 +386,7 @@ def main():
               f"{s.get('speed_up_vs_single_cpu', float('nan')):.2f} CPU (particle ratio "
               f"{s['particle_ratio_single_over_multi']:.2f})")
     print(f"wrote {a.out}/summary.json, timeseries.csv, tip_dx.png"
-          + ("" if a.no_snapshots else ", snapshots.png, scene.xdmf"))
+          + ("" if a.no_snapshots else ", snapshots.png"))
 
 
 if __name__ == "__main__":
