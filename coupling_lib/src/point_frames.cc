@@ -98,7 +98,11 @@ void PointFrameWriter::write_frame(double t, const std::vector<double>& position
     connectivity.resize(n);
     std::iota(connectivity.begin(), connectivity.end(), 0u);
   }
-  const std::string path = dir_ + "/" + frame_file(frames_stem_, frames());
+  // A second frame at the time of the last one (a solver's final frame right after a regular
+  // one) replaces it: two grids at one time make Xdmf3ReaderS return an empty dataset there.
+  const bool replace = !frames_.empty() && frames_.back().time == t;
+  const int index = replace ? frames() - 1 : frames();
+  const std::string path = dir_ + "/" + frame_file(frames_stem_, index);
   hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (file < 0) throw RunError(path + ": cannot create HDF5 file");
   try {
@@ -115,7 +119,10 @@ void PointFrameWriter::write_frame(double t, const std::vector<double>& position
     throw;
   }
   if (H5Fclose(file) < 0) throw RunError(path + ": cannot close HDF5 file");
-  frames_.push_back(std::move(fr));
+  if (replace)
+    frames_.back() = std::move(fr);
+  else
+    frames_.push_back(std::move(fr));
   write_index();
 }
 

@@ -40,3 +40,13 @@ if(TARGET fluid_mps AND TARGET structure_fem AND TARGET structure_rigid AND TARG
     LABELS integration TIMEOUT 300)
   add_dependencies(test_scene_index fluid_mps structure_fem structure_rigid fsi)
 endif()
+# Issue 19: scripts/render_scene.py under pvbatch renders a short run's scene into a PNG that is
+# not blank, and ParaView's default reader gets one cell per particle. Labelled optional: it is
+# skipped (exit 77) where ParaView is not installed (scripts/setup --with-paraview).
+if(TARGET fluid_mps AND TARGET structure_rigid AND TARGET fsi)
+  add_test(NAME test_render_scene
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_render_scene.py
+            ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(test_render_scene PROPERTIES
+    LABELS "paraview;optional;integration" SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()

@@ -35,6 +35,16 @@ TEST(PointFrames, WritesHdf5ThatReadsBackAndAnXdmfIndex) {
   EXPECT_NE(x.find("<Time Value=\"0.1\"/>"), std::string::npos);
   EXPECT_NE(x.find("</Xdmf>"), std::string::npos);
   EXPECT_THROW(w.write(0.2, pos, {{"bad", 1, {1.0}}}), std::exception);
+  // A frame at the time of the last one replaces it (ParaView reads nothing at a doubled time).
+  w.write(0.1, pos, {{"pressure", 1, {12.0, 22.0}}});
+  EXPECT_EQ(w.frames(), 2);
+  ss.str("");
+  std::ifstream again(dir + "/particles.xdmf");
+  ss << again.rdbuf();
+  const std::string y = ss.str();
+  EXPECT_EQ(y.find("<Time Value=\"0.1\"/>"), y.rfind("<Time Value=\"0.1\"/>"));
+  EXPECT_EQ(y.find("particles/frame_000002.h5"), std::string::npos);
+  EXPECT_EQ(y.find("particles/frame_000001.h5:/velocity"), std::string::npos);  // the new one
 }
 
 namespace {
