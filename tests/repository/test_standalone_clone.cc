@@ -19,6 +19,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A checkout owned by another user than the one running the tests (a CI runner, a container)
+// is still a repository to clone: git's ownership check would otherwise refuse it.
+const std::string kGit = "git -c safe.directory='*'";
+
 std::string read_text(const fs::path& p) {
   std::ifstream in(p);
   std::stringstream ss;
@@ -48,14 +52,14 @@ class StandaloneClone : public ::testing::Test {
  protected:
   void SetUp() override {
     const std::string src = FSI_SOURCE_DIR;
-    if (sh("git -C '" + src + "' rev-parse --verify HEAD",
+    if (sh(kGit + " -C '" + src + "' rev-parse --verify HEAD",
            fs::temp_directory_path() / "fsi_rev.log"))
       GTEST_SKIP() << src << " is not a git checkout: nothing to clone";
     char tmpl[] = "/tmp/fsi_clone_XXXXXX";  // outside the source and build trees
     ASSERT_NE(mkdtemp(tmpl), nullptr);
     top_ = tmpl;
     repo_ = top_ / "repo";
-    ASSERT_EQ(sh("git clone --quiet --no-hardlinks '" + src + "' '" + repo_.string() + "'",
+    ASSERT_EQ(sh(kGit + " clone --quiet --no-hardlinks '" + src + "' '" + repo_.string() + "'",
                  top_ / "clone.log"),
               0)
         << read_text(top_ / "clone.log");
