@@ -70,19 +70,26 @@ ChildProcess::~ChildProcess() {
   if (err_fd_ >= 0) close(err_fd_);
 }
 
+void ChildProcess::note(const std::string& line, bool from_stderr) {
+  if (from_stderr && line.find(": error: ") != std::string::npos) error_line_ = line;
+}
+
 void ChildProcess::flush(std::string& buf, bool to_stderr, bool all) {
   FILE* f = to_stderr ? stderr : stdout;
   std::size_t start = 0;
   for (;;) {
     std::size_t nl = buf.find_first_of("\n\r", start);
     if (nl == std::string::npos) break;
-    if (nl > start)
+    if (nl > start) {
       std::fprintf(f, "[%s] %.*s\n", label_.c_str(), int(nl - start), buf.data() + start);
+      note(std::string(buf, start, nl - start), to_stderr);
+    }
     start = nl + 1;
   }
   buf.erase(0, start);
   if (all && !buf.empty()) {
     std::fprintf(f, "[%s] %s\n", label_.c_str(), buf.c_str());
+    note(buf, to_stderr);
     buf.clear();
   }
   std::fflush(f);

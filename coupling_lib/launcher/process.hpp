@@ -30,15 +30,20 @@ class ChildProcess {
   int exit_code() const { return code_; }
   std::string describe() const;  // "exited with status 1" / "was killed by signal 9 (Killed)"
   const std::string& label() const { return label_; }
+  /// The last line the child wrote to stderr that says "<program>: error: ..." (its one-line
+  /// reason for failing, GUIDE section 4), empty if none.
+  const std::string& error_line() const { return error_line_; }
   pid_t pid() const { return pid_; }
 
  private:
   void read_fd(int& fd, std::string& buf, bool to_stderr);
   void flush(std::string& buf, bool to_stderr, bool all);
+  void note(const std::string& line, bool from_stderr);
   std::string label_;
   pid_t pid_ = -1;
   int out_fd_ = -1, err_fd_ = -1;
   std::string out_buf_, err_buf_;
+  std::string error_line_;
   bool running_ = false;
   int code_ = 0, signal_ = 0;
 };

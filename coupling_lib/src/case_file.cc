@@ -8,6 +8,8 @@
 #include <set>
 #include <sstream>
 
+#include <unistd.h>
+
 #include <toml++/toml.h>
 
 #include "fsi/error.hpp"
@@ -100,6 +102,37 @@ struct CaseFile::Impl {
 
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
     throw InputError(where(key) + ": " + key + ": " + what);
+  }
+
+  // A required key is absent: a key of the same table spelt almost like it is most likely the
+  // user's attempt at it ("end_tim" for "end_time"), so name it and its line.
+  [[noreturn]] void missing(const std::string& key) const {
+    const auto parts = split_path(key);
+    const toml::node* parent = &root;
+    if (parts.size() > 1) {
+      std::string up;
+      for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+        up += (i ? "." : "") + parts[i].key;
+        if (parts[i].index >= 0) up += "[" + std::to_string(parts[i].index) + "]";
+      }
+      parent = find(up);
+    }
+    const std::string& name = parts.back().key;
+    std::string best;
+    long best_line = 0;
+    std::size_t best_d = std::min<std::size_t>(3, 1 + name.size() / 3);
+    if (const toml::table* t = parent ? parent->as_table() : nullptr)
+      for (auto&& [k, node] : *t) {
+        const std::string cand(k.str());
+        if (cand == name) continue;
+        const std::size_t d = edit_distance(name, cand);
+        if (d < best_d) best_d = d, best = cand, best_line = node.source().begin.line;
+      }
+    if (best.empty() || parts.back().index >= 0)
+      throw InputError(path + ": missing key '" + key + "'");
+    const std::string prefix = key.substr(0, key.size() - name.size());
+    throw InputError(path + (best_line > 0 ? ":" + std::to_string(best_line) : "") +
+                     ": missing key '" + key + "' (found '" + prefix + best + "': a typo?)");
   }
 
   template <typename T>
@@ -224,26 +257,30 @@ CaseFile CaseFile::load(const std::string& path, const std::vector<std::string>&
 
 bool CaseFile::has(const std::string& key) const { return impl_->find(key) != nullptr; }
 
-#define FSI_REQUIRED(T, name)                                     \
-  auto v = impl_->get<T>(key, name);                              \
-  if (!v) throw InputError(impl_->path + ": missing key " + key); \
+double CaseFile::get_double(const std::string& key) const {
+  auto v = impl_->get<double>(key, "a number");
+  if (!v) impl_->missing(key);
   return *v;
-
-double CaseFile::get_double(const std::string& key) const { FSI_REQUIRED(double, "a number") }
+}
 long CaseFile::get_int(const std::string& key) const {
   auto v = impl_->get<int64_t>(key, "an integer");
-  if (!v) throw InputError(impl_->path + ": missing key " + key);
+  if (!v) impl_->missing(key);
   return static_cast<long>(*v);
 }
 bool CaseFile::get_bool(const std::string& key) const {
-    FSI_REQUIRED(bool,
-                 "true or false")} std::string CaseFile::get_string(const std::string& key) const {
-    FSI_REQUIRED(std::string, "a string")}
-#undef FSI_REQUIRED
+  auto v = impl_->get<bool>(key, "true or false");
+  if (!v) impl_->missing(key);
+  return *v;
+}
+std::string CaseFile::get_string(const std::string& key) const {
+  auto v = impl_->get<std::string>(key, "a string");
+  if (!v) impl_->missing(key);
+  return *v;
+}
 
 std::vector<double> CaseFile::get_doubles(const std::string& key) const {
   auto v = impl_->get_array(key);
-  if (!v) throw InputError(impl_->path + ": missing key " + key);
+  if (!v) impl_->missing(key);
   return *v;
 }
 
@@ -339,6 +376,34 @@ void CaseFile::require(bool ok, const std::string& key, const std::string& what)
     value = " = " + os.str();
   }
   throw InputError(impl_->where(key) + ": " + key + value + ": " + what);
+}
+
+void CaseFile::missing(const std::string& key) const { impl_->missing(key); }
+
+double CaseFile::memory_limit_bytes() const {
+  if (has("limits.max_memory_gb")) return 1e9 * get_positive("limits.max_memory_gb");
+  mark_used("limits.max_memory_gb");
+  // Half the physical memory: the other half stays for the partner process, the page cache and
+  // whatever else the machine runs, so that a scene too big is refused instead of swapping.
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || page <= 0) return 8e9;  // unknown: a modest machine's half
+  return 0.5 * double(pages) * double(page);
+}
+
+void CaseFile::check_memory(const std::string& what, double bytes, const std::string& key) const {
+  const double limit = memory_limit_bytes();
+  if (bytes <= limit) return;
+  auto gb = [](double b) {
+    std::ostringstream os;
+    os.precision(b < 1e10 ? 2 : 3);
+    os << b / 1e9;
+    return os.str();
+  };
+  const bool set = has("limits.max_memory_gb");
+  throw InputError(where(key) + ": " + what + " need about " + gb(bytes) +
+                   " GB, above the limit of " + gb(limit) + " GB (limits.max_memory_gb" +
+                   (set ? "" : ", by default half the physical memory") + "); raise " + key +
+                   " or the limit");
 }
 
 std::string CaseFile::resolved_toml() const {

@@ -27,33 +27,8 @@ void CouplingDriver::connect() {
   if (!ep_->receive_state(x_, v_))
     throw fsi::RunError("the structure ended the run before sending its first state");
 
-  // The fluid regions are laid out before the structure is known: a particle inside one of its
-  // cells would sit inside a wall (Eq. 33 counts it twice). Refuse rather than guess.
-  const std::size_t m = layout_.cell_count();
-  const auto& p = s_.particles();
-  std::size_t inside = 0, first = 0;
-  for (std::size_t c = 0; c < m; ++c) {
-    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
-    for (int q = 0; q < 8; ++q)
-      for (int a = 0; a < 3; ++a) {
-        const double xq = x_[3 * layout_.cells[8 * c + q] + a];
-        lo[a] = std::min(lo[a], xq), hi[a] = std::max(hi[a], xq);
-      }
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const double e = 1e-6 * p.l[i];
-      if (p.x[i] > lo[0] + e && p.x[i] < hi[0] - e && p.y[i] > lo[1] + e && p.y[i] < hi[1] - e &&
-          p.z[i] > lo[2] + e && p.z[i] < hi[2] - e) {
-        if (inside++ == 0) first = i;
-      }
-    }
-  }
-  if (inside > 0) {
-    std::ostringstream o;
-    o << inside << " fluid particle(s) lie inside the structure's interface cells (the first at ("
-      << p.x[first] << ", " << p.y[first] << ", " << p.z[first]
-      << ")): leave the structure's volume out of [[fluid.region]]";
-    throw fsi::InputError(o.str());
-  }
+  if (check_body_) check_body_(x_, layout_.cells);
+  refuse_particles_inside();
 
   body_ = s_.add_hex_body("structure", no_slip_, x_, layout_.cells);
   s_.set_body_state(body_, x_, v_);
@@ -66,6 +41,66 @@ void CouplingDriver::connect() {
   std::fputs("step,t,dt,fluid_steps,Fx,Fy,Fz\n", sent_);
   std::fflush(sent_);
   done_ = ep_->time() >= end_ * (1 - 1e-12);
+}
+
+// The fluid regions are laid out before the structure is known: a particle inside one of its
+// cells would sit inside a wall (Eq. 33 counts it twice). Refuse rather than guess.
+//
+// Inside means inside the interior of the union of the cells' boxes: the 8 corners of a tiny
+// cube about the particle all lie in some (closed) cell box. A particle on a face shared by two
+// cells is inside (each half of its cube lies in one of them; a test against each cell's open
+// interior alone let it through), one on the body's outer face is not (it touches the wall).
+void CouplingDriver::refuse_particles_inside() const {
+  const std::size_t m = layout_.cell_count();
+  std::vector<double> box(6 * m);  // lo xyz, hi xyz per cell
+  double all_lo[3] = {1e300, 1e300, 1e300}, all_hi[3] = {-1e300, -1e300, -1e300};
+  for (std::size_t c = 0; c < m; ++c) {
+    double* lo = &box[6 * c];
+    double* hi = lo + 3;
+    for (int a = 0; a < 3; ++a) lo[a] = 1e300, hi[a] = -1e300;
+    for (int q = 0; q < 8; ++q)
+      for (int a = 0; a < 3; ++a) {
+        const double xq = x_[3 * layout_.cells[8 * c + q] + a];
+        lo[a] = std::min(lo[a], xq), hi[a] = std::max(hi[a], xq);
+      }
+    for (int a = 0; a < 3; ++a)
+      all_lo[a] = std::min(all_lo[a], lo[a]), all_hi[a] = std::max(all_hi[a], hi[a]);
+  }
+  const auto& p = s_.particles();
+  std::size_t inside = 0, first = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double e = 1e-6 * p.l[i];
+    const double pi[3] = {p.x[i], p.y[i], p.z[i]};
+    bool in_box = true;  // the body's bounding box: most particles stop here
+    for (int a = 0; a < 3; ++a)
+      if (pi[a] <= all_lo[a] + e || pi[a] >= all_hi[a] - e) in_box = false;
+    if (!in_box) continue;
+    unsigned corners = 0;  // bit k: corner k (x, y, z offsets -e / +e by its bits) covered
+    for (std::size_t c = 0; c < m && corners != 0xffu; ++c) {
+      const double* lo = &box[6 * c];
+      const double* hi = lo + 3;
+      // The sides of the tiny cube in this box, per axis: bit 0 the -e side, bit 1 the +e side.
+      unsigned side[3];
+      for (int a = 0; a < 3; ++a) {
+        side[a] = 0;
+        if (pi[a] - e >= lo[a] && pi[a] - e <= hi[a]) side[a] |= 1u;
+        if (pi[a] + e >= lo[a] && pi[a] + e <= hi[a]) side[a] |= 2u;
+      }
+      if (!side[0] || !side[1] || !side[2]) continue;
+      for (unsigned k = 0; k < 8; ++k)
+        if ((side[0] >> (k & 1u) & 1u) && (side[1] >> (k >> 1 & 1u) & 1u) &&
+            (side[2] >> (k >> 2 & 1u) & 1u))
+          corners |= 1u << k;
+    }
+    if (corners == 0xffu && inside++ == 0) first = i;
+  }
+  if (inside > 0) {
+    std::ostringstream o;
+    o << inside << " fluid particle(s) lie inside the structure's interface cells (the first at ("
+      << p.x[first] << ", " << p.y[first] << ", " << p.z[first]
+      << ")): leave the structure's volume out of [[fluid.region]]";
+    throw fsi::InputError(o.str());
+  }
 }
 
 void CouplingDriver::step() {

@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -34,9 +35,16 @@ class CouplingDriver {
   CouplingDriver(const CouplingDriver&) = delete;
   CouplingDriver& operator=(const CouplingDriver&) = delete;
 
+  /// A check of the structure's first state (node positions, cells) before it becomes a wall:
+  /// throws fsi::InputError for a body the scene cannot hold (Scene::check_body).
+  using BodyCheck =
+      std::function<void(const std::vector<double>&, const std::vector<std::uint32_t>&)>;
+  void set_body_check(BodyCheck check) { check_body_ = std::move(check); }
+
   /// Binds, waits for the structure's hello and its first state, and adds the interface as the
-  /// moving wall body "structure". Throws fsi::InputError when fluid particles lie inside the
-  /// structure's cells (the case must leave the body's volume out of [[fluid.region]]).
+  /// moving wall body "structure". Throws fsi::InputError when the body check refuses it or when
+  /// fluid particles lie inside the structure's cells (the case must leave the body's volume
+  /// out of [[fluid.region]]).
   void connect();
   /// One fluid step inside the current window; at the window's end sends the forces and waits
   /// for the next state.
@@ -60,6 +68,8 @@ class CouplingDriver {
 
  private:
   void receive(double window_dt);
+  void refuse_particles_inside() const;
+  BodyCheck check_body_;
   fsi::coupling::Settings settings_;
   std::string out_dir_;
   Solver& s_;

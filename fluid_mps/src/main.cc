@@ -172,7 +172,7 @@ int run(int argc, char** argv) {
   std::optional<mps::PenetrationProbe> penetration;
   if (check_penetration) penetration.emplace();
   cf.mark_used("structure");
-  cf.mark_used("coupling");
+  if (!coupled) fsi::coupling::check_coupling_section(cf);  // typos there are refused too
   cf.check_all_used();
 
   fsi::make_output_dir(cl.out_dir);
@@ -185,10 +185,21 @@ int run(int argc, char** argv) {
   if (coupled) {
     driver = std::make_unique<mps::CouplingDriver>(settings, cl.out_dir, s, icond == "no_slip",
                                                    scene.end_time);
+    driver->set_body_check(
+        [&scene](const std::vector<double>& x, const std::vector<std::uint32_t>& cells) {
+          scene.check_body(x, cells);
+        });
     try {
       driver->connect();
     } catch (const std::exception& e) {
+      // The structure learns why at once; the summary says why there is no run.
       driver->fail(e.what());
+      fsi::Json failed;
+      failed.set("program", std::string("fluid_mps"));
+      failed.set("case", cf.path());
+      failed.set("status", std::string("failed: ") + e.what());
+      failed.set("n_particles", static_cast<std::int64_t>(s.particles().size()));
+      fsi::write_summary(cl.out_dir, failed);
       throw;
     }
     double vol = 0.0;

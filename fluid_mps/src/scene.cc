@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "fsi/error.hpp"
+#include "mps/scheme.hpp"
 #include "mps/shapes.hpp"
 
 namespace mps {
@@ -18,17 +19,60 @@ std::string fmt3(double a, double b, double c) {
   return s.str();
 }
 
+std::string fmt_num(double v) {
+  std::ostringstream s;
+  s.precision(3);
+  s << v;
+  return s.str();
+}
+
+// " (coarsen 0.5 applied)" when coarsen scales the value quoted, so the number matches the file.
+std::string coarsened(const fsi::CaseFile& cf) {
+  const double co = cf.get_double("coarsen", 1.0);
+  return co == 1.0 ? std::string() : " (coarsen " + fmt_num(co) + " applied)";
+}
+
+// Memory a scene needs per particle and per ghost cell, bytes: about twice the peak resident
+// size measured (one thread, single resolution, the default k = 2.9: 735 B per particle with its neighbour
+// lists, 433 B per ghost cell with the wall lists, from 32,000-91,000 particles and
+// 27,000-671,000 cells), for the multi-resolution pairs and the corrected gradient's matrices.
+// The neighbour lists grow as k^3 (fluid.radius_factor).
+constexpr double kBytesPerParticle = 1500.0;
+constexpr double kBytesPerCell = 900.0;
+constexpr double kRadiusFactorMeasured = kDefaultRadiusFactor;
+
+// Reads a static wall's shape. `cell` is its ghost-cell size: the shape's cell count is estimated
+// from the geometry before anything is voxelised (`*cells_estimate`), and a tank's inner box is
+// returned for the placement checks (`*tank`, when the shape is a tank).
 std::unique_ptr<Shape> read_shape(const fsi::CaseFile& cf, const std::string& w,
-                                  const std::string& shape, double coarsen_unused,
-                                  double default_thickness) {
-  (void)coarsen_unused;
+                                  const std::string& shape, double cell, double default_thickness,
+                                  double* cells_estimate, Scene::Tank* tank) {
   if (shape == "box" || shape == "tank") {
     const auto lo = cf.get_vector(w + ".min", 3), hi = cf.get_vector(w + ".max", 3);
     for (int a = 0; a < 3; ++a)
       cf.require(hi[a] > lo[a], w + ".max", "must exceed " + w + ".min on every axis");
     const Vec3 size{hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
-    if (shape == "box") return std::make_unique<BoxShape>(vec3(lo), size);
+    if (shape == "box") {
+      // fill_box: round(size / cell) cells per edge, at least one.
+      *cells_estimate = 1.0;
+      for (int a = 0; a < 3; ++a) *cells_estimate *= std::max(1.0, std::round(size[a] / cell));
+      return std::make_unique<BoxShape>(vec3(lo), size);
+    }
     const double t = cf.get_positive(w + ".thickness", default_thickness);
+    // Cells larger than the water box cannot resolve its walls (a tank of a few cells).
+    for (int a = 0; a < 3; ++a)
+      if (cell > size[a] * (1 + 1e-9))
+        throw fsi::InputError(cf.where(w + ".cell_size") + ": " + w +
+                              ".cell_size = " + fmt_num(cell) + " m" + coarsened(cf) +
+                              ": larger than the tank's inner size " +
+                              fmt3(size[0], size[1], size[2]) + " m; use cells of at most " +
+                              fmt_num(std::min({size[0], size[1], size[2]})) + " m");
+    // TankShape::voxelise: the floor and four side walls, ceil(t / cell) layers thick.
+    const double T = std::max(1.0, std::ceil(t / cell - 1e-9)) * cell;
+    const double shell = (size[0] + 2 * T) * (size[1] + 2 * T) * T +
+                         2 * T * (size[1] + 2 * T) * size[2] + 2 * size[0] * T * size[2];
+    *cells_estimate = shell / (cell * cell * cell);
+    if (tank) *tank = {w, vec3(lo), vec3(hi)};
     return std::make_unique<TankShape>(vec3(lo), size, t);
   }
   if (shape == "cylinder") {
@@ -36,12 +80,68 @@ std::unique_ptr<Shape> read_shape(const fsi::CaseFile& cf, const std::string& w,
     const std::string ax = cf.get_string(w + ".axis", "y");
     cf.require(ax == "x" || ax == "y" || ax == "z", w + ".axis", "must be \"x\", \"y\" or \"z\"");
     const double r = cf.get_positive(w + ".radius"), len = cf.get_positive(w + ".length");
+    // CylinderShape::voxelise: a square of (2 ceil(r / cell) + 2)^2 columns, round(len / cell)
+    // cells long (an upper bound: the corners outside the circle are dropped).
+    const double side = 2.0 * (std::ceil(r / cell) + 1.0);
+    *cells_estimate = side * side * std::max(1.0, std::round(len / cell));
     return std::make_unique<CylinderShape>(vec3(base), ax[0] - 'x', r, len);
   }
   cf.require(false, w + ".shape", "unknown shape (choose \"box\", \"tank\" or \"cylinder\")");
   return nullptr;
 }
 }  // namespace
+
+bool Scene::inside_a_tank(const Vec3& p, double tol) const {
+  for (const auto& t : tanks)
+    if (p[0] >= t.lo[0] - tol && p[0] <= t.hi[0] + tol && p[1] >= t.lo[1] - tol &&
+        p[1] <= t.hi[1] + tol && p[2] >= t.lo[2] - tol)
+      return true;
+  return false;
+}
+
+void Scene::check_body(const std::vector<double>& x,
+                       const std::vector<std::uint32_t>& cells) const {
+  const char* fix = "; move the structure ([structure] placement keys)";
+  double size = 0;  // the body's extent, for the tolerances
+  for (std::size_t q = 0; q + 3 < x.size(); q += 3)
+    for (int a = 0; a < 3; ++a) size = std::max(size, std::abs(x[q + a] - x[a]));
+  const double tol = 1e-9 * std::max(1.0, size);
+  for (std::size_t q = 0; q + 2 < x.size(); q += 3) {
+    const Vec3 p{x[q], x[q + 1], x[q + 2]};
+    if (!tanks.empty() && !inside_a_tank(p, tol)) {
+      const auto& t = tanks[0];
+      throw fsi::InputError("the structure's interface node at " + fmt3(p[0], p[1], p[2]) +
+                            " lies outside the water box of the tank " + t.key + " (" +
+                            fmt3(t.lo[0], t.lo[1], t.lo[2]) + " to " +
+                            fmt3(t.hi[0], t.hi[1], t.hi[2]) +
+                            ", open above): in its walls, below its floor or beside it" + fix);
+    }
+    for (int a = 0; a < 3; ++a)
+      if (p[a] < domain_lo[a] - tol || p[a] > domain_hi[a] + tol)
+        throw fsi::InputError(
+            "the structure's interface node at " + fmt3(p[0], p[1], p[2]) +
+            " lies outside the fluid domain " + fmt3(domain_lo[0], domain_lo[1], domain_lo[2]) +
+            " to " + fmt3(domain_hi[0], domain_hi[1], domain_hi[2]) +
+            " (fluid.domain_min / fluid.domain_max, by default the walls' extent)" + fix);
+  }
+  // A cell whose centre region lies in a wall: the body is inside the wall (the cell's own
+  // quarter-size cube, so that a body resting on a wall, face to face, passes).
+  for (std::size_t c = 0; c + 8 <= cells.size(); c += 8) {
+    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+    for (int q = 0; q < 8; ++q)
+      for (int a = 0; a < 3; ++a) {
+        const double v = x[3 * std::size_t(cells[c + q]) + a];
+        lo[a] = std::min(lo[a], v), hi[a] = std::max(hi[a], v);
+      }
+    const Vec3 m{0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
+    const double half = 0.25 * std::min({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+    for (std::size_t w = 0; w < wall_shapes.size(); ++w)
+      if (wall_shapes[w]->overlaps_cube(m, half))
+        throw fsi::InputError("the structure's interface cell at " + fmt3(m[0], m[1], m[2]) +
+                              " lies inside wall " + wall_keys[w] + " (" +
+                              wall_shapes[w]->describe() + ")" + fix);
+  }
+}
 
 void PrescribedMotion::apply(Solver& s, double t) const {
   std::vector<double> x(x0.size()), v(x0.size()), acc(x0.size(), 0.0);
@@ -122,10 +222,13 @@ Scene build_scene(const fsi::CaseFile& cf) {
   cf.require(prm.restitution >= 0.0 && prm.restitution <= 1.0, "fluid.restitution",
              "must lie in [0, 1]");
   const std::string grad = cf.get_string("fluid.pressure_gradient", "sum");
-  cf.require(grad == "sum" || grad == "min_shift" || grad == "corrected", "fluid.pressure_gradient",
-             "choose \"sum\" (Eq. 6), \"corrected\" or \"min_shift\"");
+  cf.require(grad == "sum" || grad == "min_shift" || grad == "corrected" ||
+                 grad == "corrected_difference",
+             "fluid.pressure_gradient",
+             "choose \"sum\" (Eq. 6), \"corrected\", \"corrected_difference\" or \"min_shift\"");
   prm.gradient_min_shift = grad == "min_shift";
-  prm.gradient_correction = grad == "corrected";
+  prm.gradient_correction = grad == "corrected" || grad == "corrected_difference";
+  prm.gradient_difference = grad == "corrected_difference";
   const std::string split = cf.get_string("fluid.virtual_split", "subcubes");
   cf.require(split == "subcubes" || split == "eight" || split == "seed", "fluid.virtual_split",
              "choose \"subcubes\", \"eight\" or \"seed\"");
@@ -133,6 +236,7 @@ Scene build_scene(const fsi::CaseFile& cf) {
   prm.split_offset_scale = split == "seed" ? 0.5 : 1.0;
   prm.reorder_interval = static_cast<int>(cf.get_int("fluid.reorder_interval", 10));
   cf.require(prm.reorder_interval >= 0, "fluid.reorder_interval", "must be >= 0");
+  read_fluid_scheme(cf, prm);  // fluid.scheme and its operators (scheme.cc)
 
   // ---- walls: shapes voxelised into ghost cells ----
   // Fluid regions are read first for the largest spacing (the default cell size).
@@ -141,6 +245,37 @@ Scene build_scene(const fsi::CaseFile& cf) {
   double lmax = 0.0;
   for (std::size_t r = 0; r < nreg; ++r)
     lmax = std::max(lmax, co * cf.get_positive("fluid.region[" + std::to_string(r) + "].spacing"));
+
+  // ---- the scene's size, estimated before anything is allocated ----
+  // Particles: the lattice of each region (an upper bound: overlaps and carved cells are left
+  // out later). Counted in double: a tiny spacing must not overflow the counters.
+  double n_particles = 0, n_region_max = 0;
+  std::string region_max_key;
+  for (std::size_t r = 0; r < nreg; ++r) {
+    const std::string k = "fluid.region[" + std::to_string(r) + "]";
+    const double l = co * cf.get_positive(k + ".spacing");
+    const auto lo = cf.get_vector(k + ".min", 3), hi = cf.get_vector(k + ".max", 3);
+    double n = 1.0;
+    for (int a = 0; a < 3; ++a) n *= std::max(0.0, std::floor((hi[a] - lo[a]) / l + 1e-6));
+    n_particles += n;
+    if (n > n_region_max) n_region_max = n, region_max_key = k + ".spacing";
+  }
+  double n_cells = 0, n_wall_max = 0;
+  std::string wall_max_key;
+  const double reach = std::max(1.0, std::pow(prm.radius_factor / kRadiusFactorMeasured, 3));
+  auto size_check = [&]() {
+    const double bp = reach * kBytesPerParticle * n_particles, bc = reach * kBytesPerCell * n_cells;
+    const double bytes = bp + bc;
+    const bool particles = bp >= bc;
+    std::string key = particles ? region_max_key : wall_max_key;
+    if (cf.has("coarsen") && co < 1.0) key = "coarsen";
+    std::ostringstream what;
+    what.precision(3);
+    what << "fluid: about " << n_particles << " particles";
+    if (n_cells > 0) what << " and " << n_cells << " ghost cells";
+    cf.check_memory(what.str(), bytes, key);
+  };
+  size_check();  // the particles alone, before the walls' estimates are even read
 
   std::vector<WallInfo> walls;
   std::vector<std::unique_ptr<Shape>> shapes;  // static walls only, for the overlap check
@@ -167,6 +302,15 @@ Scene build_scene(const fsi::CaseFile& cf) {
     cf.require(motion == "none" || motion == "translate" || motion == "oscillate", w + ".motion",
                "choose \"none\", \"translate\" or \"oscillate\"");
     const double thick = co * cf.get_positive(w + ".thickness", prm.radius_factor * lmax / co);
+    // A cell wider than the coarsest particles' reach k l_max is one point to them: the wall
+    // between two cell centres is not seen (Eq. 29-34 integrate it over the cell's sub-points).
+    if (cell > prm.radius_factor * lmax * (1 + 1e-9))
+      throw fsi::InputError(
+          cf.where(w + ".cell_size") + ": " + w + ".cell_size = " + fmt_num(cell) + " m" +
+          coarsened(cf) +
+          ": larger than the particles' reach k l = " + fmt_num(prm.radius_factor * lmax) +
+          " m (fluid.radius_factor x the largest spacing); use cells of at most "
+          "that");
     if (motion != "none") {
       cf.require(shape == "box", w + ".shape", "a moving wall must be a \"box\"");
       const auto lo = cf.get_vector(w + ".min", 3), hi = cf.get_vector(w + ".max", 3);
@@ -182,13 +326,24 @@ Scene build_scene(const fsi::CaseFile& cf) {
         mb.motion.amplitude = vec3(cf.get_vector(w + ".amplitude", 3));
         mb.motion.frequency = cf.get_positive(w + ".frequency");
       }
+      double est = 1.0;
+      for (int a = 0; a < 3; ++a) est *= std::max(1.0, std::round(mb.size[a] / cell));
+      n_cells += est;
+      if (est > n_wall_max) n_wall_max = est, wall_max_key = w + ".cell_size";
+      size_check();
       moving.push_back(mb);
       // Checked against the fluid at its initial position like a static wall.
       shapes.push_back(std::make_unique<BoxShape>(mb.lo, mb.size));
       shape_keys.push_back(w);
       continue;
     }
-    auto s = read_shape(cf, w, shape, co, thick);
+    double est = 0.0;
+    Scene::Tank tank;
+    auto s = read_shape(cf, w, shape, cell, thick, &est, &tank);
+    n_cells += est;
+    if (est > n_wall_max) n_wall_max = est, wall_max_key = w + ".cell_size";
+    size_check();
+    if (!tank.key.empty()) sc.tanks.push_back(tank);
     const std::size_t before = cells.size();
     s->voxelise(cell, static_cast<std::int32_t>(walls.size()), cells);
     if (cells.size() == before)
@@ -249,6 +404,15 @@ Scene build_scene(const fsi::CaseFile& cf) {
                                   "); move the region or set carve_walls = true");
           }
           if (in_wall) continue;
+          // Water outside every tank falls out of the scene (the default domain grows to hold
+          // it): refuse it. Above the rim, inside the footprint, it falls into the tank.
+          if (!sc.tanks.empty() && !sc.inside_a_tank(p, 1e-9))
+            throw fsi::InputError(
+                cf.where(k + ".min") + ": " + k + ": particle at " + fmt3(p[0], p[1], p[2]) +
+                " lies outside the tank " + sc.tanks[0].key + " (inner box " +
+                fmt3(sc.tanks[0].lo[0], sc.tanks[0].lo[1], sc.tanks[0].lo[2]) + " to " +
+                fmt3(sc.tanks[0].hi[0], sc.tanks[0].hi[1], sc.tanks[0].hi[2]) + "); move " + k +
+                ".min / .max inside it");
           parts.add(p[0], p[1], p[2], l);
           parts.vx.back() = vel[0];
           parts.vy.back() = vel[1];
@@ -281,7 +445,22 @@ Scene build_scene(const fsi::CaseFile& cf) {
   const auto dhi = cf.get_vector("fluid.domain_max", 3, {hi_all[0], hi_all[1], hi_all[2] + 10.0});
   prm.domain_lo = vec3(dlo);
   prm.domain_hi = vec3(dhi);
+  // An explicit domain that leaves particles out would stop the run at its first step.
+  for (std::size_t i = 0; i < parts.size(); ++i)
+    for (int a = 0; a < 3; ++a) {
+      const double x = a == 0 ? parts.x[i] : a == 1 ? parts.y[i] : parts.z[i];
+      if (x >= dlo[a] && x <= dhi[a]) continue;
+      const std::string key = x < dlo[a] ? "fluid.domain_min" : "fluid.domain_max";
+      const auto& d = x < dlo[a] ? dlo : dhi;
+      throw fsi::InputError(cf.where(key) + ": " + key + " = " + fmt3(d[0], d[1], d[2]) +
+                            ": the fluid particle at " + fmt3(parts.x[i], parts.y[i], parts.z[i]) +
+                            " lies outside the domain; widen it or move the fluid");
+    }
 
+  sc.domain_lo = prm.domain_lo;
+  sc.domain_hi = prm.domain_hi;
+  sc.wall_shapes = std::move(shapes);
+  sc.wall_keys = std::move(shape_keys);
   sc.solver = std::make_unique<Solver>(prm, std::move(parts), walls, std::move(cells));
   for (auto& mb : moving) {
     std::array<int, 3> n;

@@ -130,7 +130,7 @@ int run(int argc, char** argv) {
     settings = fsi::coupling::read_settings(c, cl.opts.at("--endpoint"));
     c.mark_used("output");  // structure_fem has read its keys; the others are the fluid's
   } else {
-    c.mark_used("coupling");
+    fsi::coupling::check_coupling_section(c);  // refused here too: a typo is a typo
   }
   c.check_all_used();
   const auto& cfg = body.config();
@@ -142,24 +142,6 @@ int run(int argc, char** argv) {
   }
 
   fsi::make_output_dir(cl.out_dir);
-  fsi::write_file_atomic(cl.out_dir + "/case.resolved.toml", c.resolved_toml());
-
-  std::vector<std::string> cols = {"t"};
-  for (const auto& w : cfg.watch)
-    for (const char* ax : {"_ux", "_uy", "_uz"}) cols.push_back(w.name + ax);
-  for (const char* e : {"kinetic", "strain", "external_work", "damping_work", "energy_balance"})
-    cols.push_back(e);
-  fsi::CsvWriter csv(cl.out_dir + "/timeseries.csv", cols);
-  auto record = [&](std::vector<double>* watch_out) {
-    std::vector<double> row = {body.time()};
-    const auto w = body.watch_displacements();
-    row.insert(row.end(), w.begin(), w.end());
-    const auto e = body.energies();
-    row.insert(row.end(), {e.kinetic, e.strain, e.external_work, e.damping_work, e.balance()});
-    csv.row(row);
-    if (watch_out) *watch_out = w;
-  };
-
   Json s;
   s.set("program", std::string("structure_fem"));
   s.set("analysis", cfg.analysis);
@@ -170,168 +152,197 @@ int run(int argc, char** argv) {
   s.set("mass_kg", body.mass());
   s.set("interface_nodes", std::int64_t(body.n_interface_nodes()));
   s.set("interface_cells", std::int64_t(body.n_interface_cells()));
-  const double t0 = fsi::wall_seconds();
+  // A failure from here on leaves a summary.json saying why (as fluid_mps does), beside what
+  // was written so far.
+  try {
+    fsi::write_file_atomic(cl.out_dir + "/case.resolved.toml", c.resolved_toml());
 
-  if (cfg.analysis == "static") {
-    const auto r = body.solve_static();
-    record(nullptr);
+    std::vector<std::string> cols = {"t"};
+    for (const auto& w : cfg.watch)
+      for (const char* ax : {"_ux", "_uy", "_uz"}) cols.push_back(w.name + ax);
+    for (const char* e : {"kinetic", "strain", "external_work", "damping_work", "energy_balance"})
+      cols.push_back(e);
+    fsi::CsvWriter csv(cl.out_dir + "/timeseries.csv", cols);
+    auto record = [&](std::vector<double>* watch_out) {
+      std::vector<double> row = {body.time()};
+      const auto w = body.watch_displacements();
+      row.insert(row.end(), w.begin(), w.end());
+      const auto e = body.energies();
+      row.insert(row.end(), {e.kinetic, e.strain, e.external_work, e.damping_work, e.balance()});
+      csv.row(row);
+      if (watch_out) *watch_out = w;
+    };
+
+    const double t0 = fsi::wall_seconds();
+
+    if (cfg.analysis == "static") {
+      const auto r = body.solve_static();
+      record(nullptr);
+      body.write_frame(cl.out_dir);
+      s.set("newton_iterations", std::int64_t(r.iterations));
+      s.set("relative_residual", r.residual);
+      Json w;
+      const auto d = body.watch_displacements();
+      for (std::size_t i = 0; i < cfg.watch.size(); ++i)
+        w.set(cfg.watch[i].name, std::vector<double>(d.begin() + 3 * i, d.begin() + 3 * i + 3));
+      s.set("watch_displacement_m", w);
+      s.set("wall_time_s", fsi::wall_seconds() - t0);
+      s.set("status", std::string("ok"));
+      fsi::write_summary(cl.out_dir, s);
+      return 0;
+    }
+
+    // ---- dynamic run ----
+    s.set("time_step_s", body.stable_time_step());  // at the start; re-estimated as it bends
+
+    // Coupled: handshake with the interface layout (docs/CONVENTIONS.md): the interface nodes
+    // and the interface hexahedra in VTK order; the fluid builds its moving wall cells from them
+    // (seed section 3.2, Eq. 29-40). own_dt tells the fluid our nominal (sub)step.
+    std::unique_ptr<fsi::coupling::StructureEndpoint> ep;
+    std::unique_ptr<CouplingForceLog> force_log;
+    fsi::coupling::PeerInfo peer;
+    if (coupled) {
+      fsi::coupling::InterfaceLayout layout;
+      layout.node_count = static_cast<std::uint32_t>(body.n_interface_nodes());
+      layout.cells = body.interface_cells();
+      force_log = std::make_unique<CouplingForceLog>(cl.out_dir + "/coupling_forces.csv");
+      ep = std::make_unique<fsi::coupling::StructureEndpoint>(
+          settings, "structure_fem", body.stable_time_step(), cl.out_dir + "/coupling_trace.csv");
+      try {
+        peer = ep->handshake(layout);
+      } catch (const std::exception& e) {
+        ep->fail(e.what());
+        throw;
+      }
+      std::fprintf(stderr,
+                   "structure_fem: coupled with %s at %s: %u interface nodes, %u cells, own step "
+                   "%.3g s\n",
+                   peer.solver.c_str(), settings.endpoint.c_str(), layout.node_count,
+                   layout.cell_count(), body.stable_time_step());
+    }
+    const double end_time = coupled ? settings.end_time : cfg.end_time;
+
+    fsi::Progress progress("structure_fem", end_time);
+    std::vector<double> ts;  // every step (coupled: every exchange), for the frequency
+    std::vector<std::vector<double>> signal(3 * cfg.watch.size());
+    auto sample = [&](const std::vector<double>& w) {
+      ts.push_back(body.time());
+      for (std::size_t k = 0; k < w.size(); ++k) signal[k].push_back(w[k]);
+    };
+    const double e0 = body.energies().balance();
+    double e_scale = std::max(std::abs(e0), 1e-300), drift = 0;
+    double next_frame = cfg.frame_interval, next_row = cfg.timeseries_interval;
+    std::vector<double> w;
+    record(&w);
+    sample(w);
     body.write_frame(cl.out_dir);
-    s.set("newton_iterations", std::int64_t(r.iterations));
-    s.set("relative_residual", r.residual);
-    Json w;
-    const auto d = body.watch_displacements();
-    for (std::size_t i = 0; i < cfg.watch.size(); ++i)
-      w.set(cfg.watch[i].name, std::vector<double>(d.begin() + 3 * i, d.begin() + 3 * i + 3));
-    s.set("watch_displacement_m", w);
-    s.set("wall_time_s", fsi::wall_seconds() - t0);
-    fsi::write_summary(cl.out_dir, s);
-    return 0;
-  }
-
-  // ---- dynamic run ----
-  s.set("time_step_s", body.stable_time_step());  // at the start; re-estimated as it bends
-
-  // Coupled: handshake with the interface layout (docs/CONVENTIONS.md): the interface nodes
-  // and the interface hexahedra in VTK order; the fluid builds its moving wall cells from them
-  // (seed section 3.2, Eq. 29-40). own_dt tells the fluid our nominal (sub)step.
-  std::unique_ptr<fsi::coupling::StructureEndpoint> ep;
-  std::unique_ptr<CouplingForceLog> force_log;
-  fsi::coupling::PeerInfo peer;
-  if (coupled) {
-    fsi::coupling::InterfaceLayout layout;
-    layout.node_count = static_cast<std::uint32_t>(body.n_interface_nodes());
-    layout.cells = body.interface_cells();
-    force_log = std::make_unique<CouplingForceLog>(cl.out_dir + "/coupling_forces.csv");
-    ep = std::make_unique<fsi::coupling::StructureEndpoint>(
-        settings, "structure_fem", body.stable_time_step(), cl.out_dir + "/coupling_trace.csv");
+    double step_wall = 0, coupling_wall = 0, max_force = 0;
+    const std::size_t n3 = 3 * body.n_interface_nodes();
+    std::vector<double> xi(n3), vi(n3), f(n3);
     try {
-      peer = ep->handshake(layout);
+      for (;;) {
+        if (coupled) {
+          // The staggered explicit step (PROTOCOL.md "Time stepping"; seed Fig. 5): state n out,
+          // the forces of the window [T^n, T^n + dt] in, then advance exactly dt with them.
+          const std::uint64_t n = ep->step();
+          const double tn = ep->time();
+          body.interface_positions(xi.data());
+          body.interface_velocities(vi.data());
+          const double wc = fsi::wall_seconds();
+          ep->send_state(xi, vi);
+          double dt = 0;
+          const bool more = ep->receive_forces(f, dt);
+          coupling_wall += fsi::wall_seconds() - wc;
+          if (!more) break;  // the fluid ended the run (after our state at end_time)
+          double F[3] = {0, 0, 0};
+          for (std::size_t i = 0; i < n3; ++i) F[i % 3] += f[i];
+          max_force = std::max(max_force, std::sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2]));
+          body.set_interface_forces(f.data());  // nodal loads (the reaction of Eq. 41), held
+          const double ws = fsi::wall_seconds();
+          const int substeps = body.advance(dt);
+          step_wall += fsi::wall_seconds() - ws;
+          force_log->row(n, tn, dt, ep->fluid_steps_last(), substeps, F);
+        } else {
+          if (!(body.time() < cfg.end_time * (1 - 1e-12))) break;
+          const double h = std::min(body.stable_time_step(), cfg.end_time - body.time());
+          const double ws = fsi::wall_seconds();
+          body.advance(h);
+          step_wall += fsi::wall_seconds() - ws;
+        }
+        w = body.watch_displacements();
+        sample(w);
+        if (cfg.timeseries_interval == 0 || body.time() >= next_row - 1e-12) {
+          record(nullptr);
+          const auto en = body.energies();
+          e_scale = std::max(e_scale, std::max(en.kinetic + en.strain, std::abs(en.external_work)));
+          drift = std::max(drift, std::abs(en.balance() - e0));
+          next_row += cfg.timeseries_interval;
+        }
+        if (cfg.frame_interval > 0 && body.time() >= next_frame - 1e-12) {
+          body.write_frame(cl.out_dir);
+          next_frame += cfg.frame_interval;
+        }
+        progress.update(coupled ? std::int64_t(ep->step()) : std::int64_t(body.steps()),
+                        body.time());
+      }
+      if (coupled) ep->goodbye();
     } catch (const std::exception& e) {
-      ep->fail(e.what());
+      if (ep) ep->fail(e.what());  // the fluid learns why at once, not after its timeout
       throw;
     }
-    std::fprintf(stderr,
-                 "structure_fem: coupled with %s at %s: %u interface nodes, %u cells, own step "
-                 "%.3g s\n",
-                 peer.solver.c_str(), settings.endpoint.c_str(), layout.node_count,
-                 layout.cell_count(), body.stable_time_step());
-  }
-  const double end_time = coupled ? settings.end_time : cfg.end_time;
+    if (cfg.frame_interval == 0) body.write_frame(cl.out_dir);
 
-  fsi::Progress progress("structure_fem", end_time);
-  std::vector<double> ts;  // every step (coupled: every exchange), for the frequency
-  std::vector<std::vector<double>> signal(3 * cfg.watch.size());
-  auto sample = [&](const std::vector<double>& w) {
-    ts.push_back(body.time());
-    for (std::size_t k = 0; k < w.size(); ++k) signal[k].push_back(w[k]);
-  };
-  const double e0 = body.energies().balance();
-  double e_scale = std::max(std::abs(e0), 1e-300), drift = 0;
-  double next_frame = cfg.frame_interval, next_row = cfg.timeseries_interval;
-  std::vector<double> w;
-  record(&w);
-  sample(w);
-  body.write_frame(cl.out_dir);
-  double step_wall = 0, coupling_wall = 0, max_force = 0;
-  const std::size_t n3 = 3 * body.n_interface_nodes();
-  std::vector<double> xi(n3), vi(n3), f(n3);
-  try {
-    for (;;) {
-      if (coupled) {
-        // The staggered explicit step (PROTOCOL.md "Time stepping"; seed Fig. 5): state n out,
-        // the forces of the window [T^n, T^n + dt] in, then advance exactly dt with them.
-        const std::uint64_t n = ep->step();
-        const double tn = ep->time();
-        body.interface_positions(xi.data());
-        body.interface_velocities(vi.data());
-        const double wc = fsi::wall_seconds();
-        ep->send_state(xi, vi);
-        double dt = 0;
-        const bool more = ep->receive_forces(f, dt);
-        coupling_wall += fsi::wall_seconds() - wc;
-        if (!more) break;  // the fluid ended the run (after our state at end_time)
-        double F[3] = {0, 0, 0};
-        for (std::size_t i = 0; i < n3; ++i) F[i % 3] += f[i];
-        max_force = std::max(max_force, std::sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2]));
-        body.set_interface_forces(f.data());  // nodal loads (the reaction of Eq. 41), held
-        const double ws = fsi::wall_seconds();
-        const int substeps = body.advance(dt);
-        step_wall += fsi::wall_seconds() - ws;
-        force_log->row(n, tn, dt, ep->fluid_steps_last(), substeps, F);
-      } else {
-        if (!(body.time() < cfg.end_time * (1 - 1e-12))) break;
-        const double h = std::min(body.stable_time_step(), cfg.end_time - body.time());
-        const double ws = fsi::wall_seconds();
-        body.advance(h);
-        step_wall += fsi::wall_seconds() - ws;
+    // First frequency from the watch signal with the largest swing.
+    double best_amp = 0, freq = 0;
+    int periods = 0;
+    std::string which;
+    for (std::size_t k = 0; k < signal.size(); ++k) {
+      const auto [lo, hi] = std::minmax_element(signal[k].begin(), signal[k].end());
+      if (*hi - *lo > best_amp) {
+        best_amp = *hi - *lo;
+        const auto est = fsi::fem::crossing_frequency(ts, signal[k]);
+        freq = est.frequency;
+        periods = est.periods;
+        which = cfg.watch[k / 3].name + (k % 3 == 0 ? "_ux" : k % 3 == 1 ? "_uy" : "_uz");
       }
-      w = body.watch_displacements();
-      sample(w);
-      if (cfg.timeseries_interval == 0 || body.time() >= next_row - 1e-12) {
-        record(nullptr);
-        const auto en = body.energies();
-        e_scale = std::max(e_scale, std::max(en.kinetic + en.strain, std::abs(en.external_work)));
-        drift = std::max(drift, std::abs(en.balance() - e0));
-        next_row += cfg.timeseries_interval;
-      }
-      if (cfg.frame_interval > 0 && body.time() >= next_frame - 1e-12) {
-        body.write_frame(cl.out_dir);
-        next_frame += cfg.frame_interval;
-      }
-      progress.update(coupled ? std::int64_t(ep->step()) : std::int64_t(body.steps()), body.time());
     }
-    if (coupled) ep->goodbye();
+    s.set("steps", std::int64_t(body.steps()));
+    s.set("end_time_s", body.time());
+    s.set("wall_time_s", fsi::wall_seconds() - t0);
+    s.set("wall_time_per_step_ms", 1e3 * step_wall / std::max<long>(1, body.steps()));
+    s.set("energy_drift", drift / e_scale);
+    if (!which.empty()) {
+      s.set("frequency_signal", which);
+      s.set("frequency_periods", std::int64_t(periods));
+      s.set("first_frequency_hz", periods >= 2 ? Json::Value(freq) : Json::Value(nullptr));
+      s.set("amplitude_m", 0.5 * best_amp);
+    }
+    if (coupled) {
+      // Where an exchange's time goes: the structure's own steps vs the coupling (send, wait
+      // for and receive the fluid's forces, which includes the fluid's own computing time).
+      const auto st = ep->stats();
+      const auto exchanges = static_cast<std::int64_t>(ep->step());
+      const double per = 1e3 / double(std::max<std::int64_t>(1, exchanges));
+      s.set("fluid_solver", peer.solver);
+      s.set("endpoint", settings.endpoint);
+      s.set("exchanges", exchanges);
+      s.set("end_time_reached", ep->time());
+      s.set("max_fluid_force_N", max_force);
+      s.set("structure_wall_per_exchange_ms", step_wall * per);
+      s.set("coupling_wall_per_exchange_ms", coupling_wall * per);
+      s.set("coupling_wait_s", st.wait_s);
+      s.set("coupling_bytes_sent", static_cast<std::int64_t>(st.bytes_sent));
+      s.set("coupling_bytes_received", static_cast<std::int64_t>(st.bytes_received));
+    }
+    add_cantilever_reference(body, s, periods >= 2 ? freq : 0.0);
+    s.set("status", std::string("ok"));
+    fsi::write_summary(cl.out_dir, s);
+    return 0;
   } catch (const std::exception& e) {
-    if (ep) ep->fail(e.what());  // the fluid learns why at once, not after its timeout
+    s.set("status", std::string("failed: ") + e.what());
+    fsi::write_summary(cl.out_dir, s);
     throw;
   }
-  if (cfg.frame_interval == 0) body.write_frame(cl.out_dir);
-
-  // First frequency from the watch signal with the largest swing.
-  double best_amp = 0, freq = 0;
-  int periods = 0;
-  std::string which;
-  for (std::size_t k = 0; k < signal.size(); ++k) {
-    const auto [lo, hi] = std::minmax_element(signal[k].begin(), signal[k].end());
-    if (*hi - *lo > best_amp) {
-      best_amp = *hi - *lo;
-      const auto est = fsi::fem::crossing_frequency(ts, signal[k]);
-      freq = est.frequency;
-      periods = est.periods;
-      which = cfg.watch[k / 3].name + (k % 3 == 0 ? "_ux" : k % 3 == 1 ? "_uy" : "_uz");
-    }
-  }
-  s.set("steps", std::int64_t(body.steps()));
-  s.set("end_time_s", body.time());
-  s.set("wall_time_s", fsi::wall_seconds() - t0);
-  s.set("wall_time_per_step_ms", 1e3 * step_wall / std::max<long>(1, body.steps()));
-  s.set("energy_drift", drift / e_scale);
-  if (!which.empty()) {
-    s.set("frequency_signal", which);
-    s.set("frequency_periods", std::int64_t(periods));
-    s.set("first_frequency_hz", periods >= 2 ? Json::Value(freq) : Json::Value(nullptr));
-    s.set("amplitude_m", 0.5 * best_amp);
-  }
-  if (coupled) {
-    // Where an exchange's time goes: the structure's own steps vs the coupling (send, wait
-    // for and receive the fluid's forces, which includes the fluid's own computing time).
-    const auto st = ep->stats();
-    const auto exchanges = static_cast<std::int64_t>(ep->step());
-    const double per = 1e3 / double(std::max<std::int64_t>(1, exchanges));
-    s.set("fluid_solver", peer.solver);
-    s.set("endpoint", settings.endpoint);
-    s.set("exchanges", exchanges);
-    s.set("end_time_reached", ep->time());
-    s.set("max_fluid_force_N", max_force);
-    s.set("structure_wall_per_exchange_ms", step_wall * per);
-    s.set("coupling_wall_per_exchange_ms", coupling_wall * per);
-    s.set("coupling_wait_s", st.wait_s);
-    s.set("coupling_bytes_sent", static_cast<std::int64_t>(st.bytes_sent));
-    s.set("coupling_bytes_received", static_cast<std::int64_t>(st.bytes_received));
-  }
-  add_cantilever_reference(body, s, periods >= 2 ? freq : 0.0);
-  fsi::write_summary(cl.out_dir, s);
-  return 0;
 }
 
 }  // namespace

@@ -22,6 +22,13 @@ int parse_face(const std::string& s) {
 
 namespace {
 
+// Memory per element, bytes: the peak resident size of structure_fem on the cantilever,
+// measured 42 kB per Q1 element (2,220 and 17,760 elements: 250 and 901 MB) and 440 kB per Q2
+// element (2,220: 1,132 MB over a base of about 160 MB), with a margin: deal.II's mesh and DoF
+// handler, the element data at every quadrature point, the vectors and the output buffers.
+constexpr double kBytesPerQ1Element = 55e3;
+constexpr double kBytesPerQ2Element = 550e3;
+
 std::string join(const std::vector<std::string>& v) {
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
@@ -96,12 +103,27 @@ StructureConfig read_structure_config(const CaseFile& c) {
     // the fluid's discretisation error is not mixed with the mesh's (a thin plate of one Q1
     // element through its thickness locks in bending).
     const bool follow = c.get_bool("structure.geometry.coarsen", true);
+    double n[3];
     for (int d = 0; d < 3; ++d) {
       c.require(cells[d] >= 1 && cells[d] == std::floor(cells[d]) && cells[d] < 1e5,
                 "structure.geometry.cells", "expected three integers >= 1");
       // coarsen multiplies the element size: fewer cells, at least one per direction.
-      g.cells[d] = follow ? std::max(1, int(std::lround(cells[d] / coarsen))) : int(cells[d]);
+      n[d] = follow ? std::max(1.0, std::round(cells[d] / coarsen)) : cells[d];
     }
+    // The mesh's size before deal.II builds it (a tiny coarsen would otherwise end in
+    // std::bad_alloc): elements, nodes of the Q1 / Q2 lattice, and memory per element.
+    const int order = int(c.get_int("structure.element_order", 1));
+    const double elements = n[0] * n[1] * n[2];
+    double nodes = 1;
+    for (int d = 0; d < 3; ++d) nodes *= (order == 2 ? 2 : 1) * n[d] + 1;
+    std::ostringstream what;
+    what.precision(3);
+    what << "structure: " << n[0] << " x " << n[1] << " x " << n[2] << " = " << elements
+         << " elements, " << 3 * nodes << " degrees of freedom";
+    c.check_memory(
+        what.str(), elements * (order == 2 ? kBytesPerQ2Element : kBytesPerQ1Element),
+        follow && c.has("coarsen") && coarsen < 1 ? "coarsen" : "structure.geometry.cells");
+    for (int d = 0; d < 3; ++d) g.cells[d] = int(n[d]);
   } else if (type == "mesh") {
     g.kind = GeometrySpec::Kind::mesh_file;
     g.mesh_file = c.get_string("structure.geometry.file");
@@ -111,6 +133,8 @@ StructureConfig read_structure_config(const CaseFile& c) {
       if (slash != std::string::npos) g.mesh_file = c.path().substr(0, slash + 1) + g.mesh_file;
     }
     g.scale = c.get_positive("structure.geometry.scale", 1.0);
+    // A mesh file's size is the file's: not estimated, but limits.max_memory_gb is still known.
+    c.memory_limit_bytes();
   } else {
     c.require(false, "structure.geometry.type", "expected \"box\" or \"mesh\"");
   }

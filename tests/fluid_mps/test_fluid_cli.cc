@@ -1,6 +1,7 @@
 // Bad input and run-time failures of the fluid_mps executable: one line naming what is wrong and
 // a non-zero exit, with what was written so far readable.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <cmath>
@@ -154,6 +155,147 @@ TEST(FluidCli, AParticleLeavingTheDomainStopsTheRun) {
   EXPECT_EQ(lines(r.err), 1) << r.err;
   EXPECT_NE(mps_test::read_text(out_dir("leave") + "/summary.json").find("left the domain"),
             std::string::npos);
+}
+
+// ---- bad scenes refused before they run (issue 19) ----
+
+TEST(FluidCli, ASceneTooBigIsRefusedBeforeAllocating) {
+  // coarsen = 0.01 makes the 75 particles 75 million and the walls' cells 1e-5 m 8e12 cells:
+  // both refused at once with the numbers and the key to change, instead of allocating until
+  // the memory runs out.
+  auto r = run_fluid(
+      write_case("huge", kBase) + " --out " + out_dir("huge") + " --set coarsen=0.01", "huge");
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("--set coarsen=0.01: fluid: about 7.5e+07 particles need about"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("GB, above the limit of"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("limits.max_memory_gb"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("raise coarsen"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  r = run_fluid(write_case("hugewall", kBase) + " --out " + out_dir("hugewall") +
+                    " --set fluid.wall[0].cell_size=1e-5",
+                "hugewall");
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("ghost cells need about"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("raise fluid.wall[0].cell_size"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  // The limit is a case key: tight, it refuses the small scene; generous, the scene runs.
+  r = run_fluid(write_case("limit", kBase) + " --out " + out_dir("limit") +
+                    " --set limits.max_memory_gb=0.0001",
+                "limit");
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("above the limit of 0.0001 GB (limits.max_memory_gb)"), std::string::npos)
+      << r.err;
+  r = run_fluid(write_case("limitok", kBase) + " --out " + out_dir("limitok") +
+                    " --set limits.max_memory_gb=1",
+                "limitok");
+  EXPECT_EQ(r.rc, 0) << r.err;
+}
+
+TEST(FluidCli, RunningOutOfMemoryIsOneLineNotAnAbort) {
+  // The estimate let through (limit raised), the address space capped at 250 MB, below what
+  // the scene needs (600,000 particles, about 450 MB): std::bad_alloc becomes a run-time error
+  // line, exit 1. (A short end_time: were the cap not reached, the run would end at once.)
+  // The child inherits the soft limit; this process gets its own back afterwards.
+  rlimit saved{};
+  ASSERT_EQ(getrlimit(RLIMIT_AS, &saved), 0);
+  rlimit capped = saved;
+  capped.rlim_cur = 250ul << 20;
+  if (saved.rlim_max != RLIM_INFINITY && saved.rlim_max < capped.rlim_cur) GTEST_SKIP();
+  ASSERT_EQ(setrlimit(RLIMIT_AS, &capped), 0);
+  const auto r =
+      run_fluid(write_case("oom", kBase) + " --out " + out_dir("oom") +
+                    " --set limits.max_memory_gb=1000" + " --set fluid.region[0].spacing=0.001",
+                "oom");
+  setrlimit(RLIMIT_AS, &saved);
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_NE(r.err.find("fluid_mps: error: out of memory (std::bad_alloc)"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+}
+
+TEST(FluidCli, WaterOutsideTheTankIsRefused) {
+  // The region beside the tank: the default domain would grow to hold it and the water fall.
+  auto r = run_fluid(write_case("outside", kBase) + " --out " + out_dir("outside") +
+                         " --set fluid.region[0].min=[0.5,0.0,0.0]" +
+                         " --set fluid.region[0].max=[0.6,0.06,0.1]",
+                     "outside");
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("fluid.region[0]: particle at (0.51, 0.01, 0.01) lies outside the tank "
+                       "fluid.wall[0]"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  // Below the floor, carved out of the floor's cells: still outside.
+  r = run_fluid(write_case("below", kBase) + " --out " + out_dir("below") +
+                    " --set fluid.region[0].min=[0.0,0.0,-0.2]" +
+                    " --set fluid.region[0].max=[0.1,0.06,-0.1]" +
+                    " --set fluid.region[0].carve_walls=true",
+                "below");
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("lies outside the tank fluid.wall[0]"), std::string::npos) << r.err;
+  // An explicit domain that leaves water out.
+  r = run_fluid(write_case("domain", kBase) + " --out " + out_dir("domain") +
+                    " --set fluid.domain_max=[0.1,0.06,0.05]",
+                "domain");
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("fluid.domain_max = (0.1, 0.06, 0.05): the fluid particle at"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+}
+
+TEST(FluidCli, WallCellsTooLargeAreRefused) {
+  // Ten times the tank: refused against the particles' reach (k l = 2.9 x 0.02 m) ...
+  auto r = run_fluid(write_case("bigcell", kBase) + " --out " + out_dir("bigcell") +
+                         " --set fluid.wall[0].cell_size=1.0",
+                     "bigcell");
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("fluid.wall[0].cell_size = 1 m: larger than the particles' reach k l = "
+                       "0.058 m"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  // ... and, within the reach (k = 3.1: 0.062 m), against the tank's inner size (0.06 m across).
+  r = run_fluid(write_case("tankcell", kBase) + " --out " + out_dir("tankcell") +
+                    " --set fluid.radius_factor=3.1 --set fluid.wall[0].cell_size=0.0615",
+                "tankcell");
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("fluid.wall[0].cell_size = 0.0615 m: larger than the tank's inner size "
+                       "(0.1, 0.06, 0.2) m"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+}
+
+TEST(FluidCli, AMisspelledRequiredKeyIsNamedWithItsTypo) {
+  auto text = kBase;
+  text.replace(0, 8, "end_tim");  // "end_time" -> "end_tim"
+  const auto r = run_fluid(write_case("typo", text) + " --out " + out_dir("typo"), "typo");
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find(".toml:1: missing key 'end_time' (found 'end_tim': a typo?)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+}
+
+TEST(FluidCli, CouplingTyposAreRefusedInAnUncoupledRun) {
+  const auto r = run_fluid(
+      write_case("ctypo", kBase + "[coupling]\nexchange_evry = 2\n") + " --out " + out_dir("ctypo"),
+      "ctypo");
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("unknown key 'coupling.exchange_evry' (did you mean "
+                       "'coupling.exchange_every'?)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  // A bad value there too, though nothing is coupled.
+  const auto v = run_fluid(
+      write_case("cval", kBase + "[coupling]\nexchange_every = 0\n") + " --out " + out_dir("cval"),
+      "cval");
+  EXPECT_EQ(v.rc, 2) << v.err;
+  EXPECT_NE(v.err.find("coupling.exchange_every = 0"), std::string::npos) << v.err;
 }
 
 TEST(FluidScenes, PrescribedMotionWallPushesTheWater) {

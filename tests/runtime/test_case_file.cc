@@ -111,7 +111,7 @@ TEST(CaseFile, BadValuesAreNamed) {
   msg = error_of([&] { c.get_vector("fluid.v", 3); });
   EXPECT_NE(msg.find("expected 3 numbers"), std::string::npos) << msg;
   msg = error_of([&] { c.get_double("fluid.density"); });
-  EXPECT_NE(msg.find("missing key fluid.density"), std::string::npos) << msg;
+  EXPECT_EQ(msg, "t.toml: missing key 'fluid.density'") << msg;
   msg = error_of([&] { c.require(false, "fluid.spacing", "must be smaller than the tank"); });
   EXPECT_EQ(msg, "t.toml:2: fluid.spacing = -0.01: must be smaller than the tank");
 }
@@ -123,4 +123,48 @@ TEST(CaseFile, SyntaxErrorAndMissingFileAreOneLine) {
   EXPECT_EQ(msg, "/nonexistent/case.toml: cannot open case file");
   msg = error_of([] { CaseFile::parse("", "t.toml", {"novalue"}); });
   EXPECT_NE(msg.find("expected section.key=value"), std::string::npos) << msg;
+}
+
+TEST(CaseFile, AMissingKeyNamesItsLikelyTypo) {
+  // A required key spelt almost right is reported with its typo and line, not merely as missing
+  // (check_all_used() would name the typo only after the missing key had stopped the read).
+  auto c = CaseFile::parse(
+      "end_tim = 1.0\n[structure]\ndensty = 500.0\n[[fluid.region]]\n"
+      "spacng = 0.01\n",
+      "t.toml");
+  EXPECT_EQ(error_of([&] { c.get_positive("end_time"); }),
+            "t.toml:1: missing key 'end_time' (found 'end_tim': a typo?)");
+  EXPECT_EQ(error_of([&] { c.get_double("structure.density"); }),
+            "t.toml:3: missing key 'structure.density' (found 'structure.densty': a typo?)");
+  EXPECT_EQ(error_of([&] { c.get_double("fluid.region[0].spacing"); }),
+            "t.toml:5: missing key 'fluid.region[0].spacing' (found 'fluid.region[0].spacng': a "
+            "typo?)");
+  // Nothing close: plainly missing; a short key needs a close match.
+  EXPECT_EQ(error_of([&] { c.get_string("structure.solver"); }),
+            "t.toml: missing key 'structure.solver'");
+  EXPECT_EQ(error_of([&] { c.get_vector("gravity", 3); }), "t.toml: missing key 'gravity'");
+}
+
+TEST(CaseFile, MemoryLimitDefaultsToHalfThePhysicalMemoryAndIsAKey) {
+  auto c = CaseFile::parse("x = 1\n", "t.toml");
+  const double half = c.memory_limit_bytes();
+  EXPECT_GT(half, 1e8);  // any machine this runs on has more than 200 MB
+  EXPECT_NO_THROW(c.check_memory("a scene", 0.5 * half, "x"));
+  std::string msg = error_of([&] { c.check_memory("fluid: about 1e9 particles", 2 * half, "x"); });
+  EXPECT_EQ(msg.rfind("t.toml:1: fluid: about 1e9 particles need about ", 0), 0u) << msg;
+  EXPECT_NE(msg.find("(limits.max_memory_gb, by default half the physical memory); raise x or "
+                     "the limit"),
+            std::string::npos)
+      << msg;
+  c.mark_used("x");
+  c.check_all_used();  // the default read marks limits.max_memory_gb known
+  auto d = CaseFile::parse("x = 1\n[limits]\nmax_memory_gb = 2.5\n", "t.toml");
+  EXPECT_DOUBLE_EQ(d.memory_limit_bytes(), 2.5e9);
+  msg = error_of([&] { d.check_memory("a scene", 3.0e9, "x"); });
+  EXPECT_NE(msg.find("need about 3 GB, above the limit of 2.5 GB (limits.max_memory_gb); raise x"),
+            std::string::npos)
+      << msg;
+  auto e = CaseFile::parse("[limits]\nmax_memory_gb = -1\n", "t.toml");
+  msg = error_of([&] { e.memory_limit_bytes(); });
+  EXPECT_EQ(msg, "t.toml:2: limits.max_memory_gb: = -1: must be > 0");
 }

@@ -64,6 +64,18 @@ class CaseFile {
   std::string where(const std::string& key) const;
   /// Throws InputError "<where>: <key> = <value>: <what>" when `ok` is false.
   void require(bool ok, const std::string& key, const std::string& what) const;
+  /// Throws InputError "missing key '<key>'", naming a near miss in the same table when there
+  /// is one ("(found 'end_tim': a typo?)"), which check_all_used() would only report later.
+  [[noreturn]] void missing(const std::string& key) const;
+
+  /// The memory a run may plan for, in bytes: [limits] max_memory_gb (10^9 bytes), by default
+  /// half the machine's physical memory. Every program reads it, so the key is always known.
+  double memory_limit_bytes() const;
+  /// Refuses a scene before it allocates: throws InputError "<where(key)>: <what> need about
+  /// X GB, above the limit of Y GB (limits.max_memory_gb ...); raise <key> or the limit" when
+  /// `bytes` (an estimate) exceeds memory_limit_bytes(). `what` names the counts ("fluid.region[0]:
+  /// 8.1e9 particles"), `key` the setting that sizes them.
+  void check_memory(const std::string& what, double bytes, const std::string& key) const;
 
   /// The case as resolved (overrides applied), in TOML; written beside every run's output.
   std::string resolved_toml() const;

@@ -1,5 +1,9 @@
 #include "fsi/coupling/channel.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -38,10 +42,47 @@ bool is_final(std::uint16_t type) {
          type == static_cast<std::uint16_t>(wire::MessageType::error);
 }
 
+// Binding an ipc:// endpoint replaces a socket file that another process is listening on (ZeroMQ
+// unlinks it first), so a second fluid would silently take over the first one's structure; a
+// tcp:// port refuses a second bind by itself. An exclusive flock on "<path>.lock", held for as
+// long as the socket is bound, gives ipc:// the same refusal. The lock file is left in place:
+// removing it while another process may be opening it would let two holders coexist. The
+// kernel releases the lock when the process ends, however it ends.
+class IpcBindLock {
+ public:
+  IpcBindLock() = default;
+  IpcBindLock(const IpcBindLock&) = delete;
+  IpcBindLock& operator=(const IpcBindLock&) = delete;
+  ~IpcBindLock() {
+    if (fd_ >= 0) close(fd_);
+  }
+  void acquire(const std::string& self, const std::string& endpoint) {
+    if (endpoint.rfind("ipc://", 0) != 0 || endpoint == "ipc://*") return;
+    const std::string path = endpoint.substr(6) + ".lock";
+    fd_ = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0)
+      throw RunError(self + ": cannot bind " + endpoint + ": cannot create its lock file " + path +
+                     ": " + std::strerror(errno));
+    if (flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      const int err = errno;
+      close(fd_);
+      fd_ = -1;
+      throw RunError(self + ": cannot bind " + endpoint +
+                     (err == EWOULDBLOCK ? ": another process is bound to it (it holds " + path +
+                                               "); give each run its own endpoint"
+                                         : ": cannot lock " + path + ": " + std::strerror(err)));
+    }
+  }
+
+ private:
+  int fd_ = -1;
+};
+
 }  // namespace
 
 struct Channel::Impl {
   ChannelOptions opt;
+  IpcBindLock bind_lock;  // first member, so it is released after the socket has closed
   zmq::context_t ctx{1};
   zmq::socket_t net;
   zmq::socket_t monitor;  // ZeroMQ's connection events of `net`
@@ -112,6 +153,7 @@ Channel::Channel(ChannelOptions options) : impl_(std::make_unique<Impl>()) {
     throw RunError(m.opt.self + ": cannot monitor the ZeroMQ socket");
   m.monitor = zmq::socket_t(m.ctx, zmq::socket_type::pair);
   m.monitor.connect("inproc://fsi-channel-monitor");
+  if (m.opt.bind) m.bind_lock.acquire(m.opt.self, m.opt.endpoint);
   try {
     if (m.opt.bind)
       m.net.bind(m.opt.endpoint);

@@ -16,15 +16,13 @@ void check_endpoint(const std::string& url, const std::string& what) {
                      "\": not a ZeroMQ endpoint (use tcp://HOST:PORT or ipc:///path)");
 }
 
-Settings read_settings(const CaseFile& c, const std::string& endpoint_override) {
-  Settings s;
+namespace {
+// The [coupling] keys themselves (not end_time): read and checked the same way whether the run
+// is coupled or not, so that a typo in them is refused in an uncoupled run too.
+void read_section(const CaseFile& c, Settings& s) {
   s.endpoint = c.get_string("coupling.endpoint", s.endpoint);
   if (c.has("coupling.endpoint"))
     check_endpoint(s.endpoint, c.where("coupling.endpoint") + ": coupling.endpoint");
-  if (!endpoint_override.empty()) {
-    check_endpoint(endpoint_override, "--endpoint");
-    s.endpoint = endpoint_override;
-  }
   const long every = c.get_int("coupling.exchange_every", 1);
   c.require(every >= 1 && every <= 1000000, "coupling.exchange_every", "must be 1 .. 1000000");
   s.exchange_every = static_cast<int>(every);
@@ -36,6 +34,21 @@ Settings read_settings(const CaseFile& c, const std::string& endpoint_override) 
   s.connect_timeout = c.get_positive("coupling.connect_timeout", s.connect_timeout);
   s.step_timeout = c.get_positive("coupling.step_timeout", s.step_timeout);
   s.trace = c.get_bool("coupling.trace", false);
+}
+}  // namespace
+
+void check_coupling_section(const CaseFile& c) {
+  Settings s;
+  read_section(c, s);
+}
+
+Settings read_settings(const CaseFile& c, const std::string& endpoint_override) {
+  Settings s;
+  read_section(c, s);
+  if (!endpoint_override.empty()) {
+    check_endpoint(endpoint_override, "--endpoint");
+    s.endpoint = endpoint_override;
+  }
   s.end_time = c.get_positive("end_time");
   c.require(std::isfinite(s.end_time), "end_time", "must be finite");
   s.case_hash = c.hash();

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "fsi/case_file.hpp"
+#include "mps/shapes.hpp"
 #include "mps/solver.hpp"
 
 namespace mps {
@@ -32,6 +33,25 @@ struct Scene {
   void apply_motions(double t) {
     for (const auto& m : motions) m.apply(*solver, t);
   }
+
+  /// A tank's inner (water) box, open at the top, and its case-file key ("fluid.wall[0]").
+  struct Tank {
+    std::string key;
+    Vec3 lo{0, 0, 0}, hi{0, 0, 0};
+  };
+  std::vector<Tank> tanks;
+  /// The walls as read (the moving ones at their initial position), with their keys.
+  std::vector<std::unique_ptr<Shape>> wall_shapes;
+  std::vector<std::string> wall_keys;
+  Vec3 domain_lo{0, 0, 0}, domain_hi{0, 0, 0};
+
+  /// Whether p lies in some tank's footprint at or above its floor (within `tol`, m).
+  bool inside_a_tank(const Vec3& p, double tol) const;
+  /// Refuses a coupled structure placed where the fluid cannot hold it, before it becomes a
+  /// wall: an interface node outside the tanks or the domain, an interface cell inside a wall.
+  /// `x`: node positions (3 per node), `cells`: 8 node indices per hexahedron. Throws
+  /// fsi::InputError naming the node or cell and the wall.
+  void check_body(const std::vector<double>& x, const std::vector<std::uint32_t>& cells) const;
 };
 
 /// Reads [fluid] (and the top-level coarsen, end_time, gravity) and builds the scene. Throws

@@ -43,6 +43,10 @@ struct Settings {
 /// case when not empty. Throws InputError naming the key and value.
 Settings read_settings(const CaseFile& c, const std::string& endpoint_override = "");
 
+/// Reads and checks the [coupling] keys alone, for a run that is not coupled: a mistyped or bad
+/// [coupling] key is refused there too (check_all_used() then knows every key of the section).
+void check_coupling_section(const CaseFile& c);
+
 /// Throws InputError unless `url` is a tcp:// or ipc:// address. `what` names it in the message.
 void check_endpoint(const std::string& url, const std::string& what);
 
