@@ -19,8 +19,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, ".."))
 DOC = os.path.join(ROOT, "docs", "case_keys.md")
 # The code that reads case files: each program's readers (the generic CaseFile accessors in
-# coupling_lib/src/case_file.cc take the key as a variable and are not scanned).
-SOURCES = ["coupling_lib/src/coupling", "coupling_lib/launcher", "coupling_lib/src/output.cc",
+# coupling_lib/src/case_file.cc take the key as a variable: only its literal keys count).
+SOURCES = ["coupling_lib/src/case_file.cc", "coupling_lib/src/coupling", "coupling_lib/launcher",
+           "coupling_lib/src/output.cc",
            "fluid_mps/src", "structure_fem/src", "structure_rigid"]
 CALL = re.compile(r"\.(get_[a-z_]+|has|count)\(\s*")
 LITERAL = re.compile(r'"([A-Za-z_][\w]*(?:\[\d*\])?(?:\.[A-Za-z_][\w]*(?:\[\d*\])?)*)"')
@@ -28,7 +29,7 @@ SUFFIX = re.compile(r'\+\s*"(\.[A-Za-z_]\w*(?:\.[A-Za-z_]\w*)*)"')
 TOKEN = re.compile(r"`([^`]+)`")
 # Any literal naming a key of a section, also where it goes to a helper (read_faces(c,
 # "structure.fixed")) or to require(); file names (structure.xdmf) are not keys.
-SECTION_KEY = re.compile(r'"((?:fluid|structure|coupling|output)(?:\[\d*\])?(?:\.[a-z_]+(?:\[\d*\])?)+)"')
+SECTION_KEY = re.compile(r'"((?:fluid|structure|coupling|output|limits)(?:\[\d*\])?(?:\.[a-z_]+(?:\[\d*\])?)+)"')
 NOT_KEY = (".xdmf", ".h5", ".csv", ".json", ".toml", ".log", ".png")
 # A lambda that appends a suffix to a prefix (`auto vec = [&](const std::string& k) { ...
 # key + "." + k ...}`), then called as vec("size").
