@@ -4,6 +4,7 @@
 // never a crash or a hang. Real processes, real ZeroMQ over 127.0.0.1 and ipc://.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 #include <zmq.hpp>
 
@@ -93,6 +94,52 @@ TEST(NeverStarted, AStructureWithoutFluidTimesOut) {
   EXPECT_LT(s.exited_at - t0, 4.0);
   const std::string log = slurp(s.log);
   EXPECT_TRUE(contains(log, "no fluid at " + ep + " within coupling.connect_timeout")) << log;
+  // The failure is in its summary.json too, beside what it wrote (as fluid_mps does).
+  const std::string summary = slurp(dir + "/summary.json");
+  EXPECT_TRUE(contains(summary, "\"program\": \"structure_rigid\"")) << summary;
+  EXPECT_TRUE(contains(summary, "\"status\": \"failed: ")) << summary;
+  EXPECT_TRUE(contains(summary, "no fluid at " + ep)) << summary;
+}
+
+TEST(Endpoint, ASecondFluidCannotTakeOverAnIpcEndpointInUse) {
+  // Binding ipc:// replaces the socket file of a fluid already listening there, so a second
+  // fluid on the same path would take over its structure (tcp:// refuses a second bind by
+  // itself). The second fluid is refused with one line; the first runs with its structure.
+  const std::string ep = ipc_endpoint("taken");
+  const std::string dir = out_dir("ipc_taken");
+  const std::vector<std::string> sets = {"--set", "end_time=0.02"};
+  std::vector<std::string> first = {bin("fsi_fluid_peer"), plate_case(), "--out",
+                                    dir + "/fluid1",       "--endpoint", ep};
+  first.insert(first.end(), sets.begin(), sets.end());
+  Process f1 = start(first, dir + "/fluid1.log");
+  // The first has bound once its log says it waits (or, at the latest, when the lock exists).
+  const std::string lock = ep.substr(6) + ".lock";
+  const double t0 = now_s();
+  while (!std::filesystem::exists(lock) && now_s() - t0 < 20) sleep_s(0.02);
+  sleep_s(0.2);
+  std::vector<std::string> second = {bin("fsi_fluid_peer"), plate_case(), "--out",
+                                     dir + "/fluid2",       "--endpoint", ep};
+  second.insert(second.end(), sets.begin(), sets.end());
+  Process f2 = start(second, dir + "/fluid2.log");
+  EXPECT_EQ(wait(f2, 20), 1) << slurp(f2.log);
+  const std::string log2 = slurp(f2.log);
+  EXPECT_TRUE(contains(log2, "fsi_fluid_peer: error: ")) << log2;
+  EXPECT_TRUE(contains(log2, "cannot bind " + ep + ": another process is bound to it")) << log2;
+  EXPECT_EQ(std::count(log2.begin(), log2.end(), '\n'), 1) << log2;
+  // The first still owns the endpoint: a structure connecting now runs with it to the end.
+  std::vector<std::string> sa = {bin("structure_rigid"), plate_case(), "--out",
+                                 dir + "/structure",     "--endpoint", ep};
+  sa.insert(sa.end(), sets.begin(), sets.end());
+  Process st = start(sa, dir + "/structure.log");
+  EXPECT_EQ(wait(st, 30), 0) << slurp(st.log);
+  EXPECT_EQ(wait(f1, 30), 0) << slurp(f1.log);
+  // Once the first has ended, the endpoint is free again.
+  Process f3 = start(second, dir + "/fluid3.log");
+  std::vector<std::string> sb = sa;
+  sb[3] = dir + "/structure3";
+  Process st3 = start(sb, dir + "/structure3.log");
+  EXPECT_EQ(wait(f3, 30), 0) << slurp(f3.log);
+  EXPECT_EQ(wait(st3, 30), 0) << slurp(st3.log);
 }
 
 TEST(NeverStarted, AFluidWithoutStructureTimesOut) {

@@ -101,6 +101,7 @@ TEST(StructureFemCli, StaticAnalysis) {
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string s = read(out + "/summary.json");
   EXPECT_GE(json_number(s, "newton_iterations"), 1) << s;
+  EXPECT_NE(s.find("\"status\": \"ok\""), std::string::npos) << s;
   EXPECT_TRUE(fs::exists(out + "/structure.xdmf"));
 }
 
@@ -124,6 +125,67 @@ TEST(StructureFemCli, BadInputIsOneLineAndExitStatusTwo) {
     const std::string line = error_line(r.err);
     EXPECT_NE(line.find(c.expect), std::string::npos) << c.args << "\n" << r.err;
   }
+}
+
+TEST(StructureFemCli, BadScenesAreRefusedBeforeTheMeshIsBuilt) {
+  const std::string out = " --out " + kOut + "/bad_scene";
+  // coarsen = 0.001: 3,000 x 37,000 x 20,000 elements would end in std::bad_alloc; refused with
+  // the counts, the estimate, the limit and the key.
+  auto r = run(kCase + out + " --set coarsen=0.001");
+  EXPECT_EQ(r.status, 2) << r.err;
+  std::string line = error_line(r.err);
+  EXPECT_NE(line.find("--set coarsen=0.001: structure: 3e+03 x 3.7e+04 x 2e+04 = 2.22e+12 "
+                      "elements"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(line.find("GB, above the limit of"), std::string::npos) << r.err;
+  EXPECT_NE(line.find("raise coarsen or the limit"), std::string::npos) << r.err;
+  // The limit is the case's to set: the seed's 2,220 elements do not fit in 1 MB.
+  r = run(kCase + out + " --set limits.max_memory_gb=0.001");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(error_line(r.err).find("above the limit of 0.001 GB (limits.max_memory_gb); raise "
+                                   "structure.geometry.cells"),
+            std::string::npos)
+      << r.err;
+  // A [coupling] typo in a standalone run.
+  r = run(kCase + out + " --set coupling.peer_timeot=3.0");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(error_line(r.err).find("unknown key 'coupling.peer_timeot' (did you mean "
+                                   "'coupling.peer_timeout'?)"),
+            std::string::npos)
+      << r.err;
+}
+
+TEST(StructureFemCli, AMisspelledRequiredKeyIsNamedWithItsTypo) {
+  std::string text = read(kCase);
+  const std::string from = "density = 2500.0";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), "densty = 2500.0");
+  fs::create_directories(kOut);
+  const std::string path = kOut + "/densty.toml";
+  std::ofstream(path) << text;
+  const auto r = run(path + " --out " + kOut + "/densty");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(error_line(r.err).find("missing key 'structure.density' (found 'structure.densty': a "
+                                   "typo?)"),
+            std::string::npos)
+      << r.err;
+}
+
+TEST(StructureFemCli, AFailedRunWritesASummarySayingWhy) {
+  // Coupled to a fluid that never answers: a run-time failure (exit 1) after the output folder
+  // exists, which leaves summary.json with the status and the error, as fluid_mps does.
+  const std::string out = kOut + "/failed";
+  fs::remove_all(out);
+  const auto r = run(kCase + " --out " + out + " --endpoint ipc://" + kOut + "/nobody.ipc" +
+                     " --set coupling.connect_timeout=0.5 --set coupling.heartbeat_interval=0.1");
+  EXPECT_EQ(r.status, 1) << r.err;
+  const std::string line = error_line(r.err);
+  EXPECT_NE(line.find("no fluid at"), std::string::npos) << r.err;
+  const std::string s = read(out + "/summary.json");
+  EXPECT_NE(s.find("\"status\": \"failed: "), std::string::npos) << s;
+  EXPECT_NE(s.find("no fluid at"), std::string::npos) << s;
+  EXPECT_NE(s.find("\"program\": \"structure_fem\""), std::string::npos) << s;
 }
 
 TEST(StructureFemCli, Help) {
