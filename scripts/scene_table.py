@@ -55,8 +55,10 @@ def err_water_entry(s):
 
 
 def err_hydrostatic(s):
+    weight = -s["walls"]["tank"]["force_avg_N"][2] / s["water_weight_N"]
     return (f"bottom pressure {num(100 * s['bottom_pressure_rel_error'], '%+.1f')} %, "
-            f"tank force / weight {num(s['tank_force_over_weight'], '%.3f')}")
+            f"RMS {num(100 * s['pressure_rms_rel_error'], '%.1f')} %; "
+            f"tank force / weight {num(weight, '%.3f')}")
 
 
 def err_dam_break(s):
@@ -65,34 +67,36 @@ def err_dam_break(s):
 
 
 def err_cantilever(s):
-    f, r = s["frequency_hz"], s["reference_frequency_hz"]
+    f, r = s["first_frequency_hz"], s["reference_frequency_hz"]
     return (f"f1 {num(f, '%.3f')} Hz, {num(100 * (f / r - 1), '%+.2f')} % against "
             f"Timoshenko {num(r, '%.3f')} Hz")
 
 
 def err_floating(s):
-    return (f"draft {num(s['draft_m'] * 1000, '%.1f')} mm, "
-            f"{num(100 * s['draft_rel_error'], '%+.1f')} % against Archimedes")
+    return (f"draft {num(100 * s['draft_rel_error'], '%+.1f')} % at the free surface, "
+            f"{num(100 * s['draft_from_pressure_rel_error'], '%+.1f')} % from the hydrostatic head")
 
 
 SCENES = [
     {"scene": "Dam break, elastic obstacle (default)", "page": "dam_break_elastic",
-     "run": "cases/dam_break_elastic/results/multi_coarsen2",
+     "run": "cases/dam_break_elastic/results/multi_coarsen2", "model": "two-level, coarsen 2",
      "reference": "Meduri et al. 2018 (2D PFEM-FEM)", "error": err_dam_break_elastic,
      "cpu": "fluid_cpu_time_s"},
     {"scene": "Water entry of a cylinder", "page": "water_entry",
-     "run": "cases/water_entry/results/multi_coarsen2",
+     "run": "cases/water_entry/results/multi_coarsen2", "model": "three-level, coarsen 2",
      "reference": "BEM, Sun & Faltinsen 2006", "error": err_water_entry, "cpu": "cpu_time_s"},
     {"scene": "Hydrostatic tank (case 1)", "page": "hydrostatic",
-     "run": "cases/hydrostatic/results/case1_coarsen2",
+     "run": "cases/hydrostatic/results/case1_coarsen2", "model": "coarsen 2",
      "reference": "p = rho g (H - z)", "error": err_hydrostatic, "cpu": "cpu_time_s"},
     {"scene": "Dam break", "page": "dam_break", "run": "cases/dam_break/results/coarsen2",
+     "model": "coarsen 2",
      "reference": "Koshizuka & Oka 1996 (experiment)", "error": err_dam_break, "cpu": "cpu_time_s"},
     {"scene": "Cantilever obstacle (FE)", "page": "cantilever",
-     "run": "cases/cantilever/results/q1",
-     "reference": "Timoshenko beam", "error": err_cantilever, "cpu": "cpu_time_s"},
+     "run": "cases/cantilever/results/q1", "model": "Q1, the seed's mesh",
+     "reference": "Timoshenko beam", "error": err_cantilever, "cpu": "wall_time_s",
+     "cpu_note": " (wall)"},
     {"scene": "Floating block", "page": "floating_block",
-     "run": "cases/floating_block/results/coarsen2",
+     "run": "cases/floating_block/results/coarsen2", "model": "coarsen 2",
      "reference": "Archimedes", "error": err_floating, "cpu": "cpu_time_s"},
 ]
 
@@ -112,18 +116,23 @@ def table():
             run = load(sc["run"] + ".run.json")
             err = sc["error"](s)
             cpu = get(s, sc["cpu"])
-            cpu = num(cpu, "%.0f s") if cpu >= 10 else num(cpu, "%.1f s")
+            cpu = (num(cpu, "%.0f s") if cpu >= 10 else num(cpu, "%.1f s")) + sc.get("cpu_note", "")
         except (OSError, ValueError, KeyError, TypeError, IndexError) as e:
             raise SystemExit(f"scene_table: error: {where}: {type(e).__name__}: {e}")
         if s.get("status", "ok") != "ok" and s.get("complete") is not True:
             raise SystemExit(f"scene_table: error: {where}: the recorded run did not finish "
                              f"(status {s.get('status')!r})")
-        rows.append(f"| [{sc['scene']}](docs/scenes/{sc['page']}.md) | {sc['reference']} | {err} | "
+        size = (f"{s['n_particles']:,} particles" if "n_particles" in s
+                else f"{s['cells']:,} hexahedra" if "cells" in s else "")
+        model = ", ".join(x for x in (sc["model"], size) if x)
+        rows.append(f"| [{sc['scene']}](docs/scenes/{sc['page']}.md) ({model}) | {sc['reference']} | {err} | "
                     f"{cpu} | `{run['command']}` | [{i}] |")
         notes.append(f"[{i}] `{where}`: {run['date']}, commit {run['commit'][:7]}, "
                      f"{run['threads']} thread, {run['machine']}")
-    return "\n".join(rows) + "\n\n" + "CPU time: the fluid process's (the structure's where "\
-        "there is no fluid), one thread. Runs:\n" + "\n".join(f"- {n}" for n in notes) + "\n"
+    return "\n".join(rows) + "\n\n" + ("CPU time: the fluid process's, one thread (structure_fem alone reports its wall "
+        "time). These runs shared 2 vCPUs with other jobs, which inflates CPU time too: the "
+        "default scene took 417 s of fluid CPU with a core to itself "
+        "([docs/scenes/dam_break_elastic.md](docs/scenes/dam_break_elastic.md)). Runs:\n") + "\n".join(f"- {n}" for n in notes) + "\n"
 
 
 def splice(text, t):
