@@ -127,12 +127,19 @@ def table():
         model = ", ".join(x for x in (sc["model"], size) if x)
         rows.append(f"| [{sc['scene']}](docs/scenes/{sc['page']}.md) ({model}) | {sc['reference']} | {err} | "
                     f"{cpu} | `{run['command']}` | [{i}] |")
-        notes.append(f"[{i}] `{where}`: {run['date']}, commit {run['commit'][:7]}, "
-                     f"{run['threads']} thread, {run['machine']}")
-    return "\n".join(rows) + "\n\n" + ("CPU time: the fluid process's, one thread (structure_fem alone reports its wall "
-        "time). These runs shared 2 vCPUs with other jobs, which inflates CPU time too: the "
-        "default scene took 417 s of fluid CPU with a core to itself "
-        "([docs/scenes/dam_break_elastic.md](docs/scenes/dam_break_elastic.md)). Runs:\n") + "\n".join(f"- {n}" for n in notes) + "\n"
+        notes.append((f"{run['date']}, commit {run['commit'][:7]}, {run['threads']} thread, "
+                      f"{run['machine']}", f"[{i}] `{where}`", run.get("load_average")))
+    # What the runs share is said once; each run's own line names its file and load.
+    common = {n[0] for n in notes}
+    lines = [f"- {n[1]}" + ("" if len(common) == 1 else f": {n[0]}") +
+             (f" (load average {n[2]})" if n[2] else "") for n in notes]
+    head = (f"Runs ({common.pop()}):" if len(common) == 1 else "Runs:")
+    return ("\n".join(rows) + "\n\n" +
+            "CPU time: the fluid process's, one thread (structure_fem alone reports its wall "
+            "time). These runs shared 2 vCPUs with other jobs, which inflates CPU time too: the "
+            "default scene took 417 s of fluid CPU in an earlier run while one other job ran "
+            "([docs/scenes/dam_break_elastic.md](docs/scenes/dam_break_elastic.md)). " + head +
+            "\n" + "\n".join(lines) + "\n")
 
 
 def splice(text, t):
