@@ -222,13 +222,10 @@ Scene build_scene(const fsi::CaseFile& cf) {
   cf.require(prm.restitution >= 0.0 && prm.restitution <= 1.0, "fluid.restitution",
              "must lie in [0, 1]");
   const std::string grad = cf.get_string("fluid.pressure_gradient", "sum");
-  cf.require(grad == "sum" || grad == "min_shift" || grad == "corrected" ||
-                 grad == "corrected_difference",
-             "fluid.pressure_gradient",
-             "choose \"sum\" (Eq. 6), \"corrected\", \"corrected_difference\" or \"min_shift\"");
+  cf.require(grad == "sum" || grad == "min_shift" || grad == "corrected", "fluid.pressure_gradient",
+             "choose \"sum\" (Eq. 6), \"corrected\" or \"min_shift\"");
   prm.gradient_min_shift = grad == "min_shift";
-  prm.gradient_correction = grad == "corrected" || grad == "corrected_difference";
-  prm.gradient_difference = grad == "corrected_difference";
+  prm.gradient_correction = grad == "corrected";
   const std::string split = cf.get_string("fluid.virtual_split", "subcubes");
   cf.require(split == "subcubes" || split == "eight" || split == "seed", "fluid.virtual_split",
              "choose \"subcubes\", \"eight\" or \"seed\"");

@@ -101,6 +101,21 @@ TEST(NeverStarted, AStructureWithoutFluidTimesOut) {
   EXPECT_TRUE(contains(summary, "no fluid at " + ep)) << summary;
 }
 
+TEST(BadInput, AStructureTooFineIsRefusedBeforeItsVoxels) {
+  // coarsen = 0.001 makes the plate's voxels 2e-5 m: refused with the counts and the key, exit
+  // 2, before the grid is allocated and before any fluid is looked for.
+  const std::string dir = out_dir("too_fine");
+  Process s = start({bin("structure_rigid"), plate_case(), "--out", dir, "--endpoint",
+                     ipc_endpoint("fine"), "--set", "coarsen=0.001"},
+                    dir + "/structure.log");
+  EXPECT_EQ(wait(s, 20), 2) << slurp(s.log);
+  const std::string log = slurp(s.log);
+  EXPECT_TRUE(contains(log, "structure_rigid: error: --set coarsen=0.001: structure: about ")) << log;
+  EXPECT_TRUE(contains(log, "voxels of 2e-05 m")) << log;
+  EXPECT_TRUE(contains(log, "GB, above the limit of")) << log;
+  EXPECT_TRUE(contains(log, "raise coarsen or the limit")) << log;
+}
+
 TEST(Endpoint, ASecondFluidCannotTakeOverAnIpcEndpointInUse) {
   // Binding ipc:// replaces the socket file of a fluid already listening there, so a second
   // fluid on the same path would take over its structure (tcp:// refuses a second bind by
