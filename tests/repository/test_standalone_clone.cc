@@ -2,7 +2,7 @@
 // committed HEAD of the source tree is cloned into an empty folder outside it; a scene runs
 // there from the clone's case file (the build's fluid_mps) and the clone's report scripts draw
 // it against the reference curves the clone carries in reference/. Nothing may come from the
-// source tree or from a folder next to it (the old ../shared/reference).
+// source tree or from a folder next to it (where the reference curves used to be read from).
 //
 // What is tested is what was committed: an uncommitted edit is not in the clone.
 #include <gtest/gtest.h>
