@@ -37,9 +37,11 @@ Starts the processes a scene needs and watches them:
   [structure] solver = "rigid"        structure_rigid (coupled to the fluid)
   no [structure]                      the fluid alone
 Executables are taken from the folder of fsi itself. Their output goes to DIR/fluid and
-DIR/structure (DIR itself for a fluid alone), their log lines to the terminal prefixed "[fluid] "
-and "[structure] ". If one fails, the other is stopped and fsi exits non-zero. Ctrl-C and SIGTERM
+DIR/structure (DIR itself for a fluid alone: its summary.json then gains fsi's figures under
+"fsi"), their log lines to the terminal prefixed "[fluid] " and "[structure] ". If one fails, the
+other is stopped and fsi's last line repeats the failing solver's error line. Ctrl-C and SIGTERM
 are passed to both.
+Exit status: 0 success, 2 bad input (fsi's own, or a solver's that exited 2), 1 any other failure.
 
 options:
   --out DIR          output folder (default out/<case name>)
