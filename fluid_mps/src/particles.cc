@@ -13,7 +13,7 @@ void apply(std::vector<T>& a, const std::vector<std::int32_t>& perm, std::vector
 
 void Particles::permute(const std::vector<std::int32_t>& perm) {
   std::vector<double> td;
-  for (auto* a : {&x, &y, &z, &vx, &vy, &vz, &p, &n, &l}) apply(*a, perm, td);
+  for (auto* a : {&x, &y, &z, &vx, &vy, &vz, &p, &n, &rho, &l}) apply(*a, perm, td);
   std::vector<std::int32_t> ti;
   apply(level, perm, ti);
   std::vector<std::uint8_t> tu;

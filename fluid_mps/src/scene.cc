@@ -33,8 +33,8 @@ std::string coarsened(const fsi::CaseFile& cf) {
 }
 
 // Memory a scene needs per particle and per ghost cell, bytes: about twice the peak resident
-// size measured (one thread, single resolution, the default k = 2.9: 735 B per particle with its neighbour
-// lists, 433 B per ghost cell with the wall lists, from 32,000-91,000 particles and
+// size measured (one thread, single resolution, the default k = 2.9: 735 B per particle with its
+// neighbour lists, 433 B per ghost cell with the wall lists, from 32,000-91,000 particles and
 // 27,000-671,000 cells), for the multi-resolution pairs and the corrected gradient's matrices.
 // The neighbour lists grow as k^3 (fluid.radius_factor).
 constexpr double kBytesPerParticle = 1500.0;

@@ -9,31 +9,13 @@
 
 #include "fsi/error.hpp"
 #include "fsi/output.hpp"
+#include "pass_kernels.hpp"
 
 namespace mps {
 
-namespace {
-constexpr double kDim = 3.0;  // d in Eq. 6-7
-
-// Sub-cell order for a ghost cell of size lc seen by a particle of spacing li (Eq. 31-32).
-inline int wall_split_order(const SolverParams& prm, double li, double lc) {
-  if (!prm.adaptive_split) return lc > li * (1.0 + 1e-9) ? 2 : 1;
-  const int m = static_cast<int>(std::ceil(lc / li - 0.2));
-  return m < 1 ? 1 : m;
-}
-
-// One integration point of a wall as seen by particle i (Eq. 30, or one sub-cell of Eq. 31-32:
-// the solver's wall views hold cells already split for each resolution level). f(dx, dy, dz,
-// 1/r^2, w) gets the vector from i to the point and the weight including V_point / V_i.
-template <class F>
-inline void wall_point(double dx, double dy, double dz, double rei, double rfloor, double ratio,
-                       F&& f) {
-  const double r2 = dx * dx + dy * dy + dz * dz;
-  if (r2 >= rei * rei) return;
-  const double r = std::max(std::sqrt(r2), rfloor);
-  f(dx, dy, dz, 1.0 / (r * r), (rei / r - 1.0) * ratio);
-}
-}  // namespace
+using detail::kDim;
+using detail::wall_point;
+using detail::wall_split_order;
 
 Solver::Solver(const SolverParams& params, Particles particles, std::vector<WallInfo> walls,
                GhostCells static_cells)
@@ -83,6 +65,24 @@ Solver::Solver(const SolverParams& params, Particles particles, std::vector<Wall
     if (cells_.wall[c] < 0 || static_cast<std::size_t>(cells_.wall[c]) >= walls_.size())
       throw std::invalid_argument("ghost cell with an unknown wall id");
   n_wall_.assign(p_.size(), 0.0);
+  // m0 of particle shifting's smooth weight (1 - r / r_e)^2 on the lattice; r / r_e depends
+  // on k alone, so one value serves every level.
+  {
+    const double k = prm_.radius_factor;
+    const int m = static_cast<int>(std::ceil(k)) + 1;
+    double m0 = 0.0;
+    for (int a = -m; a <= m; ++a)
+      for (int b = -m; b <= m; ++b)
+        for (int c = -m; c <= m; ++c) {
+          const double q = std::sqrt(double(a * a + b * b + c * c)) / k;
+          if ((a || b || c) && q < 1.0) m0 += (1.0 - q) * (1.0 - q);
+        }
+    shift_norm_ = m0;
+  }
+  // The continuity density starts at the reference density where the scene left it unset.
+  p_.rho.resize(p_.size(), 0.0);
+  for (double& r : p_.rho)
+    if (!(r > 0.0)) r = prm_.density;
   cell_acc_.assign(3 * cells_.size(), 0.0);  // static walls: zero, for good
   reorder();
 }
@@ -487,98 +487,6 @@ void Solver::viscosity_pass(std::vector<double>& ax, std::vector<double>& ay,
   }
 }
 
-void Solver::density_pass() {
-  if (prm_.gradient_correction)
-    density_pass_impl<true>();
-  else
-    density_pass_impl<false>();
-}
-
-// Eq. 13-16 and 29-33 for n_i; with kCorrect also the corrective matrix C_i = M_i^-1 of the
-// corrected gradient over the same points and weights (M_i = (d / n0) sum w r r^T / r^2).
-template <bool kCorrect>
-void Solver::density_pass_impl() {
-  const std::size_t n = p_.size(), nl = spacing_.size();
-  const double k = prm_.radius_factor;
-  const double c2rho = prm_.sound_speed * prm_.sound_speed * prm_.density;
-  if (kCorrect) corr_.resize(6 * n);
-#pragma omp parallel for schedule(dynamic, 256)
-  for (std::size_t i = 0; i < n; ++i) {
-    const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], li = p_.l[i];
-    const int lev = p_.level[i];
-    const double rei = k * li, rei2 = rei * rei, rfloor = prm_.r_floor_fraction * li;
-    double ni = 0.0;
-    double m[6] = {0, 0, 0, 0, 0, 0};
-    auto moment = [&m](double ex, double ey, double ez, double s) {
-      m[0] += s * ex * ex, m[1] += s * ey * ey, m[2] += s * ez * ez;
-      m[3] += s * ex * ey, m[4] += s * ex * ez, m[5] += s * ey * ez;
-    };
-    for (auto q = ff_.start[i]; q < ff_.start[i + 1]; ++q) {
-      const std::int32_t j = ff_.idx[q];
-      const double dx = p_.x[j] - xi, dy = p_.y[j] - yi, dz = p_.z[j] - zi;
-      const std::size_t pr = lev * nl + p_.level[j];
-      if (split_m_[pr] == 1) {  // Eq. 13
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        if (r2 >= rei2) continue;
-        const double r = std::max(std::sqrt(r2), rfloor);
-        const double w = (rei / r - 1.0) * vol_ratio_[pr];
-        ni += w;
-        if constexpr (kCorrect) moment(dx, dy, dz, w / (r * r));
-      } else {  // Eq. 14-15
-        const double vf = vol_ratio_[pr] / static_cast<double>(split_off_[pr].size());
-        for (const auto& o : split_off_[pr]) {
-          const double ex = dx + o[0], ey = dy + o[1], ez = dz + o[2];
-          const double r2 = ex * ex + ey * ey + ez * ez;
-          if (r2 >= rei2) continue;
-          const double r = std::max(std::sqrt(r2), rfloor);
-          const double w = (rei / r - 1.0) * vf;
-          ni += w;
-          if constexpr (kCorrect) moment(ex, ey, ez, w / (r * r));
-        }
-      }
-    }
-    // Eq. 29-33: the wall's share of n_i.
-    double nw = 0.0;
-    const double inv_vi = 1.0 / (li * li * li);
-    for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
-      const std::int32_t pt = fw_.idx[q];
-      wall_point(wpts_.x[pt] - xi, wpts_.y[pt] - yi, wpts_.z[pt] - zi, rei, rfloor,
-                 wpts_.volume[pt] * inv_vi,
-                 [&](double ex, double ey, double ez, double inv_r2, double w) {
-                   nw += w;
-                   if constexpr (kCorrect) moment(ex, ey, ez, w * inv_r2);
-                 });
-    }
-    n_wall_[i] = nw;
-    const double ntot = ni + nw, n0 = n0_[lev];
-    p_.n[i] = ntot;
-    // Eq. 9 (free surface: P = 0) and Eq. 10 (EOS).
-    const bool surf = ntot < prm_.surface_beta * n0;
-    p_.surface[i] = surf ? 1 : 0;
-    double pi = surf ? 0.0 : c2rho * (ntot / n0 - 1.0);
-    if (prm_.clamp_negative_pressure && pi < 0.0) pi = 0.0;
-    p_.p[i] = pi;
-    if constexpr (kCorrect) {
-      double* ci = &corr_[6 * i];
-      const double coef = kDim / n0;
-      // Inverse of the symmetric M by cofactors; C = I where the neighbourhood is incomplete
-      // (a surface particle) or M is near singular.
-      const double a = coef * m[0], b = coef * m[1], c = coef * m[2], d = coef * m[3],
-                   e = coef * m[4], f = coef * m[5];
-      const double c00 = b * c - f * f, c11 = a * c - e * e, c22 = a * b - d * d;
-      const double c01 = e * f - d * c, c02 = d * f - b * e, c12 = d * e - a * f;
-      const double det = a * c00 + d * c01 + e * c02;
-      if (surf || !(det > 0.5)) {
-        ci[0] = ci[1] = ci[2] = 1.0, ci[3] = ci[4] = ci[5] = 0.0;
-      } else {
-        const double inv = 1.0 / det;
-        ci[0] = c00 * inv, ci[1] = c11 * inv, ci[2] = c22 * inv;
-        ci[3] = c01 * inv, ci[4] = c02 * inv, ci[5] = c12 * inv;
-      }
-    }
-  }
-}
-
 void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
                            std::vector<double>& gz) {
   const std::size_t n = p_.size(), nl = spacing_.size();
@@ -589,6 +497,7 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
   const bool clamp = prm_.clamp_negative_pressure;
   const double* acc = cell_acc_.data();  // 3 per cell, zero for static walls
   const bool corr = prm_.gradient_correction && corr_.size() == 6 * n;
+  const bool normal_terms = prm_.wall_normal_terms;
   static const double kIdentity[6] = {1, 1, 1, 0, 0, 0};
   // y = C x for a symmetric C stored as (xx, yy, zz, xy, xz, yz).
   auto apply = [](const double* cm, double& x, double& y, double& z) {
@@ -676,9 +585,11 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
       // Walls (Eq. 34, 36): P_c = P_i, sub-cells hydrostatically corrected; reaction Eq. 41.
       const double inv_vi = 1.0 / (li * li * li), mi = rho * li * li * li;
       const double coef = kDim / n0_[lev];
+      const unsigned keep = normal_terms ? wall_axes_of(i, rei2) : 7u;
       for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
         const std::int32_t pt = fw_.idx[q], c = wparent_[pt];
         double cx = 0, cy = 0, cz = 0;
+        double vx = 0, vy = 0, vz = 0;  // wall_normal_terms: the (P_c - P_i) part
         // Offset of the integration point from its cell's centre (Eq. 36).
         const double ox = wpts_.x[pt] - cells_.x[c], oy = wpts_.y[pt] - cells_.y[c],
                      oz = wpts_.z[pt] - cells_.z[c];
@@ -701,9 +612,23 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
                      else
                        pc = pw + rho * (ex_g * ex + ey_g * ey + ez_g * ez);
                      if (clamp && pc < 0.0) pc = 0.0;
+                     if (normal_terms) {  // uniform and varying parts apart (mask below)
+                       const double fu = (pi + pw) * w * inv_r2, fv = (pc - pw) * w * inv_r2;
+                       cx += fu * ex, cy += fu * ey, cz += fu * ez;
+                       vx += fv * ex, vy += fv * ey, vz += fv * ez;
+                       return;
+                     }
                      const double f = (pi + pc) * w * inv_r2;
                      cx += f * ex, cy += f * ey, cz += f * ez;
                    });
+        if (normal_terms) {
+          // SolverParams::wall_normal_terms: the uniform part (P_i + P_i) of the wall pressure
+          // pushes only along the axes the wall is not invariant in; the part that varies over
+          // the wall, P_c - P_i (the mirrored water's own gradient, e.g. rho g along a side
+          // wall), acts in full.
+          detail::mask_axes(keep, cx, cy, cz);
+          cx += vx, cy += vy, cz += vz;
+        }
         if (corr) apply(cmi, cx, cy, cz);  // the reaction below gets the same corrected vector
         sx += cx, sy += cy, sz += cz;
         const double s = mi / rho * coef;
@@ -716,6 +641,14 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
       gz[i] = coef * sz;
     }
   }
+}
+
+unsigned Solver::wall_axes_of(std::size_t i, double rei2) const {
+  return detail::wall_axes(fw_.idx.data() + fw_.start[i], fw_.start[i + 1] - fw_.start[i],
+                           wpts_.x.data(), wpts_.y.data(), wpts_.z.data(), wparent_.data(), p_.x[i],
+                           p_.y[i], p_.z[i], rei2, [this](std::int32_t c, double* n) {
+                             n[0] = cells_.nx[c], n[1] = cells_.ny[c], n[2] = cells_.nz[c];
+                           });
 }
 
 void Solver::reduce_cell_forces() {
@@ -743,9 +676,9 @@ std::size_t Solver::pressure_gradient_pass(std::vector<double>& gx, std::vector<
   return ff_.pairs() + fw_.pairs();
 }
 
-void Solver::compute_number_density() {
+void Solver::compute_number_density(double dt) {
   build_lists();
-  density_pass();
+  density_pass(dt);
 }
 
 double Solver::step(double dt_limit) {
@@ -776,8 +709,8 @@ double Solver::step(double dt_limit) {
   // The passes at x* need the lists to hold there too (no reordering inside a step).
   ensure_lists(false);
   const double t1 = fsi::wall_seconds();
-  // Pressure from n* at x* (Eq. 9, 10, 16, 33).
-  density_pass();
+  // Pressure from n* at x* (Eq. 9, 10, 16, 33), or from the continuity density advanced by dt.
+  density_pass(dt);
   // Corrector: pressure gradient at x*.
   pressure_pass(ax, ay, az);
   const double inv_rho = 1.0 / prm_.density;
@@ -792,6 +725,7 @@ double Solver::step(double dt_limit) {
     p_.y[i] += dt * duy;
     p_.z[i] += dt * duz;
   }
+  shifting_pass(dt, ax, ay, az);  // ax.. hold <grad P>_i
   wall_collision_pass(dt);
   settle(dt);
   reduce_cell_forces();

@@ -18,3 +18,7 @@ fsi_add_gtest(test_fluid_wall_collision SOURCES test_wall_collision.cc LIBS flui
 fsi_add_gtest(test_fluid_settle SOURCES test_settle.cc LIBS fluid_mps_core LABELS unit)
 fsi_add_gtest(test_fluid_gradient_correction SOURCES test_gradient_correction.cc LIBS fluid_mps_core
   LABELS unit)
+# The enhanced scheme's operators (continuity density, density diffusion, shifting, normal wall
+# terms) against what each is for, and its case keys (seconds).
+fsi_add_gtest(test_fluid_enhanced_scheme SOURCES test_enhanced_scheme.cc LIBS fluid_mps_core
+  LABELS unit)

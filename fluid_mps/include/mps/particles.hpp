@@ -12,6 +12,10 @@ struct Particles {
   std::vector<double> vx, vy, vz;     // velocity (m/s)
   std::vector<double> p;              // pressure (Pa), Eq. 10
   std::vector<double> n;              // particle number density n* (Eq. 16 + Eq. 33)
+  /// Density (kg/m^3) evolved by the continuity equation (SolverParams::DensityModel::
+  /// Continuity); 0 until the solver sets it to the reference density. Unused by the seed's
+  /// summation (Eq. 16), where n*/n0 plays its part.
+  std::vector<double> rho;
   std::vector<double> l;              // spacing l_i (m), fixed for each particle (Eq. 11-12)
   std::vector<std::int32_t> level;    // index into the solver's list of distinct spacings
   std::vector<std::uint8_t> surface;  // 1 where n* < beta n0 (Eq. 9)
@@ -27,6 +31,7 @@ struct Particles {
     vz.push_back(0.0);
     p.push_back(0.0);
     n.push_back(0.0);
+    rho.push_back(0.0);
     l.push_back(spacing);
     level.push_back(0);
     surface.push_back(0);

@@ -80,6 +80,15 @@ struct SolverParams {
   /// acceleration), the pressure field of fluid that accelerates with the wall (Adami et al.
   /// 2012's generalised wall condition; Eq. 35 is silent). false: g alone, as for a static wall.
   bool wall_acceleration = true;
+  /// The wall terms of the pressure gradient (Eq. 34, 36, their Eq. 41 reactions) and of the
+  /// continuity density's divergence only along the axes in which the cell's wetted-surface
+  /// normal has a component. Why: a discrete wall of cells pushes a particle tangentially as
+  /// well, by an amount that depends on where the particle sits between the cells' centres (a
+  /// 2 mm shift of a 20 mm lattice along a side wall takes 5 % of the hydrostatic support from
+  /// the wall's layer, 7 % in a corner: fluid_mps/README.md), and that tangential force grows as
+  /// the column compresses and slides along the wall: a wall-driven instability. A static wall
+  /// presses only normally (the viscous term carries its friction).
+  bool wall_normal_terms = false;
   /// Wall collision (wall_collision.cc): a particle nearer a wall integration point than
   /// collision_distance (l_i + l_c) / 2 and approaching it loses (1 + restitution) of its
   /// approach velocity (0 = off).
@@ -91,9 +100,33 @@ struct SolverParams {
   /// Collide free-surface particles only (Eq. 9: P = 0, no pressure push from a wall): the
   /// splash; particles inside the water keep the wall terms of Eq. 34-36 alone.
   bool collision_surface_only = false;
-  bool adaptive_split = true;       // m^3 virtual split, m = ceil(l_j/l_i - 0.2); false: seed's 8
-  double split_offset_scale = 1.0;  // 1: sub-cube centres (+/- l/4 for 8); 0.5: the seed's l/8
-  int reorder_interval = 10;        // steps between sorting particles by cell (locality)
+  // ---- the enhanced scheme (fluid.scheme = "enhanced", scheme.cc): each a choice of its own ----
+  /// How the pressure's density is found. Summation: Eq. 16 + 33, P = c^2 rho (n*/n0 - 1) (Eq. 10,
+  /// the seed). Continuity: each particle carries a density evolved by D rho_i / Dt =
+  /// -rho_i <div u>_i + diffusion (density_pass.cc), P = c^2 (rho_i - rho_0); the particle
+  /// arrangement no longer sets the pressure, so a disordered lattice is not a noisy pressure
+  /// (Jandaghian & Shakibaeinia 2020's enhanced WC-MPS; every delta-SPH code). n* still finds
+  /// the free surface (Eq. 9).
+  enum class DensityModel { Summation, Continuity };
+  DensityModel density_model = DensityModel::Summation;
+  /// Density diffusion of the continuity equation, delta c l_i <lap (rho - rho_H)>_i with the MPS
+  /// Laplacian of Eq. 7 (density_pass.cc). Molteni: rho_H = 0 (Molteni & Colagrossi 2009: does
+  /// not vanish on a hydrostatic field, so a tank at rest creeps); Fourtakas: the hydrostatic
+  /// difference rho_0 g.(x_j - x_i) / c^2 of each pair removed (Fourtakas et al. 2019), so a
+  /// tank at rest feels none.
+  enum class DensityDiffusion { None, Molteni, Fourtakas };
+  DensityDiffusion density_diffusion = DensityDiffusion::None;
+  double diffusion_delta = 0.1;  // delta (dimensionless; delta-SPH's 0.1)
+  /// Particle shifting after the corrector (particle_shifting.cc): dr_i = -A l_i |u_i| dt
+  /// <grad C>_i (Lind et al. 2012 in the velocity-scaled form of Skillen et al. 2013), only
+  /// tangential on the free surface (Eq. 9 particles), capped at shifting_max l_i.
+  enum class Shifting { None, Lind };
+  Shifting shifting = Shifting::None;
+  double shifting_coefficient = 2.0;  // A
+  double shifting_max = 0.1;          // |dr| <= shifting_max l_i per step
+  bool adaptive_split = true;         // m^3 virtual split, m = ceil(l_j/l_i - 0.2); false: seed's 8
+  double split_offset_scale = 1.0;    // 1: sub-cube centres (+/- l/4 for 8); 0.5: the seed's l/8
+  int reorder_interval = 10;          // steps between sorting particles by cell (locality)
   Vec3 domain_lo{-1e30, -1e30, -1e30}, domain_hi{1e30, 1e30, 1e30};  // leaving it is an error
 };
 
@@ -126,8 +159,9 @@ class Solver {
   double step(double dt_limit = std::numeric_limits<double>::infinity());
   /// The time step the next step() will take.
   double stable_dt() const;
-  /// Number density (fluid + wall) at the current positions, without moving anything (tests).
-  void compute_number_density();
+  /// Number density (fluid + wall) at the current positions, without moving anything (tests);
+  /// dt > 0 also advances the continuity density by dt at the current velocities.
+  void compute_number_density(double dt = 0.0);
 
   // ---- results ----
   const Particles& particles() const { return p_; }
@@ -156,6 +190,8 @@ class Solver {
   std::int64_t list_builds() const { return list_builds_; }
   /// How often the fluid-wall list was built (kept longer than the fluid list: ensure_lists).
   std::int64_t wall_list_builds() const { return wall_list_builds_; }
+  /// Largest particle shift of one step so far (SolverParams::shifting; m).
+  double max_shift() const { return max_shift_; }
   /// Wall collisions (wall_collision.cc) so far: particle-point corrections applied.
   std::size_t wall_collisions() const { return collisions_; }
   /// Seconds spent in the pair passes and in list building so far.
@@ -194,11 +230,20 @@ class Solver {
     std::vector<double> node_force;
   };
   void viscosity_pass(std::vector<double>& ax, std::vector<double>& ay, std::vector<double>& az);
-  void density_pass();
-  template <bool kCorrect>
-  void density_pass_impl();  // kCorrect: also C_i (SolverParams::gradient_correction)
+  /// dt > 0 advances the continuity density by dt (step()); 0 only evaluates (tests, benchmarks).
+  void density_pass(double dt = 0.0);
+  /// kCorrect: also C_i (SolverParams::gradient_correction); kField: also <div u>_i, the
+  /// density diffusion and <grad C>_i (continuity density, shifting).
+  template <bool kCorrect, bool kField>
+  void density_pass_impl(double dt);
+  /// Shifts the particles by the <grad C>_i of the last density pass (particle_shifting.cc);
+  /// gx.. is <grad P>_i, for the continuity density's Taylor correction.
+  void shifting_pass(double dt, const std::vector<double>& gx, const std::vector<double>& gy,
+                     const std::vector<double>& gz);
   void pressure_pass(std::vector<double>& gx, std::vector<double>& gy, std::vector<double>& gz);
   void reduce_cell_forces();
+  /// SolverParams::wall_normal_terms: the axes particle i's wall is not invariant in (bits).
+  unsigned wall_axes_of(std::size_t i, double rei2) const;
   std::size_t wall_collision_pass(double dt);
   void settle(double dt);  // SolverParams::settle_time
   void check_state() const;
@@ -236,6 +281,11 @@ class Solver {
   void build_wall_candidates();
   bool cells_dirty_ = true;
   std::vector<double> n_wall_;
+  std::vector<double> rho_next_;  // continuity density after this step (density_pass_impl)
+  std::vector<double> grad_c_;    // 3 per particle: <grad C>_i of the last density pass
+  double max_shift_ = 0.0;        // largest shift of any particle so far (m)
+  std::vector<double> shift_;     // 3 per particle: this step's shift (shifting_pass)
+  double shift_norm_ = 1.0;       // m0 of <grad C> (pass_kernels.hpp shift_weight)
   std::vector<double> corr_;  // 6 per particle: C_i (xx, yy, zz, xy, xz, yz), gradient_correction
   std::vector<double> cell_force_;  // 3 per cell
   std::vector<double> cell_acc_;    // 3 per cell: wall acceleration (0: static, or the option off)

@@ -1,0 +1,74 @@
+#include "mps/scheme.hpp"
+
+#include <string>
+
+namespace mps {
+
+namespace {
+// A choice key: its value must be one of `choices` (the message lists them).
+std::string choice(const fsi::CaseFile& cf, const std::string& key, const std::string& fallback,
+                   std::initializer_list<const char*> choices) {
+  const std::string v = cf.get_string(key, fallback);
+  std::string list;
+  bool ok = false;
+  for (const char* c : choices) {
+    ok = ok || v == c;
+    list += (list.empty() ? "\"" : ", \"") + std::string(c) + "\"";
+  }
+  cf.require(ok, key, "unknown choice \"" + v + "\" (choose " + list + ")");
+  return v;
+}
+}  // namespace
+
+void read_fluid_scheme(const fsi::CaseFile& cf, SolverParams& prm) {
+  // The enhanced preset: continuity density with hydrostatic-free diffusion (delta = 0.1),
+  // velocity-scaled shifting and the corrected gradient; see fluid_mps/README.md for what each
+  // buys on every scene.
+  const std::string scheme = choice(cf, "fluid.scheme", "seed", {"seed", "enhanced"});
+  const bool enh = scheme == "enhanced";
+  const std::string dm = choice(cf, "fluid.density_model", enh ? "continuity" : "summation",
+                                {"summation", "continuity"});
+  prm.density_model = dm == "continuity" ? SolverParams::DensityModel::Continuity
+                                         : SolverParams::DensityModel::Summation;
+  const std::string dd = choice(cf, "fluid.density_diffusion", enh ? "fourtakas" : "none",
+                                {"none", "molteni", "fourtakas"});
+  prm.density_diffusion = dd == "fourtakas" ? SolverParams::DensityDiffusion::Fourtakas
+                          : dd == "molteni" ? SolverParams::DensityDiffusion::Molteni
+                                            : SolverParams::DensityDiffusion::None;
+  cf.require(dd == "none" || dm == "continuity", "fluid.density_diffusion",
+             "\"" + dd + "\" diffuses the continuity density: needs fluid.density_model = " +
+                 "\"continuity\"");
+  prm.diffusion_delta = cf.get_double("fluid.diffusion_delta", 0.1);
+  cf.require(prm.diffusion_delta >= 0.0 && prm.diffusion_delta <= 1.0, "fluid.diffusion_delta",
+             "must lie in [0, 1] (delta-SPH uses 0.1)");
+  const std::string sh = choice(cf, "fluid.shifting", enh ? "lind" : "none", {"none", "lind"});
+  prm.shifting = sh == "lind" ? SolverParams::Shifting::Lind : SolverParams::Shifting::None;
+  prm.shifting_coefficient = cf.get_double("fluid.shifting_coefficient", 2.0);
+  cf.require(prm.shifting_coefficient > 0.0 && prm.shifting_coefficient <= 20.0,
+             "fluid.shifting_coefficient", "must lie in (0, 20] (Skillen et al. 2013: 1-6)");
+  prm.shifting_max = cf.get_double("fluid.shifting_max", 0.1);
+  cf.require(prm.shifting_max > 0.0 && prm.shifting_max <= 0.5, "fluid.shifting_max",
+             "must lie in (0, 0.5]: a fraction of the particle spacing per step");
+  const std::string wt =
+      choice(cf, "fluid.wall_terms", enh ? "normal" : "full", {"full", "normal"});
+  prm.wall_normal_terms = wt == "normal";
+  if (enh && !cf.has("fluid.pressure_gradient")) {
+    prm.gradient_correction = true;
+    prm.gradient_min_shift = false;
+  }
+}
+
+std::string scheme_name(const SolverParams& prm) {
+  using S = SolverParams;
+  const bool seed = prm.density_model == S::DensityModel::Summation &&
+                    prm.density_diffusion == S::DensityDiffusion::None &&
+                    prm.shifting == S::Shifting::None && !prm.gradient_correction &&
+                    !prm.wall_normal_terms;
+  const bool enhanced = prm.density_model == S::DensityModel::Continuity &&
+                        prm.density_diffusion == S::DensityDiffusion::Fourtakas &&
+                        prm.shifting == S::Shifting::Lind && prm.gradient_correction &&
+                        prm.wall_normal_terms;
+  return seed ? "seed" : enhanced ? "enhanced" : "custom";
+}
+
+}  // namespace mps
