@@ -165,4 +165,40 @@ BENCHMARK(ListBuildWithWalls)
     ->ArgsProduct({{0, 1}, {1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+// One whole step (lists kept as the solver keeps them, every pass, shifting) of water at rest in
+// a tank: 40 x 20 x 30 = 24,000 particles of 10 mm on 10 mm cells, the seed scheme (arg 0) or
+// the enhanced one (arg 1: continuity density, Fourtakas diffusion, Lind shifting, corrected
+// gradient, normal wall terms). The ratio of the two is the enhanced scheme's cost per step at
+// equal particles (fluid_mps/README.md, "Schemes").
+void Step(benchmark::State& st) {
+  const bool enhanced = st.range(0) != 0;
+  const int threads = static_cast<int>(st.range(1));
+  omp_set_num_threads(threads);
+  const double l = 0.01;
+  mps::Particles p;
+  for (int k = 0; k < 30; ++k)
+    for (int j = 0; j < 20; ++j)
+      for (int i = 0; i < 40; ++i) p.add((i + 0.5) * l, (j + 0.5) * l, (k + 0.5) * l, l);
+  mps::GhostCells cells;
+  mps::TankShape({0.0, 0.0, 0.0}, {0.4, 0.2, 0.4}, 0.03).voxelise(l, 0, cells);
+  mps::SolverParams prm;
+  prm.sound_speed = 20.0;
+  prm.artificial_viscosity = 0.005;
+  if (enhanced) {
+    prm.density_model = mps::SolverParams::DensityModel::Continuity;
+    prm.density_diffusion = mps::SolverParams::DensityDiffusion::Fourtakas;
+    prm.shifting = mps::SolverParams::Shifting::Lind;
+    prm.gradient_correction = true;
+    prm.wall_normal_terms = true;
+  }
+  mps::Solver s(prm, p, {{"tank", true, false}}, cells);
+  for (int k = 0; k < 20; ++k) s.step();  // past the first list builds
+  const auto pairs0 = s.pair_evaluations();
+  for (auto _ : st) s.step();
+  st.counters["particles"] = static_cast<double>(s.particles().size());
+  st.counters["pairs_per_s_per_thread"] = benchmark::Counter(
+      static_cast<double>(s.pair_evaluations() - pairs0) / threads, benchmark::Counter::kIsRate);
+}
+BENCHMARK(Step)->ArgsProduct({{0, 1}, {1}})->Unit(benchmark::kMillisecond)->UseRealTime();
+
 BENCHMARK_MAIN();
