@@ -46,6 +46,16 @@ cell_size = 0.020
 )";
 }
 
+// A cube of water of side `size` (m) at 20 mm, no walls and no gravity, in a domain large enough
+// to fly in; `fluid` adds [fluid] keys.
+std::string block_case(double size, const std::string& fluid) {
+  const std::string a = std::to_string(size);
+  return "end_time = 1.0\ngravity = [0.0, 0.0, 0.0]\n[fluid]\nsound_speed = 20.0\n" + fluid +
+         "\ndomain_min = [-1.0, -1.0, -1.0]\ndomain_max = [2.0, 2.0, 2.0]\n"
+         "[[fluid.region]]\nmin = [0.0, 0.0, 0.0]\nmax = [" +
+         a + ", " + a + ", " + a + "]\nspacing = 0.02\n";
+}
+
 Scene scene(const std::string& text, const std::vector<std::string>& overrides = {}) {
   auto cf = fsi::CaseFile::parse(text, "test.toml", overrides);
   return build_scene(cf);
@@ -83,16 +93,7 @@ double diffusion_change(const std::string& form) {
 TEST(ContinuityDensity, DivergenceIsExactForALinearVelocityField) {
   // A uniform expansion u = a (x - x_c) in the middle of a cube without walls: D rho / Dt =
   // -rho div u = -3 a rho on the lattice (Eq. 6's sum form over a full neighbourhood).
-  auto sc = scene(R"(end_time = 1.0
-gravity = [0.0, 0.0, 0.0]
-[fluid]
-sound_speed = 20.0
-density_model = "continuity"
-[[fluid.region]]
-min = [0.0, 0.0, 0.0]
-max = [0.3, 0.3, 0.3]
-spacing = 0.02
-)");
+  auto sc = scene(block_case(0.3, "density_model = \"continuity\""));
   Solver& s = *sc.solver;
   auto& p = s.particles();
   const double a = 0.5, dt = 1e-4, c = 0.15;
@@ -152,18 +153,7 @@ TEST(Shifting, LeavesABlockMovingInOnePieceAlone) {
   // A cube of water flying at 1 m/s without gravity or walls: every particle near its faces is
   // in the free-surface zone, shifted only along the surface, which for a perfect block is no
   // shift at all; the interior's <grad C> is zero. The block must keep its shape.
-  auto sc = scene(R"(end_time = 1.0
-gravity = [0.0, 0.0, 0.0]
-[fluid]
-sound_speed = 20.0
-scheme = "enhanced"
-domain_min = [-1.0, -1.0, -1.0]
-domain_max = [2.0, 2.0, 2.0]
-[[fluid.region]]
-min = [0.0, 0.0, 0.0]
-max = [0.2, 0.2, 0.2]
-spacing = 0.02
-)");
+  auto sc = scene(block_case(0.2, "scheme = \"enhanced\""));
   Solver& s = *sc.solver;
   auto& p = s.particles();
   for (std::size_t i = 0; i < p.size(); ++i) p.vx[i] = 1.0;
@@ -194,18 +184,7 @@ TEST(Shifting, EvensOutADisorderedBlock) {
   // It levels off after about 40 steps: shifting drives <grad C> to zero, not n* to n0.
   double spread[2] = {0, 0}, start = 0;
   for (int with = 0; with < 2; ++with) {
-    auto sc = scene(R"(end_time = 1.0
-gravity = [0.0, 0.0, 0.0]
-[fluid]
-sound_speed = 20.0
-density_model = "continuity"
-domain_min = [-1.0, -1.0, -1.0]
-domain_max = [2.0, 2.0, 2.0]
-[[fluid.region]]
-min = [0.0, 0.0, 0.0]
-max = [0.24, 0.24, 0.24]
-spacing = 0.02
-)",
+    auto sc = scene(block_case(0.24, "density_model = \"continuity\""),
                     {std::string("fluid.shifting=") + (with ? "lind" : "none")});
     Solver& s = *sc.solver;
     auto& p = s.particles();
