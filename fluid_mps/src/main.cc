@@ -28,6 +28,7 @@
 #include "mps/draft_probe.hpp"
 #include "mps/probes.hpp"
 #include "mps/scene.hpp"
+#include "mps/scheme.hpp"
 
 namespace {
 
@@ -303,6 +304,7 @@ int run(int argc, char** argv) {
     summary.set("n_ghost_cells", static_cast<std::int64_t>(s.cells().size()));
     summary.set("threads", static_cast<std::int64_t>(omp_get_max_threads()));
     summary.set("sound_speed", s.params().sound_speed);
+    summary.set("scheme", mps::scheme_name(s.params()));  // "seed", "enhanced" or "custom"
     summary.set("last_dt", s.last_dt());
     summary.set("wall_time_per_step_s", s.steps() ? wall / s.steps() : 0.0);
     summary.set("pair_evaluations", static_cast<std::int64_t>(s.pair_evaluations()));

@@ -53,6 +53,18 @@ TEST(FluidCli, HelpAndAGoodCaseSucceed) {
             std::string::npos);
 }
 
+TEST(FluidCli, TheSummaryNamesTheScheme) {
+  // summary.json says which fluid scheme made the figures (fluid_mps/README.md, "Schemes").
+  for (const std::string scheme : {"seed", "enhanced"}) {
+    const auto r = run_fluid(write_case("scheme_" + scheme, kBase) + " --out " +
+                                 out_dir("scheme_" + scheme) + " --set fluid.scheme=" + scheme,
+                             "scheme_" + scheme);
+    EXPECT_EQ(r.rc, 0) << r.err;
+    const auto summary = mps_test::read_text(out_dir("scheme_" + scheme) + "/summary.json");
+    EXPECT_NE(summary.find("\"scheme\": \"" + scheme + "\""), std::string::npos) << summary;
+  }
+}
+
 TEST(FluidCli, UnknownKeyIsNamed) {
   auto text = kBase;
   text.replace(text.find("sound_speed"), 0, "sound_sped = 3.0\n");
