@@ -60,6 +60,19 @@ def png_pixels(path):
     return width, height, rows
 
 
+def run_pvbatch(wrap, args):
+    """pvbatch under xvfb-run, tried up to three times when the X window cannot be made: xvfb-run
+    -a can hand out a display whose server is not up yet (seen once in a CI run: the abort in
+    vtkXOpenGLRenderWindow::CreateAWindow), which says nothing about the script."""
+    for attempt in range(3):
+        r = subprocess.run(wrap + args, capture_output=True, text=True)
+        x_failure = "CreateAWindow" in r.stderr or "bad X server connection" in r.stderr
+        if r.returncode == 0 or not x_failure:
+            return r
+        print("test_render_scene: no X window (attempt %d), trying again" % (attempt + 1))
+    return r
+
+
 def main():
     build, source = sys.argv[1], sys.argv[2]
     pvbatch = shutil.which("pvbatch")
@@ -85,7 +98,7 @@ def main():
 
     script = os.path.join(source, "scripts", "render_scene.py")
     # The default reader's cells (and the scene's blocks) at the last time.
-    info = subprocess.run(wrap + [pvbatch, script, out, "--info"], capture_output=True, text=True)
+    info = run_pvbatch(wrap, [pvbatch, script, out, "--info"])
     print(info.stdout)
     assert info.returncode == 0, info.stderr[-3000:]
     m = re.search(r"^fluid/particles.xdmf \((\w+)\): (\d+) points, (\d+) cells$", info.stdout, re.M)
@@ -97,8 +110,7 @@ def main():
                          re.M), (block, info.stdout)
     assert re.search(r"^scene walls: (\d+) points, \1 cells$", info.stdout, re.M), info.stdout
 
-    render = subprocess.run(wrap + [pvbatch, script, out, "--times", "0.05", "--size", "480",
-                                    "300"], capture_output=True, text=True)
+    render = run_pvbatch(wrap, [pvbatch, script, out, "--times", "0.05", "--size", "480", "300"])
     assert render.returncode == 0, render.stderr[-3000:]
     png = os.path.join(out, "render", "scene_t0.050.png")
     assert os.path.getsize(png) > 1000, png
