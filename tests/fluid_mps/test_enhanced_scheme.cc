@@ -21,29 +21,15 @@
 #include "fsi/error.hpp"
 #include "mps/scene.hpp"
 #include "mps/scheme.hpp"
+#include "still_water_tank.hpp"
 
 using namespace mps;
 
 namespace {
 
-// The 0.3 x 0.1 x 0.3 m tank of 20 mm particles (1,125) on 20 mm wall cells, open at the top.
+// The 0.3 x 0.1 x 0.3 m tank of 20 mm particles (still_water_tank.hpp) with `extra` [fluid] keys.
 std::string tank_case(const std::string& extra = "") {
-  return R"(end_time = 1.0
-[fluid]
-sound_speed = 20.0
-)" + extra +
-         R"(
-[[fluid.region]]
-min = [0.0, 0.0, 0.0]
-max = [0.3, 0.1, 0.3]
-spacing = 0.020
-[[fluid.wall]]
-name = "tank"
-shape = "tank"
-min = [0.0, 0.0, 0.0]
-max = [0.3, 0.1, 0.4]
-cell_size = 0.020
-)";
+  return mps_test::still_water_tank("end_time = 1.0", "sound_speed = 20.0\n" + extra);
 }
 
 // A cube of water of side `size` (m) at 20 mm, no walls and no gravity, in a domain large enough
@@ -116,8 +102,10 @@ TEST(DensityDiffusion, FourtakasLeavesAHydrostaticFieldAloneMolteniDoesNot) {
   const double molteni = diffusion_change("molteni");
   // Scale: the hydrostatic density step between two layers, rho g l / c^2 = 0.49 kg/m^3.
   const double step = kRho * kG * 0.02 / (kC * kC);
+  std::printf("largest density change in 1e-4 s: Fourtakas %.3g, Molteni %.3g kg/m^3 (step %.3g)\n",
+              fourtakas, molteni, step);
   EXPECT_LT(fourtakas, 1e-9 * step);
-  EXPECT_GT(molteni, 1e-3 * step);  // measured: about 1 % of it per 1e-4 s
+  EXPECT_GT(molteni, 1e-3 * step);  // printed: 0.77 % of it per 1e-4 s
 }
 
 TEST(WallNormalTerms, SideWallSupportDoesNotDependOnTheOffsetFromTheCells) {
@@ -141,11 +129,13 @@ TEST(WallNormalTerms, SideWallSupportDoesNotDependOnTheOffsetFromTheCells) {
       worst = std::max(worst, std::fabs(gz[i] / (kRho * kG) + 1.0));
       ++count;
     }
+    std::printf("wall_terms %s: worst |<grad P>_z / rho g + 1| %.3g over %d particles\n",
+                terms.c_str(), worst, count);
     EXPECT_GT(count, 100);
     if (terms == "normal")
-      EXPECT_LT(worst, 1e-3) << "measured: 0";
+      EXPECT_LT(worst, 1e-3) << "printed: 1.6e-4";
     else
-      EXPECT_GT(worst, 0.02) << "the full wall terms lose 2.6-7 % along the walls (measured)";
+      EXPECT_GT(worst, 0.02) << "printed: 0.13 (class means 2.6-6.8 %, README)";
   }
 }
 
@@ -218,7 +208,7 @@ TEST(Shifting, EvensOutADisorderedBlock) {
   std::printf("n*/n0 spread: start %.5f, 200 steps without shifting %.5f, with %.5f\n", start,
               spread[0], spread[1]);
   EXPECT_NEAR(spread[0], start, 1e-6 * start);  // nothing evens it out without shifting
-  EXPECT_LT(spread[1], 0.9 * spread[0]);        // measured: 0.85 of it
+  EXPECT_LT(spread[1], 0.9 * spread[0]);        // printed: 0.84 of it
 }
 
 TEST(SchemeKeys, MistypedChoicesAreNamed) {

@@ -19,6 +19,7 @@
 #include "fsi/case_file.hpp"
 #include "mps/probes.hpp"
 #include "mps/scene.hpp"
+#include "still_water_tank.hpp"
 
 namespace {
 
@@ -27,26 +28,12 @@ struct Quiet {
 };
 
 Quiet run(const std::string& scheme) {
-  const std::string text = R"(end_time = 1.5
-[fluid]
-sound_speed = 20.0
-artificial_viscosity = 0.01
-gravity_ramp_time = 0.2
-settle_time = 1.0
-settle_damping = 50.0
-scheme = ")" + scheme + R"("
-[[fluid.region]]
-min = [0.0, 0.0, 0.0]
-max = [0.3, 0.1, 0.3]
-spacing = 0.020
-[[fluid.wall]]
-name = "tank"
-shape = "tank"
-min = [0.0, 0.0, 0.0]
-max = [0.3, 0.1, 0.4]
-condition = "no_slip"
-cell_size = 0.020
-)";
+  const std::string text = mps_test::still_water_tank(
+      "end_time = 1.5",
+      "sound_speed = 20.0\nartificial_viscosity = 0.01\n"
+      "gravity_ramp_time = 0.2\nsettle_time = 1.0\nsettle_damping = 50.0\n"
+      "scheme = \"" +
+          scheme + "\"");
   auto cf = fsi::CaseFile::parse(text, "still_water.toml");
   auto sc = mps::build_scene(cf);
   mps::Solver& s = *sc.solver;
