@@ -13,6 +13,11 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+include(GNUInstallDirs)
+# The ABI of the installed C API (coupling_lib/include/fsi_coupling.h): libfsi_coupling.so's
+# SOVERSION. Bump it, and FSI_COUPLING_ABI_VERSION in the header, when a declaration there changes
+# incompatibly.
+set(FSI_COUPLING_ABI_VERSION 1)
 
 # Parts to build, for working on one component at a time: "fluid_mps;structure_fem;..." (empty = all).
 # tests/<part> and bench/<part> follow their part; runtime, interface and coupling_lib always build.
@@ -78,6 +83,13 @@ foreach(_part fluid_mps structure_fem structure_rigid)
   fsi_part_enabled(${_part} _on)
   if(_on AND EXISTS ${PROJECT_SOURCE_DIR}/${_part}/CMakeLists.txt)
     add_subdirectory(${_part})
+  endif()
+endforeach()
+# `cmake --install build --prefix P` also installs the solvers, so that `P/bin/fsi run` finds
+# fluid_mps beside itself (docs/package.md); the coupling package itself: coupling_lib/install.cmake.
+foreach(_exe fluid_mps structure_rigid structure_fem)
+  if(TARGET ${_exe})
+    install(TARGETS ${_exe} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()
 endforeach()
 if(FSI_BUILD_TESTS)

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -35,6 +36,7 @@ Starts the processes a scene needs and watches them:
   [fluid] present                     fluid_mps
   [structure] solver = "fem"          structure_fem   (coupled to the fluid)
   [structure] solver = "rigid"        structure_rigid (coupled to the fluid)
+  [structure] solver = other name     $FSI_STRUCTURE_EXE (a solver outside this tree)
   no [structure]                      the fluid alone
 Executables are taken from the folder of fsi itself. Their output goes to DIR/fluid and
 DIR/structure (DIR itself for a fluid alone: its summary.json then gains fsi's figures under
@@ -52,6 +54,9 @@ options:
 environment (tests, other solvers):
   FSI_FLUID_EXE, FSI_STRUCTURE_EXE    executable to start in place of fluid_mps / the structure
   FSI_FLUID_ARGS, FSI_STRUCTURE_ARGS  extra arguments for it, separated by spaces
+
+  fsi conformance --peer 'COMMAND' CASE.toml   checks a structure solver against the protocol
+                                               (fsi_conformance --help)
 
 To run the two sides by hand, on one host or two, start each with the same case file and
   fluid_mps CASE.toml --out DIR1 --endpoint tcp://*:5555
@@ -177,8 +182,13 @@ int run(int argc, char** argv) {
   std::string solver;
   if (c.has("structure")) {
     solver = c.get_string("structure.solver", "");
-    c.require(solver == "fem" || solver == "rigid", "structure.solver",
-              "must be \"fem\" or \"rigid\"");
+    // Another solver's name is fine when FSI_STRUCTURE_EXE says which program it is (a solver
+    // outside this tree, built on the installed coupling package: docs/package.md).
+    const char* exe = std::getenv("FSI_STRUCTURE_EXE");
+    c.require(
+        solver == "fem" || solver == "rigid" || (exe && *exe && !solver.empty()),
+        "structure.solver",
+        "must be \"fem\" or \"rigid\" (another solver: set FSI_STRUCTURE_EXE to its program)");
   }
   if (!fluid)
     throw InputError(cl.case_path + ": no [fluid] section: " +
@@ -335,9 +345,19 @@ int body(int argc, char** argv) {
     std::fputs(kHelp, stdout);
     return 0;
   }
+  // `fsi conformance ...` is fsi_conformance beside fsi (one name for the user to remember).
+  if (argc >= 2 && std::string(argv[1]) == "conformance") {
+    const std::string exe = self_dir() + "/fsi_conformance";
+    std::vector<char*> args = {const_cast<char*>(exe.c_str())};
+    for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
+    args.push_back(nullptr);
+    execv(exe.c_str(), args.data());
+    throw fsi::InputError(exe + ": cannot start it (" + std::strerror(errno) + ")");
+  }
   if (argc < 2 || std::string(argv[1]) != "run")
     throw fsi::InputError(
-        "usage: fsi run CASE.toml [--out DIR] [--set key=value ...] (see --help)");
+        "usage: fsi run CASE.toml [--out DIR] [--set key=value ...] | fsi conformance ... "
+        "(see --help)");
   return run(argc - 1, argv + 1);
 }
 

@@ -36,3 +36,40 @@ if(TARGET structure_rigid)
     add_dependencies(${t} structure_rigid fsi_fluid_peer fsi)
   endforeach()
 endif()
+
+# Issue 20: `fsi conformance` on the in-tree structure solvers (the protocol's cases: handshake
+# mismatches, wrong layout, NaN forces, a stalling fluid, goodbye; a few seconds each).
+if(TARGET structure_rigid)
+  add_test(NAME test_conformance_structure_rigid
+    COMMAND fsi_conformance --peer $<TARGET_FILE:structure_rigid>
+            ${CMAKE_CURRENT_SOURCE_DIR}/cases/free_block.toml
+            --out ${PROJECT_BINARY_DIR}/test_out/conformance/structure_rigid)
+  set_tests_properties(test_conformance_structure_rigid PROPERTIES LABELS integration TIMEOUT 120)
+endif()
+if(TARGET structure_fem)
+  add_test(NAME test_conformance_structure_fem
+    COMMAND fsi_conformance --peer $<TARGET_FILE:structure_fem>
+            ${CMAKE_CURRENT_SOURCE_DIR}/cases/fem_beam.toml
+            --out ${PROJECT_BINARY_DIR}/test_out/conformance/structure_fem)
+  set_tests_properties(test_conformance_structure_fem PROPERTIES LABELS integration TIMEOUT 120)
+endif()
+
+# Issue 20: the coupling library as an installed package (test_package.py): installed into a
+# temporary prefix, examples/ built there as a separate CMake project, each example run and put
+# through `fsi conformance`; the Python floating block against structure_rigid's draft.
+set(_pkg_work ${PROJECT_BINARY_DIR}/test_out/package)
+set(_pkg_steps install examples conformance-cpp conformance-c conformance-python)
+if(TARGET fluid_mps AND TARGET structure_rigid)
+  list(APPEND _pkg_steps floating)
+endif()
+foreach(_step ${_pkg_steps})
+  add_test(NAME test_package_${_step}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_package.py ${_step}
+            ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${_pkg_work})
+  set_tests_properties(test_package_${_step} PROPERTIES LABELS integration TIMEOUT 300)
+  if(_step STREQUAL "install")
+    set_tests_properties(test_package_install PROPERTIES FIXTURES_SETUP fsi_package)
+  else()
+    set_tests_properties(test_package_${_step} PROPERTIES FIXTURES_REQUIRED fsi_package)
+  endif()
+endforeach()

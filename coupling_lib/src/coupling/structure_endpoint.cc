@@ -117,6 +117,11 @@ void StructureEndpoint::send_state(const std::vector<double>& x, const std::vect
     throw RunError("send_state: " + std::to_string(x.size()) + " positions and " +
                    std::to_string(v.size()) + " velocities, the interface needs " +
                    std::to_string(n3) + " each");
+  send_state(x.data(), v.data());
+}
+
+void StructureEndpoint::send_state(const double* x, const double* v) {
+  const std::size_t n3 = 3 * std::size_t(layout_.node_count);
   if (state_sent_)
     throw RunError("send_state: the state of step " + std::to_string(step_) + " was already sent");
   wire::Header h;
@@ -128,12 +133,11 @@ void StructureEndpoint::send_state(const std::vector<double>& x, const std::vect
   const bool sent = channel_->send_checked(
       wire::state_message_bytes(layout_.node_count), [&](unsigned char* msg) {
         bool finite = false;
-        wire::encode_state(msg, h, x.data(), v.data(), layout_.node_count, &finite);
+        wire::encode_state(msg, h, x, v, layout_.node_count, &finite);
         return finite;
       });
   if (!sent) {
-    const std::size_t bad =
-        std::min(wire::first_non_finite(x.data(), n3), wire::first_non_finite(v.data(), n3));
+    const std::size_t bad = std::min(wire::first_non_finite(x, n3), wire::first_non_finite(v, n3));
     const std::string msg = "non-finite position or velocity at interface node " +
                             std::to_string(bad / 3) + " at step " + std::to_string(step_);
     fail(msg);
@@ -143,6 +147,11 @@ void StructureEndpoint::send_state(const std::vector<double>& x, const std::vect
 }
 
 bool StructureEndpoint::receive_forces(std::vector<double>& forces, double& dt) {
+  forces.resize(3 * std::size_t(layout_.node_count));
+  return receive_forces(forces.data(), dt);
+}
+
+bool StructureEndpoint::receive_forces(double* forces, double& dt) {
   if (!state_sent_)
     throw RunError("receive_forces before send_state at step " + std::to_string(step_));
   Received r = channel_->receive(settings_.step_timeout, [this] {
@@ -161,17 +170,16 @@ bool StructureEndpoint::receive_forces(std::vector<double>& forces, double& dt) 
       if (!(r.header.dt > 0))
         refuse("forces of step " + std::to_string(step_) +
                " carry window dt = " + detail::real(r.header.dt) + " (must be > 0)");
-      forces.resize(3 * std::size_t(layout_.node_count));
       bool finite = false;  // checked while copying out of the message (one pass)
       try {
-        fluid_steps_ =
-            wire::decode_forces(r.payload, r.size, layout_.node_count, forces.data(), &finite);
+        fluid_steps_ = wire::decode_forces(r.payload, r.size, layout_.node_count, forces, &finite);
       } catch (const wire::FormatError& e) {
         refuse(std::string("malformed forces from the fluid: ") + e.what());
       }
       if (!finite)
         refuse("the fluid sent a non-finite force at node " +
-               std::to_string(wire::first_non_finite(forces.data(), forces.size()) / 3) +
+               std::to_string(wire::first_non_finite(forces, 3 * std::size_t(layout_.node_count)) /
+                              3) +
                " (step " + std::to_string(step_) + ")");
       dt = r.header.dt;
       ++step_;

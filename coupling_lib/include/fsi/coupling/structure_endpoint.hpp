@@ -39,9 +39,16 @@ class StructureEndpoint {
   PeerInfo handshake(const InterfaceLayout& layout);
   /// Sends positions and velocities (3N each, m and m/s) for step() and time().
   void send_state(const std::vector<double>& x, const std::vector<double>& v);
+  /// Same, from arrays of 3N doubles each that the caller owns (the C API and its Python module
+  /// hand their arrays straight to the message: no copy on the way).
+  void send_state(const double* x, const double* v);
   /// Waits for the forces (3N, N) of the current window; on return `dt` is the window length and
   /// step()/time() have advanced. Returns false when the fluid ended the run with a goodbye.
   bool receive_forces(std::vector<double>& forces, double& dt);
+  /// Same, into an array of 3N doubles the caller owns (decoded straight from the message).
+  bool receive_forces(double* forces, double& dt);
+  /// The layout declared by handshake().
+  const InterfaceLayout& layout() const { return layout_; }
   /// Ends the run: sends goodbye and, unless the fluid said it first, waits for its goodbye.
   void goodbye();
   /// Tells the fluid we stop on an error (best effort, never throws).

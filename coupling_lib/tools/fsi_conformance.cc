@@ -1,0 +1,622 @@
+// fsi_conformance (also `fsi conformance`): drives a structure solver through the protocol's
+// cases (interface/PROTOCOL.md) and prints which it handles as the protocol says. It plays the
+// fluid on a raw Channel (not FluidEndpoint), so it can also send what a correct fluid never
+// sends: a welcome with another case hash, units or layout, a NaN force, forces out of order,
+// another protocol version, silence. Each case starts the solver afresh as
+//   sh -c 'COMMAND "$@"' CASE --out DIR/<case>/structure --set ... --endpoint ipc://...
+// and judges its exit status, its timing and what it sent. A solver built on coupling_lib (C++,
+// the C API, the Python module) passes them by construction; one that implements the protocol
+// itself learns here where it does not.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "fsi/case_file.hpp"
+#include "fsi/cli.hpp"
+#include "fsi/coupling/channel.hpp"
+#include "fsi/coupling/layout.hpp"
+#include "fsi/coupling/settings.hpp"
+#include "fsi/error.hpp"
+#include "fsi/output.hpp"
+#include "fsi_interface/wire.hpp"
+
+namespace {
+
+const char* kHelp =
+    R"(usage: fsi_conformance --peer 'COMMAND' CASE.toml [--out DIR] [--set key=value ...]
+                       [--only NAME,NAME] [--windows N] [--list]
+       fsi conformance ... (the same)
+
+Drives a structure solver through the coupling protocol's cases (interface/PROTOCOL.md) and
+prints one line per case: PASS or FAIL, the time it took, and why. This program plays the fluid;
+COMMAND is the structure, started for each case as
+  sh -c 'COMMAND "$@"' CASE.toml --out DIR/<case>/structure --set ... --endpoint ipc://...
+so COMMAND may carry arguments and variables ('python3 my_body.py', 'env X=1 ./solver').
+CASE.toml is a scene the solver can run ([structure] as it expects it); end_time should be short:
+the normal cases run N windows of end_time / N (--windows, default 8) with zero forces.
+The coupling timeouts are shortened for the run (their overrides are passed to the solver too):
+  coupling.heartbeat_interval=0.1 coupling.peer_timeout=1.0 coupling.connect_timeout=1.5
+  coupling.step_timeout=2.5
+
+cases (--list prints them):
+  normal_run            handshake, N windows, the fluid's goodbye: answer goodbye, exit 0
+  fluid_ends_early      the fluid says goodbye after 2 windows: answer goodbye, exit 0
+  slow_fluid            a window takes 1.5 x peer_timeout (< step_timeout), with heartbeats:
+                        no failure, exit 0
+  version_mismatch      the fluid speaks protocol version + 1: refuse, exit 1
+  case_hash_mismatch    the welcome has another case hash: refuse (tell the fluid), exit 1
+  units_mismatch        the welcome has other units: refuse, exit 1
+  end_time_mismatch     the welcome has another end_time: refuse, exit 1
+  exchange_every_mismatch  the welcome has another exchange_every: refuse, exit 1
+  wrong_layout          the welcome echoes another layout (N + 1 nodes): refuse, exit 1
+  layout_refused        the fluid refuses the layout with an error: stop, exit 1
+  nan_forces            a NaN force at window 2: refuse (tell the fluid), exit 1
+  out_of_order_forces   forces of step n + 1 at window 2: refuse (tell the fluid), exit 1
+  fluid_error           the fluid sends an error at window 2: stop at once, exit 1
+  fluid_vanishes        the fluid closes its socket at window 2: stop within 1 s, exit 1
+  fluid_stalls          the fluid goes silent (no heartbeat): stop within 2 x peer_timeout, exit 1
+  fluid_stuck           heartbeats but no forces: stop after step_timeout, exit 1
+  no_fluid              nobody binds the endpoint: stop after connect_timeout, exit 1
+  bad_case_file         a case file that does not exist: a last line naming it, exit 2
+
+Output: DIR/<case>/structure.log (the solver's stdout and stderr), DIR/summary.json.
+Exit status: 0 every case passed, 1 a case failed, 2 bad input.
+)";
+
+// The overrides every case passes to the solver (and applies to its own copy of the case, so
+// that both compute the same case hash): short timeouts keep the whole run to seconds.
+const std::vector<std::string> kTiming = {
+    "coupling.heartbeat_interval=0.1", "coupling.peer_timeout=1.0", "coupling.connect_timeout=1.5",
+    "coupling.step_timeout=2.5"};
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+// ---- the solver under test, a child process in its own process group ----
+class Peer {
+ public:
+  Peer(const std::string& command, const std::vector<std::string>& args, const std::string& log) {
+    std::vector<std::string> a = {"/bin/sh", "-c", command + " \"$@\"", "sh"};
+    a.insert(a.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& s : a) argv.push_back(const_cast<char*>(s.c_str()));
+    argv.push_back(nullptr);
+    started_ = now_s();
+    pid_ = fork();
+    if (pid_ < 0) throw fsi::RunError("fork failed");
+    if (pid_ == 0) {
+      setpgid(0, 0);  // its own group: a timeout kills the shell and what it started
+      const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd >= 0) dup2(fd, 1), dup2(fd, 2), close(fd);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+    setpgid(pid_, pid_);
+  }
+  ~Peer() {
+    if (code_ == kRunning) kill_now();
+  }
+  /// The exit status (128 + signal), or -1 when it did not exit within `timeout_s` (then killed).
+  int wait(double timeout_s) {
+    const double t0 = now_s();
+    while (code_ == kRunning) {
+      int st = 0;
+      if (waitpid(pid_, &st, WNOHANG) == pid_) {
+        code_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+        exited_ = now_s();
+        break;
+      }
+      if (now_s() - t0 > timeout_s) {
+        kill_now();
+        code_ = -1;
+        exited_ = now_s();
+        break;
+      }
+      sleep_s(0.005);
+    }
+    return code_;
+  }
+  double lifetime() const { return exited_ - started_; }
+
+ private:
+  static constexpr int kRunning = -1000;
+  void kill_now() {
+    ::kill(-pid_, SIGKILL);
+    int st = 0;
+    waitpid(pid_, &st, 0);
+  }
+  pid_t pid_ = -1;
+  int code_ = kRunning;
+  double started_ = 0, exited_ = 0;
+};
+
+// What every case knows: the scene as the solver resolves it, and where things go.
+struct Context {
+  std::string command, case_path, dir;
+  std::vector<std::string> overrides;  // the user's, then kTiming
+  fsi::coupling::Settings settings;
+  int windows = 8;
+  int serial = 0;
+};
+
+// The fluid's side on a raw channel: every message of the protocol, well-formed or not.
+class Fluid {
+ public:
+  Fluid(const Context& ctx, const std::string& endpoint, std::uint16_t version)
+      : s_(ctx.settings), version_(version) {
+    fsi::coupling::ChannelOptions o;
+    o.endpoint = endpoint;
+    o.bind = true;
+    o.self = "fluid (fsi_conformance)";
+    o.peer = "structure";
+    o.heartbeat_interval = s_.heartbeat_interval;
+    o.peer_timeout = s_.peer_timeout;
+    // Our own wait for the solver's first message is long: its start-up (an FE mesh, Python's
+    // imports) on a busy machine is not what connect_timeout judges.
+    o.connect_timeout = 60;
+    o.version = version;
+    ch_ = std::make_unique<fsi::coupling::Channel>(o);
+  }
+
+  /// The structure's hello, checked field by field against the case: every problem is a reason
+  /// for the case (and the conformance run) to fail.
+  void hello() {
+    auto r = ch_->receive(60, "the structure's hello");
+    if (r.type() != fsi::wire::MessageType::hello)
+      throw fsi::RunError(std::string("first message is a ") + fsi::wire::to_string(r.type()) +
+                          ", not a hello");
+    if (r.header.step != 0 || r.header.time != 0)
+      problem("hello carries step " + std::to_string(r.header.step) +
+              ", t = " + fmt("%.17g", r.header.time) + " (must be 0, 0)");
+    hs_ = fsi::wire::decode_handshake(r.payload, r.size, true);
+    if (hs_.units != static_cast<std::uint32_t>(fsi::wire::Units::si))
+      problem("hello: units " + std::to_string(hs_.units) + " (1 = SI)");
+    if (hs_.case_hash != s_.case_hash)
+      problem("hello: case hash " + fsi::coupling::hex64(hs_.case_hash) + ", the case has " +
+              fsi::coupling::hex64(s_.case_hash) +
+              " (does the solver read CASE with every --set override?)");
+    if (hs_.exchange_every != static_cast<std::uint32_t>(s_.exchange_every))
+      problem("hello: exchange_every " + std::to_string(hs_.exchange_every) + ", the case has " +
+              std::to_string(s_.exchange_every));
+    if (hs_.end_time != s_.end_time)
+      problem("hello: end_time " + fmt("%.17g", hs_.end_time) + ", the case has " +
+              fmt("%.17g", s_.end_time));
+    if (hs_.node_count == 0 || hs_.cell_count == 0)
+      problem("hello declares " + std::to_string(hs_.node_count) + " nodes, " +
+              std::to_string(hs_.cell_count) + " cells (an interface needs both)");
+    if (fsi::wire::layout_hash(hs_.node_count, hs_.cells) != hs_.layout_hash)
+      problem("hello: layout hash does not match its connectivity");
+    for (std::uint32_t c : hs_.cells)
+      if (c >= hs_.node_count) {
+        problem("hello: node index " + std::to_string(c) + " >= node_count " +
+                std::to_string(hs_.node_count));
+        break;
+      }
+    if (!(std::isfinite(hs_.own_dt) && hs_.own_dt >= 0))
+      problem("hello: own_dt " + fmt("%g", hs_.own_dt));
+    solver_ = hs_.solver;
+  }
+  /// The welcome a correct fluid sends, after `edit` (the mismatch cases change a field).
+  void welcome(const std::function<void(fsi::wire::Handshake&)>& edit = {}) {
+    fsi::wire::Handshake w = hs_;
+    w.cells.clear();
+    w.solver = "fsi_conformance";
+    w.own_dt = 0;
+    w.case_hash = s_.case_hash;
+    w.exchange_every = static_cast<std::uint32_t>(s_.exchange_every);
+    w.end_time = s_.end_time;
+    if (edit) edit(w);
+    fsi::wire::Header h;
+    h.version = version_;
+    h.type = static_cast<std::uint16_t>(fsi::wire::MessageType::welcome);
+    ch_->send(fsi::wire::encode_handshake(h, w, false));
+  }
+  /// The state of the current step: type, step, time (bit for bit), size, finiteness.
+  /// False when the structure said goodbye instead.
+  bool state() {
+    auto r = ch_->receive(s_.step_timeout, "the state of step " + std::to_string(step_));
+    if (r.type() == fsi::wire::MessageType::goodbye) return peer_bye_ = true, false;
+    if (r.type() == fsi::wire::MessageType::error)
+      throw fsi::RunError("the structure stopped with an error: " +
+                          fsi::wire::decode_text(r.payload, r.size, nullptr));
+    if (r.type() != fsi::wire::MessageType::state)
+      throw fsi::RunError(std::string("expected a state, got a ") + fsi::wire::to_string(r.type()));
+    if (r.header.step != step_ || r.header.time != time_)
+      problem("state of step " + std::to_string(r.header.step) +
+              " at t = " + fmt("%.17g", r.header.time) + ", expected step " +
+              std::to_string(step_) + " at t = " + fmt("%.17g", time_));
+    const std::size_t n3 = 3 * std::size_t(hs_.node_count);
+    x_.resize(n3), v_.resize(n3);
+    bool finite = false;
+    fsi::wire::decode_state(r.payload, r.size, hs_.node_count, x_.data(), v_.data(), &finite);
+    if (!finite)
+      problem("non-finite position or velocity in the state of step " + std::to_string(step_));
+    return true;
+  }
+  /// Forces for the window [time, time + dt]: zero, or with a NaN at one node, or stamped with
+  /// another step.
+  void forces(double dt, bool nan = false, std::uint64_t step_offset = 0) {
+    fsi::wire::Header h;
+    h.version = version_;
+    h.type = static_cast<std::uint16_t>(fsi::wire::MessageType::forces);
+    h.step = step_ + step_offset;
+    h.time = time_;
+    h.dt = dt;
+    std::vector<double> f(3 * std::size_t(hs_.node_count), 0.0);
+    if (nan) f[3 * (hs_.node_count / 2) + 2] = std::nan("");
+    ch_->send(fsi::wire::forces_message_bytes(hs_.node_count), [&](unsigned char* m) {
+      fsi::wire::encode_forces(m, h, f.data(), hs_.node_count, 1);  // unchecked: NaN goes out
+    });
+    ++step_;
+    time_ = time_ + dt;
+  }
+  void text(fsi::wire::MessageType type, const std::string& what) {
+    fsi::wire::Header h;
+    h.version = version_;
+    h.type = static_cast<std::uint16_t>(type);
+    h.step = step_;
+    h.time = time_;
+    ch_->send(fsi::wire::encode_text(h, 0, what));
+    ch_->closing();
+  }
+  /// After our goodbye: the structure's answer.
+  bool answered_goodbye(double timeout_s) {
+    const double t0 = now_s();
+    while (now_s() - t0 < timeout_s) {
+      auto r = ch_->receive(timeout_s, "the structure's goodbye");
+      if (r.type() == fsi::wire::MessageType::goodbye) return true;
+      if (r.type() == fsi::wire::MessageType::error) return false;
+    }
+    return false;
+  }
+  /// After the structure should have refused something: did it tell us (an error message)?
+  bool told_us_error(double timeout_s) {
+    try {
+      auto r = ch_->receive(timeout_s, "the structure's error message");
+      return r.type() == fsi::wire::MessageType::error;
+    } catch (const std::exception& e) {
+      // Our channel itself may have stopped on the structure's error (as it does on a version
+      // mismatch) or on its closed connection.
+      return std::string(e.what()).find("error") != std::string::npos &&
+             std::string(e.what()).find("closed without") == std::string::npos;
+    }
+  }
+  /// Stops our heartbeats: from now on the structure hears nothing.
+  void go_silent() { ch_->closing(); }
+  void vanish() { ch_.reset(); }
+
+  double time() const { return time_; }
+  const std::string& solver() const { return solver_; }
+  const std::vector<std::string>& problems() const { return problems_; }
+  const fsi::wire::Handshake& hs() const { return hs_; }
+
+ private:
+  void problem(const std::string& p) { problems_.push_back(p); }
+  fsi::coupling::Settings s_;
+  std::uint16_t version_;
+  std::unique_ptr<fsi::coupling::Channel> ch_;
+  fsi::wire::Handshake hs_;
+  std::string solver_;
+  std::vector<std::string> problems_;
+  std::vector<double> x_, v_;
+  std::uint64_t step_ = 0;
+  double time_ = 0;
+  bool peer_bye_ = false;
+};
+
+struct Outcome {
+  bool pass = false;
+  std::string detail;
+};
+
+// One case: what the fluid does, what the solver must do.
+struct Case {
+  std::string name;
+  int expect_exit;    // 0, 1 or 2
+  double deadline_s;  // the solver must have exited within this, from its start
+  bool expect_error;  // it must tell the fluid why it stops (an error message)
+  std::uint16_t version_offset;
+  bool bind = true;       // no_fluid: nobody binds
+  bool bad_case = false;  // bad_case_file: a path that does not exist
+  // The fluid's script; returns notes (a non-empty note with "!" fails the case).
+  std::function<void(Fluid&, const Context&, Outcome&)> script;
+};
+
+void run_windows(Fluid& f, const Context& ctx, int windows) {
+  const double dt = ctx.settings.end_time / ctx.windows;
+  for (int n = 0; n < windows; ++n) {
+    if (!f.state())
+      throw fsi::RunError("the structure said goodbye at window " + std::to_string(n) +
+                          ", before the end");
+    f.forces(n + 1 == ctx.windows ? ctx.settings.end_time - f.time() : dt);
+  }
+}
+
+std::vector<Case> all_cases(const Context& ctx) {
+  using fsi::wire::Handshake;
+  using fsi::wire::MessageType;
+  const double pt = ctx.settings.peer_timeout, st = ctx.settings.step_timeout,
+               ct = ctx.settings.connect_timeout;
+  const double start = 8.0;  // a solver's start-up (Python imports, FE meshes) on a busy machine
+  auto mismatch = [&](std::function<void(Handshake&)> edit) {
+    return [edit](Fluid& f, const Context&, Outcome&) {
+      f.hello();
+      f.welcome(edit);
+    };
+  };
+  std::vector<Case> c;
+  c.push_back({"normal_run", 0, start + 30, false, 0, true, false,
+               [pt](Fluid& f, const Context& ctx, Outcome& o) {
+                 f.hello();
+                 f.welcome();
+                 run_windows(f, ctx, ctx.windows);
+                 if (!f.state()) throw fsi::RunError("no final state at end_time");
+                 f.text(MessageType::goodbye, "finished");
+                 if (!f.answered_goodbye(pt)) o.detail += "! it did not answer our goodbye; ";
+               }});
+  c.push_back({"fluid_ends_early", 0, start + 30, false, 0, true, false,
+               [pt](Fluid& f, const Context& ctx, Outcome& o) {
+                 f.hello();
+                 f.welcome();
+                 run_windows(f, ctx, 2);
+                 f.state();
+                 f.text(MessageType::goodbye, "finished");
+                 if (!f.answered_goodbye(pt)) o.detail += "! it did not answer our goodbye; ";
+               }});
+  c.push_back({"slow_fluid", 0, start + 30 + 2 * pt, false, 0, true, false,
+               [pt](Fluid& f, const Context& ctx, Outcome& o) {
+                 f.hello();
+                 f.welcome();
+                 f.state();
+                 // Longer than peer_timeout, shorter than step_timeout: only our channel's
+                 // heartbeats keep us alive meanwhile.
+                 sleep_s(std::min(1.5 * pt, 0.5 * (pt + ctx.settings.step_timeout)));
+                 f.forces(ctx.settings.end_time / ctx.windows);
+                 run_windows(f, ctx, ctx.windows - 1);
+                 if (!f.state()) throw fsi::RunError("no final state at end_time");
+                 f.text(MessageType::goodbye, "finished");
+                 if (!f.answered_goodbye(pt)) o.detail += "! it did not answer our goodbye; ";
+               }});
+  c.push_back({"version_mismatch", 1, start + 3, false, 1, true, false,
+               [](Fluid& f, const Context&, Outcome&) { f.hello(); }});
+  c.push_back({"case_hash_mismatch", 1, start + 3, true, 0, true, false,
+               mismatch([](Handshake& w) { w.case_hash ^= 0x5a5a5a5aull; })});
+  c.push_back({"units_mismatch", 1, start + 3, true, 0, true, false,
+               mismatch([](Handshake& w) { w.units = 7; })});
+  c.push_back({"end_time_mismatch", 1, start + 3, true, 0, true, false,
+               mismatch([](Handshake& w) { w.end_time *= 2; })});
+  c.push_back({"exchange_every_mismatch", 1, start + 3, true, 0, true, false,
+               mismatch([](Handshake& w) { w.exchange_every += 1; })});
+  c.push_back({"wrong_layout", 1, start + 3, true, 0, true, false, mismatch([](Handshake& w) {
+                 w.node_count += 1;
+                 w.layout_hash = fsi::wire::layout_hash(w.node_count, {});
+               })});
+  c.push_back({"layout_refused", 1, start + 3, false, 0, true, false,
+               [](Fluid& f, const Context&, Outcome&) {
+                 f.hello();
+                 f.text(MessageType::error,
+                        "fluid (fsi_conformance): handshake refused: interface layout: the fluid "
+                        "expects another layout (conformance case layout_refused)");
+               }});
+  c.push_back({"nan_forces", 1, start + 5, true, 0, true, false,
+               [](Fluid& f, const Context& ctx, Outcome&) {
+                 f.hello();
+                 f.welcome();
+                 run_windows(f, ctx, 2);
+                 f.state();
+                 f.forces(ctx.settings.end_time / ctx.windows, true);
+               }});
+  c.push_back({"out_of_order_forces", 1, start + 5, true, 0, true, false,
+               [](Fluid& f, const Context& ctx, Outcome&) {
+                 f.hello();
+                 f.welcome();
+                 run_windows(f, ctx, 2);
+                 f.state();
+                 f.forces(ctx.settings.end_time / ctx.windows, false, 1);
+               }});
+  c.push_back({"fluid_error", 1, start + 5, false, 0, true, false,
+               [](Fluid& f, const Context& ctx, Outcome&) {
+                 f.hello();
+                 f.welcome();
+                 run_windows(f, ctx, 2);
+                 f.state();
+                 f.text(MessageType::error,
+                        "fluid (fsi_conformance): injected failure (conformance case fluid_error)");
+               }});
+  c.push_back({"fluid_vanishes", 1, start + 5, false, 0, true, false,
+               [](Fluid& f, const Context& ctx, Outcome&) {
+                 f.hello();
+                 f.welcome();
+                 run_windows(f, ctx, 2);
+                 f.state();
+                 f.vanish();
+               }});
+  c.push_back({"fluid_stalls", 1, start + 5 + 2 * pt, false, 0, true, false,
+               [](Fluid& f, const Context& ctx, Outcome&) {
+                 f.hello();
+                 f.welcome();
+                 run_windows(f, ctx, 2);
+                 f.state();
+                 f.go_silent();
+               }});
+  c.push_back({"fluid_stuck", 1, start + 5 + st + pt, false, 0, true, false,
+               [](Fluid& f, const Context& ctx, Outcome&) {
+                 f.hello();
+                 f.welcome();
+                 run_windows(f, ctx, 2);
+                 f.state();  // then nothing but heartbeats
+               }});
+  c.push_back({"no_fluid", 1, start + ct + 3, false, 0, false, false, {}});
+  c.push_back({"bad_case_file", 2, start, false, 0, false, true, {}});
+  return c;
+}
+
+Outcome run_case(const Case& k, Context& ctx) {
+  Outcome o;
+  const std::string dir = ctx.dir + "/" + k.name;
+  fsi::make_output_dir(dir);
+  const std::string ipc = "/tmp/fsi-conformance-" + std::to_string(getpid()) + "-" +
+                          std::to_string(ctx.serial++) + ".ipc";
+  const std::string endpoint = "ipc://" + ipc;
+  std::unique_ptr<Fluid> fluid;
+  if (k.bind)
+    fluid = std::make_unique<Fluid>(
+        ctx, endpoint, static_cast<std::uint16_t>(fsi::wire::kProtocolVersion + k.version_offset));
+  std::vector<std::string> args = {k.bad_case ? dir + "/no_such_case.toml" : ctx.case_path, "--out",
+                                   dir + "/structure"};
+  for (const auto& s : ctx.overrides) args.push_back("--set"), args.push_back(s);
+  args.push_back("--endpoint"), args.push_back(endpoint);
+  Peer peer(ctx.command, args, dir + "/structure.log");
+  std::string fluid_fault;
+  std::vector<std::string> problems;
+  bool told = false;
+  if (fluid && k.script) {
+    try {
+      k.script(*fluid, ctx, o);
+      if (k.expect_error) told = fluid->told_us_error(3.0);
+    } catch (const std::exception& e) {
+      fluid_fault = e.what();
+    }
+    problems = fluid->problems();
+  }
+  const int code = peer.wait(k.deadline_s);
+  const double took = peer.lifetime();
+  fluid.reset();
+  unlink(ipc.c_str()), unlink((ipc + ".lock").c_str());
+
+  std::string why;
+  auto fail = [&](const std::string& w) { why += (why.empty() ? "" : "; ") + w; };
+  if (code == -1)
+    fail("still running after " + fmt("%.1f", k.deadline_s) + " s (killed)");
+  else if (code != k.expect_exit)
+    fail("exit " + std::to_string(code) + ", expected " + std::to_string(k.expect_exit));
+  if (fluid && k.script) {
+    if (k.expect_exit == 0 && !fluid_fault.empty()) fail("the fluid's side: " + fluid_fault);
+    if (k.expect_error && !told)
+      fail("it did not tell the fluid why it stopped (no error message)");
+  }
+  // The solver's hello and states are judged in every case that got them (a refusal later is no
+  // excuse for a wrong hello).
+  for (const auto& p : problems) fail(p);
+  if (!o.detail.empty()) fail(o.detail);
+  // The solver's last line says why it stopped: shown for the cases where it stops.
+  std::string last;
+  {
+    std::ifstream in(dir + "/structure.log");
+    for (std::string l; std::getline(in, l);)
+      if (!l.empty()) last = l;
+  }
+  // Bad input is one clear line: the last one names the file that is not there.
+  if (k.bad_case && last.find("no_such_case.toml") == std::string::npos)
+    fail("its last line does not name the missing case file");
+  o.pass = why.empty();
+  o.detail = fmt("%5.2f s", took) + "  exit " + std::to_string(code);
+  if (!why.empty()) o.detail += "  " + why;
+  if (k.expect_exit != 0 && !last.empty()) o.detail += "  | " + last.substr(0, 160);
+  return o;
+}
+
+int body(int argc, char** argv) {
+  using namespace fsi;
+  // --list takes no value, unlike the options parse_command_line knows: taken out first.
+  bool list = false;
+  std::vector<char*> args;
+  for (int i = 0; i < argc; ++i)
+    if (std::string(argv[i]) == "--list")
+      list = true;
+    else
+      args.push_back(argv[i]);
+  CommandLine cl = parse_command_line(static_cast<int>(args.size()), args.data(),
+                                      {"--peer", "--only", "--windows"});
+  if (cl.help) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  Context ctx;
+  if (!cl.opts.count("--peer")) throw InputError("--peer 'COMMAND' is required (see --help)");
+  ctx.command = cl.opts.at("--peer");
+  ctx.case_path = cl.case_path;
+  ctx.dir = cl.out_dir;
+  ctx.overrides = cl.overrides;
+  ctx.overrides.insert(ctx.overrides.end(), kTiming.begin(), kTiming.end());
+  if (cl.opts.count("--windows")) {
+    const std::string w = cl.opts.at("--windows");
+    char* end = nullptr;
+    const long n = std::strtol(w.c_str(), &end, 10);
+    if (!end || *end || n < 3 || n > 100000)
+      throw InputError("--windows " + w + ": must be an integer 3 .. 100000");
+    ctx.windows = static_cast<int>(n);
+  }
+  CaseFile c = CaseFile::load(ctx.case_path, ctx.overrides);
+  ctx.settings = coupling::read_settings(c, "ipc:///unused");
+  std::vector<Case> cases = all_cases(ctx);
+  if (cl.opts.count("--only")) {
+    std::vector<Case> chosen;
+    std::stringstream in(cl.opts.at("--only"));
+    for (std::string n; std::getline(in, n, ',');) {
+      bool found = false;
+      for (const auto& k : cases)
+        if (k.name == n) chosen.push_back(k), found = true;
+      if (!found) throw InputError("--only " + n + ": no such case (--list names them)");
+    }
+    cases = chosen;
+  }
+  if (list) {
+    for (const auto& k : cases) std::printf("%s\n", k.name.c_str());
+    return 0;
+  }
+  make_output_dir(ctx.dir);
+  std::printf("fsi_conformance: %s on %s (protocol version %d, %zu cases)\n", ctx.command.c_str(),
+              ctx.case_path.c_str(), fsi::wire::kProtocolVersion, cases.size());
+  std::fflush(stdout);
+  int passed = 0;
+  Json results;
+  std::string solver;
+  for (const auto& k : cases) {
+    const Outcome o = run_case(k, ctx);
+    passed += o.pass;
+    std::printf("%s  %-24s %s\n", o.pass ? "PASS" : "FAIL", k.name.c_str(), o.detail.c_str());
+    std::fflush(stdout);
+    Json r;
+    r.set("pass", o.pass);
+    r.set("detail", o.detail);
+    results.set(k.name, r);
+  }
+  std::printf("fsi_conformance: %d of %zu cases passed\n", passed, cases.size());
+  Json s;
+  s.set("program", std::string("fsi_conformance"));
+  s.set("peer", ctx.command);
+  s.set("case", ctx.case_path);
+  s.set("protocol_version", static_cast<std::int64_t>(fsi::wire::kProtocolVersion));
+  s.set("passed", static_cast<std::int64_t>(passed));
+  s.set("cases", static_cast<std::int64_t>(cases.size()));
+  s.set("results", results);
+  write_summary(ctx.dir, s);
+  return passed == static_cast<int>(cases.size()) ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return fsi::run_main("fsi_conformance", body, argc, argv); }
