@@ -22,7 +22,7 @@ DOC = os.path.join(ROOT, "docs", "case_keys.md")
 # coupling_lib/src/case_file.cc take the key as a variable: only its literal keys count).
 SOURCES = ["coupling_lib/src/case_file.cc", "coupling_lib/src/coupling", "coupling_lib/launcher",
            "coupling_lib/src/output.cc",
-           "fluid_mps/src", "structure_fem/src", "structure_rigid"]
+           "fluid_mps/src", "structure_fem/src", "structure_rigid", "examples"]
 CALL = re.compile(r"\.(get_[a-z_]+|has|count)\(\s*")
 LITERAL = re.compile(r'"([A-Za-z_][\w]*(?:\[\d*\])?(?:\.[A-Za-z_][\w]*(?:\[\d*\])?)*)"')
 SUFFIX = re.compile(r'\+\s*"(\.[A-Za-z_]\w*(?:\.[A-Za-z_]\w*)*)"')

@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -20,6 +21,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -38,7 +40,7 @@ namespace {
 
 const char* kHelp =
     R"(usage: fsi_conformance --peer 'COMMAND' CASE.toml [--out DIR] [--set key=value ...]
-                       [--only NAME,NAME] [--windows N] [--list]
+                       [--only NAME,NAME] [--windows N] [--jobs N] [--list]
        fsi conformance ... (the same)
 
 Drives a structure solver through the coupling protocol's cases (interface/PROTOCOL.md) and
@@ -48,6 +50,7 @@ COMMAND is the structure, started for each case as
 so COMMAND may carry arguments and variables ('python3 my_body.py', 'env X=1 ./solver').
 CASE.toml is a scene the solver can run ([structure] as it expects it); end_time should be short:
 the normal cases run N windows of end_time / N (--windows, default 8) with zero forces.
+--jobs N runs N cases at a time (default 1), each on its own endpoint.
 The coupling timeouts are shortened for the run (their overrides are passed to the solver too):
   coupling.heartbeat_interval=0.1 coupling.peer_timeout=1.0 coupling.connect_timeout=1.5
   coupling.step_timeout=2.5
@@ -158,7 +161,8 @@ struct Context {
   std::vector<std::string> overrides;  // the user's, then kTiming
   fsi::coupling::Settings settings;
   int windows = 8;
-  int serial = 0;
+  int jobs = 1;
+  std::atomic<int> serial{0};
 };
 
 // The fluid's side on a raw channel: every message of the protocol, well-formed or not.
@@ -549,7 +553,7 @@ int body(int argc, char** argv) {
     else
       args.push_back(argv[i]);
   CommandLine cl = parse_command_line(static_cast<int>(args.size()), args.data(),
-                                      {"--peer", "--only", "--windows"});
+                                      {"--peer", "--only", "--windows", "--jobs"});
   if (cl.help) {
     std::fputs(kHelp, stdout);
     return 0;
@@ -561,6 +565,13 @@ int body(int argc, char** argv) {
   ctx.dir = cl.out_dir;
   ctx.overrides = cl.overrides;
   ctx.overrides.insert(ctx.overrides.end(), kTiming.begin(), kTiming.end());
+  if (cl.opts.count("--jobs")) {
+    const std::string w = cl.opts.at("--jobs");
+    char* end = nullptr;
+    const long n = std::strtol(w.c_str(), &end, 10);
+    if (!end || *end || n < 1 || n > 64) throw InputError("--jobs " + w + ": must be 1 .. 64");
+    ctx.jobs = static_cast<int>(n);
+  }
   if (cl.opts.count("--windows")) {
     const std::string w = cl.opts.at("--windows");
     char* end = nullptr;
@@ -591,14 +602,29 @@ int body(int argc, char** argv) {
   std::printf("fsi_conformance: %s on %s (protocol version %d, %zu cases)\n", ctx.command.c_str(),
               ctx.case_path.c_str(), fsi::wire::kProtocolVersion, cases.size());
   std::fflush(stdout);
+  // --jobs N runs N cases at a time: a solver whose start-up is slow (structure_fem loads
+  // deal.II and MPI, about a second) then costs the run little more than its longest cases.
+  std::vector<Outcome> outcomes(cases.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex print;
+  auto worker = [&] {
+    for (std::size_t i; (i = next++) < cases.size();) {
+      outcomes[i] = run_case(cases[i], ctx);
+      std::lock_guard<std::mutex> lock(print);
+      std::printf("%s  %-24s %s\n", outcomes[i].pass ? "PASS" : "FAIL", cases[i].name.c_str(),
+                  outcomes[i].detail.c_str());
+      std::fflush(stdout);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 0; j < ctx.jobs; ++j) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
   int passed = 0;
   Json results;
-  std::string solver;
-  for (const auto& k : cases) {
-    const Outcome o = run_case(k, ctx);
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Case& k = cases[i];
+    const Outcome& o = outcomes[i];
     passed += o.pass;
-    std::printf("%s  %-24s %s\n", o.pass ? "PASS" : "FAIL", k.name.c_str(), o.detail.c_str());
-    std::fflush(stdout);
     Json r;
     r.set("pass", o.pass);
     r.set("detail", o.detail);

@@ -38,17 +38,18 @@ if(TARGET structure_rigid)
 endif()
 
 # Issue 20: `fsi conformance` on the in-tree structure solvers (the protocol's cases: handshake
-# mismatches, wrong layout, NaN forces, a stalling fluid, goodbye; a few seconds each).
+# mismatches, wrong layout, NaN forces, a stalling fluid, goodbye), a few cases at a time: most
+# of a case is waiting for a timeout, and structure_fem takes a second to start.
 if(TARGET structure_rigid)
   add_test(NAME test_conformance_structure_rigid
-    COMMAND fsi_conformance --peer $<TARGET_FILE:structure_rigid>
+    COMMAND fsi_conformance --jobs 3 --peer $<TARGET_FILE:structure_rigid>
             ${CMAKE_CURRENT_SOURCE_DIR}/cases/free_block.toml
             --out ${PROJECT_BINARY_DIR}/test_out/conformance/structure_rigid)
   set_tests_properties(test_conformance_structure_rigid PROPERTIES LABELS integration TIMEOUT 120)
 endif()
 if(TARGET structure_fem)
   add_test(NAME test_conformance_structure_fem
-    COMMAND fsi_conformance --peer $<TARGET_FILE:structure_fem>
+    COMMAND fsi_conformance --jobs 4 --peer $<TARGET_FILE:structure_fem>
             ${CMAKE_CURRENT_SOURCE_DIR}/cases/fem_beam.toml
             --out ${PROJECT_BINARY_DIR}/test_out/conformance/structure_fem)
   set_tests_properties(test_conformance_structure_fem PROPERTIES LABELS integration TIMEOUT 120)

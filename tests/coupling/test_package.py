@@ -158,7 +158,7 @@ def conformance(which):
                    ["--set", "coarsen=2", "--set", "end_time=0.08"]),
     }
     peer, case, sets = peers[which]
-    r = fsi("conformance", "--peer", peer, os.path.join(SOURCE, case), "--out",
+    r = fsi("conformance", "--jobs", "3", "--peer", peer, os.path.join(SOURCE, case), "--out",
             os.path.join(WORK, "conformance-" + which), *sets, env={"PYTHONPATH": PYPATH},
             check=False)
     print(r.stdout, end="")
@@ -170,7 +170,8 @@ def floating():
     """heave_body.py and structure_rigid in the same coarse, short floating-block scene, side by
     side: the fluid measures each one's draft (summary.json draft_m over the last 30 %)."""
     case = os.path.join(SOURCE, "cases/floating_block/floating_block.toml")
-    sets = ["--set", "coarsen=2", "--set", "end_time=0.5", "--set", "output.frame_interval=0.5"]
+    # 0.4 s: the gravity ramp (0.2 s) and the first sinking; about 15 s of fluid CPU per run.
+    sets = ["--set", "coarsen=2", "--set", "end_time=0.4", "--set", "output.frame_interval=0.4"]
     procs = {}
     for name, env in [("rigid", {}), ("python", {
             "FSI_STRUCTURE_EXE": os.path.join(SOURCE, "examples/heave_body.py"),
@@ -191,11 +192,20 @@ def floating():
         s = json.load(open(os.path.join(out, "fluid", "summary.json")))
         drafts[name] = s["draft_m"]
         print(f"{name}: draft {s['draft_m']:.6f} m (Archimedes {s['draft_expected_m']:.6f} m), "
-              f"{s['exchanges']} exchanges, fluid wall time {s['wall_time_s']:.1f} s")
+              f"{s['steps']} fluid steps, fluid CPU {s['cpu_time_s']:.1f} s")
     rel = drafts["python"] / drafts["rigid"] - 1
-    print(f"heave_body.py floats at {100 * rel:+.3f} % of structure_rigid's draft")
+    print(f"heave_body.py floats at {100 * rel:+.4f} % of structure_rigid's draft")
     if abs(rel) > 0.01:
         fail("heave_body.py's draft differs from structure_rigid's by more than 1 %")
+    # The motion itself: the heave at the end of the run (structure_rigid's z minus its start).
+    rows = {n: [l.split(",") for l in open(os.path.join(WORK, f"floating-{n}", "structure",
+                                                            "timeseries.csv")).read().split()[1:]]
+            for n in procs}
+    rigid = float(rows["rigid"][-1][3]) - float(rows["rigid"][0][3])
+    python = float(rows["python"][-1][1])
+    print(f"heave at the end: structure_rigid {rigid:.6f} m, heave_body.py {python:.6f} m")
+    if abs(python - rigid) > 0.01 * drafts["rigid"]:
+        fail("heave_body.py's heave differs from structure_rigid's by more than 1 % of the draft")
 
 
 if STEP == "install":
