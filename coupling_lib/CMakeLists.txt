@@ -46,8 +46,11 @@ target_link_libraries(fsi_coupling PUBLIC fsi_runtime fsi_interface Threads::Thr
 # asks for at run time (fsi_protocol_version()).
 add_library(fsi_coupling_shared SHARED
   $<TARGET_OBJECTS:fsi_runtime_objects> $<TARGET_OBJECTS:fsi_coupling_objects>)
+# The file is libfsi_coupling.so.ABI.MINOR.PATCH (the release's minor and patch), its SONAME
+# libfsi_coupling.so.ABI.
 set_target_properties(fsi_coupling_shared PROPERTIES
-  OUTPUT_NAME fsi_coupling VERSION ${PROJECT_VERSION} SOVERSION ${FSI_COUPLING_ABI_VERSION}
+  OUTPUT_NAME fsi_coupling SOVERSION ${FSI_COUPLING_ABI_VERSION}
+  VERSION ${FSI_COUPLING_ABI_VERSION}.${PROJECT_VERSION_MINOR}.${PROJECT_VERSION_PATCH}
   EXPORT_NAME fsi_coupling)
 target_include_directories(fsi_coupling_shared PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -51,6 +51,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/fsi_couplingConfig.cmake
 
 # pkg-config, relocatable (paths relative to the .pc file, so a moved prefix still works).
 file(RELATIVE_PATH FSI_PC_TO_PREFIX /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
+string(REGEX REPLACE "/$" "" FSI_PC_TO_PREFIX "${FSI_PC_TO_PREFIX}")
 configure_file(cmake/fsi_coupling.pc.in ${CMAKE_CURRENT_BINARY_DIR}/fsi_coupling.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/fsi_coupling.pc
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -73,8 +73,17 @@ int body(int argc, char** argv) {
       if (rc < 0) throw RunError(fsi_last_error());
       return rc;
     };
-    std::vector<char*> args(argv, argv + argc);
-    check(fsi_structure_open(argc, args.data(), "bench_roundtrip_structure", 0.0, &s));
+    // The C API reads the solver's usual command line: the benchmark's own options left out.
+    std::vector<char*> args;
+    for (int i = 0; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (a == "--nodes" || a == "--api" || a == "--warmup")
+        ++i;
+      else
+        args.push_back(argv[i]);
+    }
+    check(fsi_structure_open(static_cast<int>(args.size()), args.data(),
+                             "bench_roundtrip_structure", 0.0, &s));
     check(fsi_structure_handshake(s, nodes, cells.data(), nodes / 8));
     double dt = 0;
     for (long n = 0;; ++n) {
