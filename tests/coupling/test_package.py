@@ -14,7 +14,7 @@ steps (ctest runs each as a test; `install` is the fixture the others need):
                    stand-in fluid: a damped oscillation to m g / k, as the closed form has it
   conformance-cpp, conformance-c, conformance-python
                    `fsi conformance` on each example
-  floating         heave_body.py in the floating-block scene (fluid_mps, coarsened and short)
+  floating         heave_body.py in the floating-block scene (fluid_mps, coarse, narrow, short)
                    against structure_rigid in the same scene: the same draft within 1 %
 Debian's python3 (numpy); no third-party module beyond it.
 """
@@ -170,8 +170,15 @@ def floating():
     """heave_body.py and structure_rigid in the same coarse, short floating-block scene, side by
     side: the fluid measures each one's draft (summary.json draft_m over the last 30 %)."""
     case = os.path.join(SOURCE, "cases/floating_block/floating_block.toml")
-    # 0.4 s: the gravity ramp (0.2 s) and the first sinking; about 15 s of fluid CPU per run.
-    sets = ["--set", "coarsen=2", "--set", "end_time=0.4", "--set", "output.frame_interval=0.4"]
+    # Coarse and short: 20 mm particles, the tank narrowed from 1.0 m to 0.6 m about the block
+    # (0.2 m of free surface on each side, twice output.surface_margin), 0.4 s: the gravity ramp
+    # (0.2 s) and the first sinking. 1,600 particles, about 10 s of fluid CPU per run.
+    narrow = ["fluid.region[0].min=[0.2, 0.0, 0.0]", "fluid.region[0].max=[0.8, 0.1, 0.16]",
+              "fluid.region[1].min=[0.2, 0.0, 0.16]", "fluid.region[2].max=[0.8, 0.1, 0.24]",
+              "fluid.wall[0].min=[0.2, 0.0, 0.0]", "fluid.wall[0].max=[0.8, 0.1, 0.45]"]
+    sets = []
+    for kv in ["coarsen=2", "end_time=0.4", "output.frame_interval=0.4", *narrow]:
+        sets += ["--set", kv]
     procs = {}
     for name, env in [("rigid", {}), ("python", {
             "FSI_STRUCTURE_EXE": os.path.join(SOURCE, "examples/heave_body.py"),
