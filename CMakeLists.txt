@@ -15,7 +15,7 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 include(GNUInstallDirs)
 # The ABI of the installed C API (coupling_lib/include/fsi_coupling.h): libfsi_coupling.so's
-# SOVERSION. Bump it, and FSI_COUPLING_ABI_VERSION in the header, when a declaration there changes
+# SOVERSION and the header's FSI_COUPLING_ABI_VERSION. Bump it when a declaration there changes
 # incompatibly.
 set(FSI_COUPLING_ABI_VERSION 1)
 

@@ -7,6 +7,16 @@
 #                    library `cmake --install` ships for solvers outside this tree (docs/package.md)
 # The in-tree solvers link the static libraries (one self-contained executable each, nothing to
 # find at run time); the shared library is built from the same object files, so both are one code.
+# The protocol version, read from its one definition (protocol.hpp), for the C header
+# (fsi_coupling_version.h, generated), the CMake package and the pkg-config file. CMake reads
+# protocol.hpp again whenever it changes.
+set(_fsi_protocol_hpp ${PROJECT_SOURCE_DIR}/interface/include/fsi_interface/protocol.hpp)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_fsi_protocol_hpp})
+file(STRINGS ${_fsi_protocol_hpp} _fsi_pv REGEX "kProtocolVersion = [0-9]+")
+string(REGEX REPLACE ".*kProtocolVersion = ([0-9]+).*" "\\1" FSI_PROTOCOL_VERSION "${_fsi_pv}")
+configure_file(cmake/fsi_coupling_version.h.in
+  ${CMAKE_CURRENT_BINARY_DIR}/include/fsi_coupling_version.h @ONLY)
+
 set(FSI_RUNTIME_SOURCES src/case_file.cc src/cli.cc src/error.cc src/output.cc)
 add_library(fsi_runtime_objects OBJECT ${FSI_RUNTIME_SOURCES})
 target_include_directories(fsi_runtime_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -29,14 +39,14 @@ add_library(fsi_coupling_objects OBJECT
   src/coupling/settings.cc src/coupling/channel.cc src/coupling/layout.cc
   src/coupling/force_window.cc src/coupling/structure_endpoint.cc src/coupling/fluid_endpoint.cc
   src/coupling/c_api.cc)
-target_include_directories(fsi_coupling_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(fsi_coupling_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  ${CMAKE_CURRENT_BINARY_DIR}/include)
 target_include_directories(fsi_coupling_objects SYSTEM PRIVATE ${CPPZMQ_INCLUDE_DIR})
 target_link_libraries(fsi_coupling_objects PUBLIC fsi_interface PRIVATE PkgConfig::ZMQ)
-target_compile_definitions(fsi_coupling_objects PRIVATE
-  FSI_COUPLING_LIBRARY_VERSION="${PROJECT_VERSION}")
 fsi_warnings(fsi_coupling_objects)
 add_library(fsi_coupling STATIC $<TARGET_OBJECTS:fsi_coupling_objects>)
-target_include_directories(fsi_coupling PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(fsi_coupling PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  ${CMAKE_CURRENT_BINARY_DIR}/include)
 target_link_libraries(fsi_coupling PUBLIC fsi_runtime fsi_interface Threads::Threads
   PRIVATE PkgConfig::ZMQ)
 
@@ -54,6 +64,7 @@ set_target_properties(fsi_coupling_shared PROPERTIES
   EXPORT_NAME fsi_coupling)
 target_include_directories(fsi_coupling_shared PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/interface/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(fsi_coupling_shared PUBLIC Threads::Threads

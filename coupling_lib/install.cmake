@@ -11,12 +11,6 @@
 # No installed header includes a third-party header: cppzmq and toml++ stay inside the library.
 include(CMakePackageConfigHelpers)
 
-# The protocol version, read from its one definition (protocol.hpp), for the CMake package
-# (fsi_coupling_PROTOCOL_VERSION) and the pkg-config file (protocol_version).
-file(STRINGS ${PROJECT_SOURCE_DIR}/interface/include/fsi_interface/protocol.hpp _fsi_pv
-  REGEX "kProtocolVersion = [0-9]+")
-string(REGEX REPLACE ".*kProtocolVersion = ([0-9]+).*" "\\1" FSI_PROTOCOL_VERSION "${_fsi_pv}")
-
 set(FSI_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/fsi_coupling)
 set(FSI_PYTHON_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/python3/site-packages CACHE STRING
   "Where `cmake --install` puts the Python module fsi_coupling (relative to the prefix)")
@@ -26,7 +20,8 @@ install(TARGETS fsi_coupling_shared EXPORT fsi_couplingTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES include/fsi_coupling.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES include/fsi_coupling.h ${CMAKE_CURRENT_BINARY_DIR}/include/fsi_coupling_version.h
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES include/fsi/case_file.hpp include/fsi/cli.hpp include/fsi/error.hpp
   include/fsi/output.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fsi)
 install(DIRECTORY include/fsi/coupling DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fsi

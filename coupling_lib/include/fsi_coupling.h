@@ -30,15 +30,13 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* FSI_COUPLING_ABI_VERSION, FSI_COUPLING_PROTOCOL_VERSION, FSI_COUPLING_LIBRARY_VERSION,
+ * generated from the build (the protocol version from protocol.hpp, its one definition). */
+#include "fsi_coupling_version.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-/* The ABI version of these declarations (the shared library's SOVERSION). */
-#define FSI_COUPLING_ABI_VERSION 1
-/* The wire protocol this header was released with (PROTOCOL.md "Versioning"); the library's own
- * is fsi_protocol_version(), the one to trust when the two differ. */
-#define FSI_COUPLING_PROTOCOL_VERSION 1
 
 /* Return codes. Negative: an error; the message is fsi_last_error(). A program that stops on one
  * exits with -code (the project's convention: 2 bad input, 1 a run-time failure). */

@@ -37,6 +37,13 @@ if(TARGET structure_rigid)
   endforeach()
 endif()
 
+# Issue 20: the C API and the Python module before they connect (return codes, messages, case
+# values, bad layouts); the C API test links the shared library the package installs.
+fsi_add_gtest(test_c_api SOURCES test_c_api.cc LIBS fsi_coupling_shared LABELS unit TIMEOUT 60)
+add_test(NAME test_python_module
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_python_module.py ${PROJECT_BINARY_DIR})
+set_tests_properties(test_python_module PROPERTIES LABELS unit TIMEOUT 60)
+
 # Issue 20: `fsi conformance` on the in-tree structure solvers (the protocol's cases: handshake
 # mismatches, wrong layout, NaN forces, a stalling fluid, goodbye), a few cases at a time: most
 # of a case is waiting for a timeout, and structure_fem takes a second to start.

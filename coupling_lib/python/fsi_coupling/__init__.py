@@ -184,13 +184,19 @@ class Structure:
                                             cells.size // 8))
         self._n3 = 3 * int(node_count)
 
+    def _connected(self, what):
+        if not self._n3:
+            raise InputError(f"{what} before handshake()")
+
     def send_state(self, x, v):
+        self._connected("send_state")
         x, v = _array(x, self._n3, "x"), _array(v, self._n3, "v")
         _check(_lib.fsi_structure_send_state(self._h, x.ctypes.data, v.ctypes.data))
 
     def receive_forces(self, forces=None):
         """(forces, dt) of the current window, or None when the fluid ended the run. `forces`,
         if given (a float64 array of 3N), is filled in place."""
+        self._connected("receive_forces")
         f = _np.empty(self._n3) if forces is None else _array(forces, self._n3, "forces", True)
         if _check(_lib.fsi_structure_receive_forces(self._h, f.ctypes.data, self._dt_ref)):
             return None
@@ -199,6 +205,7 @@ class Structure:
     def exchange(self, x, v, forces):
         """Sends x, v (3N each), fills `forces` (a writable float64 array of 3N) with the
         window's forces and returns its dt; None when the fluid ended the run instead."""
+        self._connected("exchange")
         x, v = _array(x, self._n3, "x"), _array(v, self._n3, "v")
         f = _array(forces, self._n3, "forces", True)
         if _check(_lib.fsi_structure_exchange(self._h, x.ctypes.data, v.ctypes.data,

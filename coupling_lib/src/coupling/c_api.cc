@@ -16,10 +16,10 @@
 #include "fsi/output.hpp"
 #include "fsi_interface/protocol.hpp"
 
-// The header's macro is what a C program compiles against; a protocol bump that forgets it
-// must not build.
+// The header's macro (generated from protocol.hpp by CMake) is what a C program compiles
+// against: it must be the version this library speaks.
 static_assert(FSI_COUPLING_PROTOCOL_VERSION == fsi::wire::kProtocolVersion,
-              "fsi_coupling.h: FSI_COUPLING_PROTOCOL_VERSION differs from wire::kProtocolVersion");
+              "fsi_coupling_version.h is stale: re-run CMake");
 
 struct fsi_structure {
   fsi::CaseFile case_file;

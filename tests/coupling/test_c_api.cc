@@ -1,0 +1,136 @@
+// The C API (fsi_coupling.h, issue 20) in one process, without a fluid: what it does before it
+// connects. Every failure is a return code with a one-line message, never an exception or an
+// abort: opening from the command line a solver gets, case values (required, fallback, wrong
+// type, missing), calls out of order, a bad layout refused before any connection. The exchange
+// itself is exercised against real fluids by the conformance runs (test_package_conformance-*).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "fsi_coupling.h"
+#include "fsi_interface/protocol.hpp"
+
+namespace {
+
+std::string dir() {
+  static const std::string d = [] {
+    std::string p = std::string(FSI_BINARY_DIR) + "/test_out/c_api";
+    std::filesystem::remove_all(p);
+    std::filesystem::create_directories(p);
+    return p;
+  }();
+  return d;
+}
+
+std::string write_case(const std::string& name, const std::string& text) {
+  const std::string path = dir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+const char* kCase = R"(end_time = 0.5
+gravity = [0.0, 0.0, -9.8]
+[structure]
+solver = "mine"
+mass = 2.0
+center = [1.0, 2.0, 3.0]
+name = "block"
+[coupling]
+heartbeat_interval = 0.1
+peer_timeout = 0.5
+connect_timeout = 0.5
+)";
+
+// Opens a structure on `case_path` with the usual command line; returns the status.
+int open(const std::string& case_path, fsi_structure** s, std::vector<std::string> extra = {}) {
+  std::vector<std::string> a = {"solver",       case_path,    "--out",
+                                dir() + "/out", "--endpoint", "ipc://" + dir() + "/nobody.ipc"};
+  a.insert(a.end(), extra.begin(), extra.end());
+  std::vector<char*> argv;
+  for (auto& x : a) argv.push_back(&x[0]);
+  return fsi_structure_open(static_cast<int>(argv.size()), argv.data(), "test_c_api", 0.0, s);
+}
+
+}  // namespace
+
+TEST(CApi, VersionsAreTheLibrarysOwn) {
+  EXPECT_EQ(fsi_protocol_version(), fsi::wire::kProtocolVersion);
+  EXPECT_EQ(FSI_COUPLING_PROTOCOL_VERSION, fsi::wire::kProtocolVersion);
+  EXPECT_STREQ(fsi_library_version(), FSI_COUPLING_LIBRARY_VERSION);
+}
+
+TEST(CApi, OpensFromTheCommandLineAndReadsTheCase) {
+  fsi_structure* s = nullptr;
+  ASSERT_EQ(open(write_case("ok.toml", kCase), &s, {"--set", "structure.mass=3.0"}), FSI_OK)
+      << fsi_last_error();
+  ASSERT_NE(s, nullptr);
+  EXPECT_STREQ(fsi_last_error(), "");
+  EXPECT_EQ(fsi_structure_end_time(s), 0.5);
+  EXPECT_EQ(std::string(fsi_structure_out_dir(s)), dir() + "/out");
+  EXPECT_TRUE(std::filesystem::exists(dir() + "/out/case.resolved.toml"));
+  double m = 0, fallback = 7.0, c[3] = {0, 0, 0};
+  EXPECT_EQ(fsi_case_double(s, "structure.mass", nullptr, &m), FSI_OK);
+  EXPECT_EQ(m, 3.0);  // the --set override, as the fluid reads it
+  EXPECT_EQ(fsi_case_double(s, "structure.damping", &fallback, &m), FSI_OK);
+  EXPECT_EQ(m, 7.0);
+  EXPECT_EQ(fsi_case_vector(s, "structure.center", 3, nullptr, c), FSI_OK);
+  EXPECT_EQ(c[2], 3.0);
+  char buf[16], tiny[3];
+  EXPECT_EQ(fsi_case_string(s, "structure.name", nullptr, buf, sizeof buf), FSI_OK);
+  EXPECT_STREQ(buf, "block");
+  EXPECT_EQ(fsi_case_has(s, "structure.center"), 1);
+  EXPECT_EQ(fsi_case_has(s, "structure.stiffness"), 0);
+
+  // Missing, wrong type, too small a buffer: codes and messages naming the key.
+  EXPECT_EQ(fsi_case_double(s, "structure.stiffness", nullptr, &m), FSI_ERROR_MISSING);
+  EXPECT_NE(std::string(fsi_last_error()).find("structure.stiffness"), std::string::npos);
+  EXPECT_EQ(fsi_case_double(s, "structure.name", nullptr, &m), FSI_ERROR_INPUT);
+  EXPECT_NE(std::string(fsi_last_error()).find("structure.name"), std::string::npos);
+  EXPECT_EQ(fsi_case_vector(s, "structure.center", 2, nullptr, c), FSI_ERROR_INPUT);
+  EXPECT_EQ(fsi_case_string(s, "structure.name", nullptr, tiny, sizeof tiny), FSI_ERROR_INPUT);
+
+  // Out of order: no exchange before the handshake.
+  double x[24] = {0}, v[24] = {0}, f[24], dt = 0;
+  EXPECT_EQ(fsi_structure_exchange(s, x, v, f, &dt), FSI_ERROR_INPUT);
+  EXPECT_NE(std::string(fsi_last_error()).find("before fsi_structure_handshake"),
+            std::string::npos);
+  EXPECT_EQ(fsi_structure_goodbye(s), FSI_ERROR_INPUT);
+  // A bad layout is the caller's input, refused before anything connects.
+  const std::uint32_t cells[8] = {0, 1, 2, 3, 4, 5, 6, 8};
+  EXPECT_EQ(fsi_structure_handshake(s, 8, cells, 1), FSI_ERROR_INPUT);
+  EXPECT_NE(std::string(fsi_last_error()).find("8"), std::string::npos) << fsi_last_error();
+  EXPECT_EQ(fsi_structure_handshake(s, 8, nullptr, 1), FSI_ERROR_INPUT);
+  fsi_structure_fail(s, "nothing connected: a no-op");
+  fsi_structure_close(s);
+  fsi_structure_close(nullptr);
+}
+
+TEST(CApi, NoFluidIsARunTimeFailureAfterConnectTimeout) {
+  fsi_structure* s = nullptr;
+  ASSERT_EQ(open(write_case("alone.toml", kCase), &s), FSI_OK) << fsi_last_error();
+  const std::uint32_t cells[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+  EXPECT_EQ(fsi_structure_handshake(s, 8, cells, 1), FSI_ERROR_RUN);
+  EXPECT_NE(std::string(fsi_last_error()).find("connect_timeout"), std::string::npos)
+      << fsi_last_error();
+  fsi_structure_close(s);
+}
+
+TEST(CApi, BadInputIsAnInputErrorWithOneLine) {
+  fsi_structure* s = reinterpret_cast<fsi_structure*>(1);
+  EXPECT_EQ(open(dir() + "/no_such.toml", &s), FSI_ERROR_INPUT);
+  EXPECT_EQ(s, nullptr);
+  const std::string msg = fsi_last_error();
+  EXPECT_NE(msg.find("no_such.toml"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+  EXPECT_EQ(open(write_case("typo.toml", kCase), &s, {"--frobnicate", "1"}), FSI_ERROR_INPUT);
+  EXPECT_NE(std::string(fsi_last_error()).find("--frobnicate"), std::string::npos);
+  EXPECT_EQ(open(write_case("bad.toml", std::string(kCase) + "[coupling.x\n"), &s),
+            FSI_ERROR_INPUT);
+  EXPECT_EQ(open(write_case("noend.toml", "[structure]\n"), &s), FSI_ERROR_INPUT);
+  EXPECT_NE(std::string(fsi_last_error()).find("end_time"), std::string::npos);
+  EXPECT_EQ(fsi_structure_open(0, nullptr, "x", 0.0, &s), FSI_ERROR_INPUT);
+}
