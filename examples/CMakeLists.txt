@@ -18,6 +18,17 @@ add_executable(spring_damper_c spring_damper.c)
 set_target_properties(spring_damper_c PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
 target_link_libraries(spring_damper_c PRIVATE fsi_coupling::fsi_coupling m)
 
+# Fortran through iso_c_binding, against the same C API, where a Fortran compiler is installed
+# (gfortran; optional: the project itself needs none).
+include(CheckLanguage)
+check_language(Fortran)
+if(CMAKE_Fortran_COMPILER)
+  enable_language(Fortran)
+  add_executable(spring_damper_f90 spring_damper.f90)
+  target_compile_options(spring_damper_f90 PRIVATE -std=f2018 -Wall -Wextra)
+  target_link_libraries(spring_damper_f90 PRIVATE fsi_coupling::fsi_coupling)
+endif()
+
 # The build tree's RPATH names the prefix's lib/ (CMake adds the folder of every linked shared
 # library), so the examples run without LD_LIBRARY_PATH.
 foreach(t spring_damper_cpp spring_damper_c)

@@ -60,11 +60,13 @@ const char* fsi_last_error(void);
 
 /* Opens the structure's side from the command line every solver of a scene gets from `fsi run`:
  *   PROGRAM CASE.toml [--out DIR] [--set key=value ...] [--endpoint URL]
- * (argv[0] is the program). Reads the case file with its overrides (the fluid reads the same, and
- * the handshake compares their hashes), its [coupling] section and end_time, creates the output
- * folder DIR (default out/<case name>) and writes DIR/case.resolved.toml. `solver` names this
- * program in messages; `own_dt` is its nominal step, s (0: not limited). Does not connect yet.
- * On success *out is a handle for fsi_structure_close(); on failure *out is NULL. */
+ * (argv[0] is the program; any other option is refused: a program with options of its own takes
+ * them out of argv first; --help is refused too, the program prints its own help). Reads the case
+ * file with its overrides (the fluid reads the same, and the handshake compares their hashes), its
+ * [coupling] section and end_time, creates the output folder DIR (default out/<case name>) and
+ * writes DIR/case.resolved.toml. `solver` names this program in messages; `own_dt` is its nominal
+ * step, s (0: not limited). Does not connect yet. On success *out is a handle for
+ * fsi_structure_close(); on failure *out is NULL. */
 int fsi_structure_open(int argc, char* const* argv, const char* solver, double own_dt,
                        fsi_structure** out);
 

@@ -67,6 +67,13 @@ endif()
 # through `fsi conformance`; the Python floating block against structure_rigid's draft.
 set(_pkg_work ${PROJECT_BINARY_DIR}/test_out/package)
 set(_pkg_steps install examples conformance-cpp conformance-c conformance-python)
+# The Fortran example is built where a Fortran compiler is (examples/CMakeLists.txt checks the
+# same way).
+include(CheckLanguage)
+check_language(Fortran)
+if(CMAKE_Fortran_COMPILER)
+  list(APPEND _pkg_steps conformance-fortran)
+endif()
 if(TARGET fluid_mps AND TARGET structure_rigid)
   list(APPEND _pkg_steps floating)
 endif()

@@ -10,9 +10,10 @@ steps (ctest runs each as a test; `install` is the fixture the others need):
                    third-party includes that compile on their own, the SONAME, the CMake package,
                    pkg-config with the protocol version, the Python module); examples/ configured
                    and built against the prefix; spring_damper.c built by pkg-config alone
-  examples         the C++ and the C spring-damper under `fsi run` (FSI_STRUCTURE_EXE) with the
-                   stand-in fluid: a damped oscillation to m g / k, as the closed form has it
-  conformance-cpp, conformance-c, conformance-python
+  examples         the C++, the C (and, where gfortran is, the Fortran) spring-damper under
+                   `fsi run` (FSI_STRUCTURE_EXE) with the stand-in fluid: a damped oscillation
+                   to m g / k, as the closed form has it
+  conformance-cpp, conformance-c, conformance-python, conformance-fortran
                    `fsi conformance` on each example
   floating         heave_body.py in the floating-block scene (fluid_mps, coarse, narrow, short)
                    against structure_rigid in the same scene: the same draft within 1 %
@@ -127,7 +128,10 @@ def examples():
     zeta = c / (2 * math.sqrt(k * m))
     wd = w0 * math.sqrt(1 - zeta ** 2)
     zeq = -m * g / k
-    for exe in ["spring_damper_cpp", "spring_damper_c"]:
+    exes = ["spring_damper_cpp", "spring_damper_c"]
+    if os.path.exists(os.path.join(EXAMPLES, "spring_damper_f90")):  # built where gfortran is
+        exes.append("spring_damper_f90")
+    for exe in exes:
         out = os.path.join(WORK, "run-" + exe)
         fsi("run", case, "--out", out, env={
             "FSI_FLUID_EXE": os.path.join(PREFIX, "bin", "fsi_fluid_peer"),
@@ -153,6 +157,7 @@ def conformance(which):
     peers = {
         "cpp": (os.path.join(EXAMPLES, "spring_damper_cpp"), "examples/spring_damper.toml", []),
         "c": (os.path.join(EXAMPLES, "spring_damper_c"), "examples/spring_damper.toml", []),
+        "fortran": (os.path.join(EXAMPLES, "spring_damper_f90"), "examples/spring_damper.toml", []),
         "python": ("/usr/bin/python3 " + os.path.join(SOURCE, "examples/heave_body.py"),
                    "cases/floating_block/floating_block.toml",
                    ["--set", "coarsen=2", "--set", "end_time=0.08"]),

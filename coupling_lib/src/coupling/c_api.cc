@@ -219,7 +219,10 @@ int fsi_structure_goodbye(fsi_structure* s) {
 }
 
 void fsi_structure_fail(fsi_structure* s, const char* why) {
-  if (s && s->endpoint) s->endpoint->fail(why ? why : "stopped on an error");
+  try {
+    if (s && s->endpoint) s->endpoint->fail(why ? why : "stopped on an error");
+  } catch (...) {  // the message's std::string could not be made: nothing else to do
+  }
 }
 
 void fsi_structure_close(fsi_structure* s) {
