@@ -344,7 +344,7 @@ struct Case {
   std::uint16_t version_offset;
   bool bind = true;       // no_fluid: nobody binds
   bool bad_case = false;  // bad_case_file: a path that does not exist
-  // The fluid's script; returns notes (a non-empty note with "!" fails the case).
+  // What the fluid does; anything it writes to o.detail is a reason the case fails.
   std::function<void(Fluid&, const Context&, Outcome&)> script;
 };
 
@@ -378,7 +378,7 @@ std::vector<Case> all_cases(const Context& ctx) {
                  run_windows(f, ctx, ctx.windows);
                  if (!f.state()) throw fsi::RunError("no final state at end_time");
                  f.text(MessageType::goodbye, "finished");
-                 if (!f.answered_goodbye(pt)) o.detail += "! it did not answer our goodbye; ";
+                 if (!f.answered_goodbye(pt)) o.detail += "it did not answer our goodbye";
                }});
   c.push_back({"fluid_ends_early", 0, start + 30, false, 0, true, false,
                [pt](Fluid& f, const Context& ctx, Outcome& o) {
@@ -387,7 +387,7 @@ std::vector<Case> all_cases(const Context& ctx) {
                  run_windows(f, ctx, 2);
                  f.state();
                  f.text(MessageType::goodbye, "finished");
-                 if (!f.answered_goodbye(pt)) o.detail += "! it did not answer our goodbye; ";
+                 if (!f.answered_goodbye(pt)) o.detail += "it did not answer our goodbye";
                }});
   c.push_back({"slow_fluid", 0, start + 30 + 2 * pt, false, 0, true, false,
                [pt](Fluid& f, const Context& ctx, Outcome& o) {
@@ -401,7 +401,7 @@ std::vector<Case> all_cases(const Context& ctx) {
                  run_windows(f, ctx, ctx.windows - 1);
                  if (!f.state()) throw fsi::RunError("no final state at end_time");
                  f.text(MessageType::goodbye, "finished");
-                 if (!f.answered_goodbye(pt)) o.detail += "! it did not answer our goodbye; ";
+                 if (!f.answered_goodbye(pt)) o.detail += "it did not answer our goodbye";
                }});
   c.push_back({"version_mismatch", 1, start + 3, false, 1, true, false,
                [](Fluid& f, const Context&, Outcome&) { f.hello(); }});
