@@ -131,4 +131,23 @@ TEST_F(Launcher, HelpAndBadInput) {
   EXPECT_TRUE(contains(slurp(x.log), "FSI_FLUID_EXE")) << slurp(x.log);
 }
 
+// A structure solver of another name (issue 20: one built on the installed package) needs
+// FSI_STRUCTURE_EXE; with it, fsi runs it like its own (examples/spring_damper.toml).
+TEST_F(Launcher, AnotherStructureSolverNeedsFsiStructureExe) {
+  const std::string dir = out_dir("fsi_other_solver");
+  const std::string c = source("examples/spring_damper.toml");
+  Process n = start({bin("fsi"), "run", c, "--out", dir + "/n"}, dir + "/n.log");
+  EXPECT_EQ(wait(n, 10), 2);
+  EXPECT_TRUE(contains(slurp(n.log), "structure.solver")) << slurp(n.log);
+  EXPECT_TRUE(contains(slurp(n.log), "FSI_STRUCTURE_EXE")) << slurp(n.log);
+  // structure_rigid stands in for "spring_damper": what counts is that fsi starts the program
+  // named (it refuses the case, whose [structure] it does not know: exit 2, its own message).
+  setenv("FSI_STRUCTURE_EXE", bin("structure_rigid").c_str(), 1);
+  Process y = start({bin("fsi"), "run", c, "--out", dir + "/y"}, dir + "/y.log");
+  unsetenv("FSI_STRUCTURE_EXE");
+  EXPECT_EQ(wait(y, 20), 2) << slurp(y.log);
+  EXPECT_TRUE(contains(slurp(y.log), "structure_rigid runs solver = \"rigid\" only"))
+      << slurp(y.log);
+}
+
 }  // namespace
