@@ -19,7 +19,8 @@ import fsi_coupling
 
 HELP = """usage: heave_body.py CASE.toml [--out DIR] [--set key=value ...] [--endpoint URL]
 A rigid box free in heave. Keys: coarsen, gravity, [structure] cell_size (x coarsen), density,
-damping ([cx, cy, cz], only cz used), one [[structure.shape]] type = "box" (center, size).
+damping ([cx, cy, cz], only cz used), motion = "free", free_dofs = "z", one
+[[structure.shape]] type = "box" (center, size).
 Writes DIR/timeseries.csv (t, z, vz, Fz) and DIR/summary.json.
 """
 
@@ -55,8 +56,15 @@ def main():
         density = s.case_double("structure.density")
         damping = s.case_vector("structure.damping", 3, [0.0, 0.0, 0.0])[2]
         g = s.case_vector("gravity", 3, [0.0, 0.0, -9.8])[2]
+        # What this body models, and nothing else: refuse a scene that asks for more.
         if s.case_string("structure.shape[0].type") != "box" or s.has("structure.shape[1]"):
             raise fsi_coupling.InputError("heave_body.py floats one [[structure.shape]] of type box")
+        if s.case_string("structure.motion", "free") != "free" or \
+                s.case_string("structure.free_dofs", "all") != "z":
+            raise fsi_coupling.InputError('heave_body.py moves in heave only: structure.motion = '
+                                          '"free", structure.free_dofs = "z"')
+        if np.any(s.case_vector("structure.stiffness", 3, [0.0, 0.0, 0.0]) != 0):
+            raise fsi_coupling.InputError("heave_body.py has no springs (structure.stiffness)")
         nodes, cells = voxel_box(s.case_vector("structure.shape[0].center", 3),
                                  s.case_vector("structure.shape[0].size", 3), h)
         mass = density * len(cells) * h ** 3
