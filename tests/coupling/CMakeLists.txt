@@ -56,7 +56,7 @@ if(TARGET structure_rigid)
 endif()
 if(TARGET structure_fem)
   add_test(NAME test_conformance_structure_fem
-    COMMAND fsi_conformance --jobs 4 --peer $<TARGET_FILE:structure_fem>
+    COMMAND fsi_conformance --jobs 6 --peer $<TARGET_FILE:structure_fem>
             ${CMAKE_CURRENT_SOURCE_DIR}/cases/fem_beam.toml
             --out ${PROJECT_BINARY_DIR}/test_out/conformance/structure_fem)
   set_tests_properties(test_conformance_structure_fem PROPERTIES LABELS integration TIMEOUT 120)
@@ -66,14 +66,9 @@ endif()
 # temporary prefix, examples/ built there as a separate CMake project, each example run and put
 # through `fsi conformance`; the Python floating block against structure_rigid's draft.
 set(_pkg_work ${PROJECT_BINARY_DIR}/test_out/package)
-set(_pkg_steps install examples conformance-cpp conformance-c conformance-python)
-# The Fortran example is built where a Fortran compiler is (examples/CMakeLists.txt checks the
-# same way).
-include(CheckLanguage)
-check_language(Fortran)
-if(CMAKE_Fortran_COMPILER)
-  list(APPEND _pkg_steps conformance-fortran)
-endif()
+# `conformance` puts the examples (C++, C, Python, and Fortran where gfortran is) through
+# `fsi conformance` side by side: one ctest slot for about the time of the slowest.
+set(_pkg_steps install examples conformance)
 if(TARGET fluid_mps AND TARGET structure_rigid)
   list(APPEND _pkg_steps floating)
 endif()

@@ -2,7 +2,7 @@
 // connects. Every failure is a return code with a one-line message, never an exception or an
 // abort: opening from the command line a solver gets, case values (required, fallback, wrong
 // type, missing), calls out of order, a bad layout refused before any connection. The exchange
-// itself is exercised against real fluids by the conformance runs (test_package_conformance-*).
+// itself is exercised against real fluids by the conformance runs (test_package_conformance).
 #include <gtest/gtest.h>
 
 #include <cmath>

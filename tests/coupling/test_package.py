@@ -13,8 +13,8 @@ steps (ctest runs each as a test; `install` is the fixture the others need):
   examples         the C++, the C (and, where gfortran is, the Fortran) spring-damper under
                    `fsi run` (FSI_STRUCTURE_EXE) with the stand-in fluid: a damped oscillation
                    to m g / k, as the closed form has it
-  conformance-cpp, conformance-c, conformance-python, conformance-fortran
-                   `fsi conformance` on each example
+  conformance      `fsi conformance` on each example (C++, C, Fortran where built, Python), the
+                   four side by side; conformance-NAME[,NAME] runs those named
   floating         heave_body.py in the floating-block scene (fluid_mps, coarse, narrow, short)
                    against structure_rigid in the same scene: the same draft within 1 %
 Debian's python3 (numpy); no third-party module beyond it.
@@ -154,6 +154,9 @@ def examples():
 
 
 def conformance(which):
+    """`fsi conformance` on the examples named (comma-separated), all at once: each run is
+    mostly waiting for the timeouts its cases provoke, so side by side they take the time of the
+    longest."""
     peers = {
         "cpp": (os.path.join(EXAMPLES, "spring_damper_cpp"), "examples/spring_damper.toml", []),
         "c": (os.path.join(EXAMPLES, "spring_damper_c"), "examples/spring_damper.toml", []),
@@ -162,13 +165,27 @@ def conformance(which):
                    "cases/floating_block/floating_block.toml",
                    ["--set", "coarsen=2", "--set", "end_time=0.08"]),
     }
-    peer, case, sets = peers[which]
-    r = fsi("conformance", "--jobs", "3", "--peer", peer, os.path.join(SOURCE, case), "--out",
-            os.path.join(WORK, "conformance-" + which), *sets, env={"PYTHONPATH": PYPATH},
-            check=False)
-    print(r.stdout, end="")
-    if r.returncode != 0:
-        fail(f"fsi conformance --peer {peer}: exit {r.returncode}")
+    runs = []
+    for name in which.split(","):
+        if name == "fortran" and not os.path.exists(peers[name][0]):
+            print("spring_damper_f90 not built (no Fortran compiler): skipped")
+            continue
+        peer, case, sets = peers[name]
+        cmd = [os.path.join(PREFIX, "bin", "fsi"), "conformance", "--jobs", "3", "--peer", peer,
+               os.path.join(SOURCE, case), "--out", os.path.join(WORK, "conformance-" + name),
+               *sets]
+        print("+", " ".join(cmd), flush=True)
+        runs.append((peer, subprocess.Popen(
+            cmd, env=dict(os.environ, OMP_NUM_THREADS="1", PYTHONPATH=PYPATH),
+            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)))
+    failed = []
+    for peer, p in runs:
+        out, _ = p.communicate(timeout=250)
+        print(out, end="")
+        if p.returncode != 0:
+            failed.append(f"fsi conformance --peer {peer}: exit {p.returncode}")
+    if failed:
+        fail("; ".join(failed))
 
 
 def floating():
@@ -226,6 +243,8 @@ elif STEP == "examples":
     examples()
 elif STEP.startswith("conformance-"):
     conformance(STEP.split("-", 1)[1])
+elif STEP == "conformance":
+    conformance("cpp,c,fortran,python")
 elif STEP == "floating":
     floating()
 else:

@@ -3,7 +3,7 @@
 exceptions carrying the library's one line (InputError / RunError with exit codes 2 / 1), case
 values, arrays checked before they reach the library, a bad layout refused before connecting,
 no fluid found after connect_timeout. The exchange itself runs against real fluids in the
-conformance tests (test_package_conformance-python) and the floating block (test_package_floating).
+conformance tests (test_package_conformance) and the floating block (test_package_floating).
 
     test_python_module.py BUILD_DIR
 """
