@@ -18,8 +18,15 @@
 //    diffusion: their density is the particle's extrapolated hydrostatically (the Hydrostatic
 //    wall pressure), whose Fourtakas difference is zero (a zero-flux wall);
 //  - the corrective matrix C_i = M_i^-1 of the corrected gradient over the same points;
-//  - <grad C>_i, for particle shifting, with the smooth weight of pass_kernels.hpp's
-//    shift_weight over fluid and wall points.
+//  - the shifting vector s_i: <grad C>_i with the smooth weight of pass_kernels.hpp's
+//    shift_weight over fluid and wall points ("lind"), or the zero-order error of the pressure
+//    gradient, (d / n0) sum r_ij w_ij / r_ij^2 over exactly Eq. 6's points, the wall points'
+//    vectors masked as the pressure pass masks their uniform part ("consistency"). The second
+//    is what multiplies P_i in Eq. 6 (and in the corrected form, C_j each): where it is not zero
+//    the arrangement itself pushes with the local pressure, so that at rest the particles
+//    carry part of their weight by being packed unevenly and the pressure profile steepens to
+//    match (a settled 20 mm tank: P 12 % above rho g (H - z) at every depth with "lind").
+//    Shifting down it leaves an arrangement in which Eq. 6 is exact for a uniform pressure.
 #include <omp.h>
 
 #include "pass_kernels.hpp"
@@ -54,6 +61,7 @@ void Solver::density_pass_impl(double dt) {
                hy = hydro ? prm_.density * g[1] / c2 : 0.0,
                hz = hydro ? prm_.density * g[2] / c2 : 0.0;
   if (kCorrect) corr_.resize(6 * n);
+  const bool consistency = prm_.shifting == SolverParams::Shifting::Consistency;
   if (kField) {
     grad_c_.resize(3 * n);
     rho_next_.resize(n);
@@ -92,7 +100,7 @@ void Solver::density_pass_impl(double dt) {
           const double wr = w / (r * r);
           div += (du * dx + dv * dy + dw * dz) * wr;
           lap += psi * w;
-          const double ws = detail::shift_weight(r, rei) * vol_ratio_[pr];
+          const double ws = consistency ? wr : detail::shift_weight(r, rei) * vol_ratio_[pr];
           cx += dx * ws, cy += dy * ws, cz += dz * ws;
         }
       } else {  // Eq. 14-15
@@ -109,7 +117,7 @@ void Solver::density_pass_impl(double dt) {
             const double wr = w / (r * r);
             div += (du * ex + dv * ey + dw * ez) * wr;
             lap += psi * w;  // rho_jvir - rho_i - rho_0 g.(r_ij + o) / c^2 = psi for every o
-            const double ws = detail::shift_weight(r, rei) * vf;
+            const double ws = consistency ? wr : detail::shift_weight(r, rei) * vf;
             cx += ex * ws, cy += ey * ws, cz += ez * ws;
           }
         }
@@ -137,9 +145,13 @@ void Solver::density_pass_impl(double dt) {
                      div += (cells_.vx[c] * ex + cells_.vy[c] * ey + cells_.vz[c] * ez -
                              (ui * mx + vi * my + wi * mz)) *
                             wr;
-                     const double ws = detail::shift_weight(1.0 / std::sqrt(inv_r2), rei) *
-                                       wpts_.volume[pt] * inv_vi;
-                     cx += ex * ws, cy += ey * ws, cz += ez * ws;
+                     if (consistency) {  // the pressure pass's uniform wall part
+                       cx += mx * wr, cy += my * wr, cz += mz * wr;
+                     } else {
+                       const double ws = detail::shift_weight(1.0 / std::sqrt(inv_r2), rei) *
+                                         wpts_.volume[pt] * inv_vi;
+                       cx += ex * ws, cy += ey * ws, cz += ez * ws;
+                     }
                    }
                  });
     }
@@ -151,7 +163,7 @@ void Solver::density_pass_impl(double dt) {
     p_.surface[i] = surf ? 1 : 0;
     double pi;
     if constexpr (kField) {
-      const double gc = 1.0 / shift_norm_;
+      const double gc = consistency ? kDim / n0 : 1.0 / shift_norm_;
       grad_c_[3 * i] = gc * cx, grad_c_[3 * i + 1] = gc * cy, grad_c_[3 * i + 2] = gc * cz;
       double rho = rhoi;
       if (continuity) {

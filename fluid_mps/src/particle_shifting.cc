@@ -1,5 +1,6 @@
 // Particle shifting (Lind, Xu, Stansby & Rogers 2012; the velocity-scaled diffusion coefficient
-// of Skillen, Lind, Stansby & Rogers 2013), in MPS form.
+// of Skillen, Lind, Stansby & Rogers 2013), in MPS form, down <grad C> ("lind") or down the
+// pressure gradient's zero-order error ("consistency"; both vectors: density_pass.cc).
 //
 // Why: an explicit MPS step moves particles along streamlines, which clusters them in some
 // places and opens voids in others; with the seed's summation density (Eq. 16) every such
@@ -8,8 +9,11 @@
 // moves each particle a little down the gradient of the particle concentration C:
 //     dr_i = -A l_i |u_i| dt <grad C>_i,   <grad C>_i = (2 d / n0) sum_j r_ij w_ij / r_ij^2
 // over fluid and wall points (density_pass.cc), so walls count as full and push nothing in.
-// The |u_i| dt factor makes the shift a fraction of the particle's own displacement: still water
-// is not shifted at all, and the shift vanishes with the time step.
+// The |u_i| dt factor makes the shift a fraction of the particle's own displacement, and the
+// shift vanishes with the time step. shifting_floor adds a speed U_s = shifting_floor c to
+// |u_i|, so that water at rest is regularised too: without it a tank settles into whatever
+// packing the start-up left, and with the "consistency" vector (density_pass.cc) that packing
+// is what decides how far the pressure is from hydrostatic.
 // Free surface: <grad C> there points into the water because the kernel is cut, and a full
 // shift would carry the surface outward. Within r_e of an Eq. 9 surface particle (the surface
 // particle itself included: Lind et al. 2012's free-surface zone) only the part tangential to
@@ -33,12 +37,14 @@ void Solver::shifting_pass(double dt, const std::vector<double>& gx, const std::
   const bool continuity = prm_.density_model == SolverParams::DensityModel::Continuity;
   const double inv_c2 = 1.0 / (prm_.sound_speed * prm_.sound_speed);
   const double re2 = prm_.radius_factor * prm_.radius_factor;
+  const double floor = prm_.shifting_floor * prm_.sound_speed;
   // The displacements are applied after the sweep: the zone test reads the positions of others.
   shift_.resize(3 * n);
   double dmax = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : dmax)
   for (std::size_t i = 0; i < n; ++i) {
-    const double speed = std::sqrt(p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
+    const double speed =
+        std::sqrt(p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]) + floor;
     const double li = p_.l[i];
     const double cx = grad_c_[3 * i], cy = grad_c_[3 * i + 1], cz = grad_c_[3 * i + 2];
     const double s = -a * li * speed * dt;

@@ -22,8 +22,8 @@ std::string choice(const fsi::CaseFile& cf, const std::string& key, const std::s
 
 void read_fluid_scheme(const fsi::CaseFile& cf, SolverParams& prm) {
   // The enhanced preset: continuity density with hydrostatic-free diffusion (delta = 0.1),
-  // velocity-scaled shifting and the corrected gradient; see fluid_mps/README.md for what each
-  // buys on every scene.
+  // shifting down the gradient's zero-order error (also at rest) and the corrected gradient; see
+  // fluid_mps/README.md for what each buys on every scene.
   const std::string scheme = choice(cf, "fluid.scheme", "seed", {"seed", "enhanced"});
   const bool enh = scheme == "enhanced";
   const std::string dm = choice(cf, "fluid.density_model", enh ? "continuity" : "summation",
@@ -41,14 +41,22 @@ void read_fluid_scheme(const fsi::CaseFile& cf, SolverParams& prm) {
   prm.diffusion_delta = cf.get_double("fluid.diffusion_delta", 0.1);
   cf.require(prm.diffusion_delta >= 0.0 && prm.diffusion_delta <= 1.0, "fluid.diffusion_delta",
              "must lie in [0, 1] (delta-SPH uses 0.1)");
-  const std::string sh = choice(cf, "fluid.shifting", enh ? "lind" : "none", {"none", "lind"});
-  prm.shifting = sh == "lind" ? SolverParams::Shifting::Lind : SolverParams::Shifting::None;
+  const std::string sh =
+      choice(cf, "fluid.shifting", enh ? "consistency" : "none", {"none", "lind", "consistency"});
+  prm.shifting = sh == "lind"          ? SolverParams::Shifting::Lind
+                 : sh == "consistency" ? SolverParams::Shifting::Consistency
+                                       : SolverParams::Shifting::None;
   prm.shifting_coefficient = cf.get_double("fluid.shifting_coefficient", 2.0);
   cf.require(prm.shifting_coefficient > 0.0 && prm.shifting_coefficient <= 20.0,
              "fluid.shifting_coefficient", "must lie in (0, 20] (Skillen et al. 2013: 1-6)");
   prm.shifting_max = cf.get_double("fluid.shifting_max", 0.1);
   cf.require(prm.shifting_max > 0.0 && prm.shifting_max <= 0.5, "fluid.shifting_max",
              "must lie in (0, 0.5]: a fraction of the particle spacing per step");
+  // The consistency vector needs the still water shifted too (particle_shifting.cc); 0.025 c
+  // is 0.5 m/s at c = 20 m/s, the value measured on the still-water tank (fluid_mps/README.md).
+  prm.shifting_floor = cf.get_double("fluid.shifting_floor", sh == "consistency" ? 0.025 : 0.0);
+  cf.require(prm.shifting_floor >= 0.0 && prm.shifting_floor <= 0.2, "fluid.shifting_floor",
+             "must lie in [0, 0.2] (a fraction of the sound speed)");
   const std::string wt =
       choice(cf, "fluid.wall_terms", enh ? "normal" : "full", {"full", "normal"});
   prm.wall_normal_terms = wt == "normal";
@@ -66,8 +74,8 @@ std::string scheme_name(const SolverParams& prm) {
                     !prm.wall_normal_terms;
   const bool enhanced = prm.density_model == S::DensityModel::Continuity &&
                         prm.density_diffusion == S::DensityDiffusion::Fourtakas &&
-                        prm.shifting == S::Shifting::Lind && prm.gradient_correction &&
-                        prm.wall_normal_terms;
+                        prm.shifting == S::Shifting::Consistency && prm.shifting_floor == 0.025 &&
+                        prm.gradient_correction && prm.wall_normal_terms;
   return seed ? "seed" : enhanced ? "enhanced" : "custom";
 }
 

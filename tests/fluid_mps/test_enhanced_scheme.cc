@@ -211,6 +211,56 @@ TEST(Shifting, EvensOutADisorderedBlock) {
   EXPECT_LT(spread[1], 0.9 * spread[0]);        // printed: 0.84 of it
 }
 
+TEST(Shifting, ConsistencyMakesEq6ExactForAUniformPressureAtRest) {
+  // The tank's water jittered by +-0.1 l, at rest and without gravity: nothing moves it but
+  // shifting (shifting_floor 0.025 c, the enhanced preset's). Eq. 6 + 34 applied to a uniform
+  // pressure P0 gives 2 P0 (d / n0) sum r w / r^2 (wall points masked by wall_terms =
+  // "normal"), the zero-order error that the "consistency" vector is; shifting down it must
+  // level it (at rest this error is what steepens the pressure profile, fluid_mps/README.md),
+  // far better than shifting down <grad C>.
+  double error[3] = {0, 0, 0}, start = 0;
+  const char* forms[3] = {"none", "lind", "consistency"};
+  for (int f = 0; f < 3; ++f) {
+    auto sc = scene(mps_test::still_water_tank("end_time = 1.0\ngravity = [0.0, 0.0, 0.0]",
+                                               "sound_speed = 20.0"),
+                    {"fluid.density_model=continuity", "fluid.wall_terms=normal",
+                     std::string("fluid.shifting=") + forms[f], "fluid.shifting_floor=0.025"});
+    Solver& s = *sc.solver;
+    auto& p = s.particles();
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-0.002, 0.002);
+    for (std::size_t i = 0; i < p.size(); ++i) p.x[i] += u(rng), p.y[i] += u(rng), p.z[i] += u(rng);
+    auto mean_error = [&] {  // below the free-surface zone
+      s.compute_number_density();
+      const double p0 = 1000.0;
+      for (std::size_t i = 0; i < p.size(); ++i) p.p[i] = p0;
+      std::vector<double> gx, gy, gz;
+      s.pressure_gradient_pass(gx, gy, gz);
+      double sum = 0;
+      int c = 0;
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        if (p.z[i] > 0.2) continue;
+        sum += std::sqrt(gx[i] * gx[i] + gy[i] * gy[i] + gz[i] * gz[i]) * 0.02 / (2.0 * p0);
+        ++c;
+      }
+      for (std::size_t i = 0; i < p.size(); ++i) p.p[i] = 0.0;
+      return sum / c;
+    };
+    start = mean_error();
+    for (int k = 0; k < 300; ++k) s.step();
+    error[f] = mean_error();
+    for (std::size_t i = 0; i < p.size(); ++i)  // shifting moves no velocity
+      ASSERT_EQ(p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i], 0.0);
+  }
+  std::printf(
+      "mean |zero-order error| l / 2 P0: start %.4f, after 300 steps: none %.4f, "
+      "lind %.4f, consistency %.4f\n",
+      start, error[0], error[1], error[2]);
+  EXPECT_NEAR(error[0], start, 1e-9);
+  EXPECT_LT(error[2], 0.5 * start);
+  EXPECT_LT(error[2], 0.7 * error[1]);
+}
+
 TEST(SchemeKeys, MistypedChoicesAreNamed) {
   const struct {
     const char* set;
@@ -219,6 +269,7 @@ TEST(SchemeKeys, MistypedChoicesAreNamed) {
                {"fluid.density_model=continuty", "fluid.density_model"},
                {"fluid.density_diffusion=fourtakass", "fluid.density_diffusion"},
                {"fluid.shifting=lindd", "fluid.shifting"},
+               {"fluid.shifting_floor=-1", "fluid.shifting_floor"},
                {"fluid.wall_terms=normals", "fluid.wall_terms"},
                {"fluid.density_diffusion=fourtakas", "fluid.density_diffusion"},  // summation
                {"fluid.diffusion_delta=-0.1", "fluid.diffusion_delta"},
@@ -246,7 +297,8 @@ TEST(SchemeKeys, PresetsSetTheirOperatorsAndKeysWin) {
     EXPECT_EQ(scheme_name(prm), "enhanced");
     EXPECT_TRUE(prm.density_model == SolverParams::DensityModel::Continuity);
     EXPECT_TRUE(prm.density_diffusion == SolverParams::DensityDiffusion::Fourtakas);
-    EXPECT_TRUE(prm.shifting == SolverParams::Shifting::Lind);
+    EXPECT_TRUE(prm.shifting == SolverParams::Shifting::Consistency);
+    EXPECT_EQ(prm.shifting_floor, 0.025);
     EXPECT_TRUE(prm.gradient_correction && prm.wall_normal_terms);
   }
   {

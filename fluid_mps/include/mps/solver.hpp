@@ -117,13 +117,17 @@ struct SolverParams {
   enum class DensityDiffusion { None, Molteni, Fourtakas };
   DensityDiffusion density_diffusion = DensityDiffusion::None;
   double diffusion_delta = 0.1;  // delta (dimensionless; delta-SPH's 0.1)
-  /// Particle shifting after the corrector (particle_shifting.cc): dr_i = -A l_i |u_i| dt
-  /// <grad C>_i (Lind et al. 2012 in the velocity-scaled form of Skillen et al. 2013), only
-  /// tangential on the free surface (Eq. 9 particles), capped at shifting_max l_i.
-  enum class Shifting { None, Lind };
+  /// Particle shifting after the corrector (particle_shifting.cc): dr_i = -A l_i (|u_i| +
+  /// shifting_floor c) dt s_i (Lind et al. 2012 in the velocity-scaled form of Skillen et al.
+  /// 2013), only tangential on the free surface (Eq. 9 particles), capped at shifting_max l_i.
+  /// Lind: s_i = <grad C>_i, the concentration gradient with a smooth weight; Consistency: s_i =
+  /// the zero-order error of Eq. 6, (d / n0) sum r_ij w_ij / r_ij^2 over the gradient's own
+  /// neighbours and wall points, the vector that multiplies P_i in the pressure gradient.
+  enum class Shifting { None, Lind, Consistency };
   Shifting shifting = Shifting::None;
   double shifting_coefficient = 2.0;  // A
   double shifting_max = 0.1;          // |dr| <= shifting_max l_i per step
+  double shifting_floor = 0.0;        // U_s / c: still water is shifted at this speed too
   bool adaptive_split = true;         // m^3 virtual split, m = ceil(l_j/l_i - 0.2); false: seed's 8
   double split_offset_scale = 1.0;    // 1: sub-cube centres (+/- l/4 for 8); 0.5: the seed's l/8
   int reorder_interval = 10;          // steps between sorting particles by cell (locality)
