@@ -11,10 +11,13 @@
 find_package(deal.II 9.4 REQUIRED HINTS /usr/share/cmake/deal.II /usr/share/deal.II/cmake
              /usr/lib/x86_64-linux-gnu/cmake)
 
-# point_frames.cc is compiled here a second time, against the MPI build of HDF5 that deal.II
+# point_frames.cc and checkpoint.cc are compiled here a second time, against the MPI build of HDF5 that deal.II
 # links (fsi_point_frames uses the serial one; an executable must not link both).
 add_library(structure_fem_dealii_obj OBJECT src/discretization.cc
-  ${PROJECT_SOURCE_DIR}/coupling_lib/src/point_frames.cc)
+  ${PROJECT_SOURCE_DIR}/coupling_lib/src/point_frames.cc
+  ${PROJECT_SOURCE_DIR}/coupling_lib/src/checkpoint.cc)
+target_compile_definitions(structure_fem_dealii_obj PRIVATE
+  FSI_PROGRAM_VERSION="${PROJECT_VERSION}")
 target_include_directories(structure_fem_dealii_obj PRIVATE include
   ${PROJECT_SOURCE_DIR}/coupling_lib/include)
 deal_ii_setup_target(structure_fem_dealii_obj)

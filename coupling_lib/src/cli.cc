@@ -35,6 +35,14 @@ CommandLine parse_command_line(int argc, char** argv, const std::vector<std::str
   }
   if (cl.help) return cl;
   if (cl.case_path.empty()) throw InputError("no case file given (see --help)");
+  if (cl.opts.count("--restart")) {
+    cl.restart_dir = cl.opts.at("--restart");
+    if (cl.restart_dir.empty()) throw InputError("--restart: empty folder name");
+    if (!cl.out_dir.empty() && cl.out_dir != cl.restart_dir)
+      throw InputError("--restart " + cl.restart_dir + " continues the run in that folder: --out " +
+                       cl.out_dir + " must be the same folder or left out");
+    cl.out_dir = cl.restart_dir;
+  }
   if (cl.out_dir.empty()) {
     if (out_required) throw InputError("--out DIR is required");
     std::string stem = cl.case_path.substr(cl.case_path.find_last_of('/') + 1);

@@ -39,6 +39,35 @@ CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& co
   out_.flush();
 }
 
+CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& columns,
+                     std::uint64_t resume_bytes)
+    : columns_(columns), path_(path) {
+  std::string header;
+  for (std::size_t i = 0; i < columns.size(); ++i) header += (i ? "," : "") + columns[i];
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) throw InputError(path + ": cannot continue it on restart (" + ec.message() + ")");
+  if (size < resume_bytes)
+    throw InputError(path + ": " + std::to_string(size) + " bytes, shorter than the " +
+                     std::to_string(resume_bytes) + " the checkpoint recorded");
+  {
+    std::ifstream in(path);
+    std::string first;
+    std::getline(in, first);
+    if (first != header)
+      throw InputError(path + ": its columns differ from this run's (" + first + ")");
+  }
+  std::filesystem::resize_file(path, resume_bytes, ec);
+  if (ec) throw InputError(path + ": cannot truncate to the checkpoint (" + ec.message() + ")");
+  out_.open(path, std::ios::app);
+  if (!out_) throw InputError(path + ": cannot write");
+}
+
+std::uint64_t CsvWriter::bytes() {
+  out_.flush();
+  return static_cast<std::uint64_t>(out_.tellp());
+}
+
 void CsvWriter::row(const std::vector<double>& values) {
   if (values.size() != columns_.size())
     throw RunError(path_ + ": row of " + std::to_string(values.size()) + " values for " +

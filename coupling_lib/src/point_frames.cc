@@ -6,6 +6,7 @@
 #include <hdf5.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <numeric>
 #include <sstream>
 
@@ -70,6 +71,57 @@ PointFrameWriter::PointFrameWriter(const std::string& dir, const std::string& na
   const auto slash = frames_stem_.find_last_of('/');
   make_output_dir(slash == std::string::npos ? dir : dir + "/" + frames_stem_.substr(0, slash));
   write_index();
+}
+
+PointFrameWriter::PointFrameWriter(const std::string& dir, const std::string& name,
+                                   std::string frames, const std::string& state)
+    : dir_(dir), name_(name), frames_stem_(frames.empty() ? name + "/frame_" : std::move(frames)) {
+  // The text of state(): "frames N", then per frame "time points cells np (name comps)* nc
+  // (name comps)*" (field names have no blanks).
+  const auto slash = frames_stem_.find_last_of('/');
+  make_output_dir(slash == std::string::npos ? dir : dir + "/" + frames_stem_.substr(0, slash));
+  std::istringstream in(state);
+  std::string word;
+  std::size_t count = 0;
+  if (!(in >> word >> count) || word != "frames")
+    throw InputError("checkpoint: bad frame index state of " + name);
+  for (std::size_t i = 0; i < count; ++i) {
+    Frame f{};
+    std::size_t np = 0, nc = 0;
+    std::string t;
+    if (!(in >> t >> f.points >> f.cells >> np))
+      throw InputError("checkpoint: bad frame index state of " + name);
+    f.time = std::strtod(t.c_str(), nullptr);
+    for (std::size_t k = 0; k < np; ++k) {
+      std::pair<std::string, int> fl;
+      in >> fl.first >> fl.second;
+      f.point_fields.push_back(fl);
+    }
+    in >> nc;
+    for (std::size_t k = 0; k < nc; ++k) {
+      std::pair<std::string, int> fl;
+      in >> fl.first >> fl.second;
+      f.cell_fields.push_back(fl);
+    }
+    if (!in) throw InputError("checkpoint: bad frame index state of " + name);
+    frames_.push_back(std::move(f));
+  }
+  write_index();
+}
+
+std::string PointFrameWriter::state() const {
+  std::ostringstream out;
+  out << "frames " << frames_.size() << "\n";
+  char buf[40];
+  for (const auto& f : frames_) {
+    std::snprintf(buf, sizeof buf, "%a", f.time);  // exact: the next frame's replace test
+    out << buf << " " << f.points << " " << f.cells << " " << f.point_fields.size();
+    for (const auto& [n, c] : f.point_fields) out << " " << n << " " << c;
+    out << " " << f.cell_fields.size();
+    for (const auto& [n, c] : f.cell_fields) out << " " << n << " " << c;
+    out << "\n";
+  }
+  return out.str();
 }
 
 void PointFrameWriter::write(double t, const std::vector<double>& positions,

@@ -13,6 +13,9 @@ struct CommandLine {
   std::vector<std::string> overrides;       // from --set, in order
   std::map<std::string, std::string> opts;  // other --name value options the program declared
   bool help = false;
+  /// --restart DIR (programs that declare "--restart" in `extra`): continue the run whose output
+  /// folder is DIR from its newest checkpoint. Writes into DIR: --out, if given, must be DIR.
+  std::string restart_dir;
 };
 
 /// Parses argv. `extra` lists the additional "--name" options that take a value (for example

@@ -20,7 +20,15 @@ void write_file_atomic(const std::string& path, const std::string& text);
 class CsvWriter {
  public:
   CsvWriter(const std::string& path, const std::vector<std::string>& columns);
+  /// Continues a file a restarted run wrote before (checkpoint): keeps its first `resume_bytes`
+  /// bytes (the rows up to the checkpoint; rows written after it are dropped, so that none is
+  /// duplicated) and appends. InputError when the file is missing, shorter, or its header names
+  /// other columns.
+  CsvWriter(const std::string& path, const std::vector<std::string>& columns,
+            std::uint64_t resume_bytes);
   void row(const std::vector<double>& values);
+  /// Bytes written so far (header included): what a checkpoint records for resuming.
+  std::uint64_t bytes();
   const std::vector<std::string>& columns() const { return columns_; }
 
  private:

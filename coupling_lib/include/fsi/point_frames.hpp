@@ -33,6 +33,13 @@ class PointFrameWriter {
   /// Writes `dir`/`name`.xdmf and the frames `dir`/`frames`NNNNNN.h5, where `frames` defaults to
   /// `name`/frame_ (e.g. particles/frame_000003.h5).
   PointFrameWriter(const std::string& dir, const std::string& name, std::string frames = "");
+  /// Continues the frames of a restarted run: `state` is what state() returned when its
+  /// checkpoint was written. The index lists those frames again (frames written after the
+  /// checkpoint are dropped and their files overwritten as the run redoes them).
+  PointFrameWriter(const std::string& dir, const std::string& name, std::string frames,
+                   const std::string& state);
+  /// The frames written so far (times and layouts), as text for a checkpoint.
+  std::string state() const;
   /// A point cloud: positions n * 3 interleaved (x, y, z), one vertex cell per point.
   void write(double t, const std::vector<double>& positions, const std::vector<PointField>& fields);
   /// A hexahedral mesh on the points (node fields in `fields`, cell fields in `cells.fields`).
