@@ -23,6 +23,7 @@
 #include "fsi/coupling/fluid_endpoint.hpp"
 #include "fsi/coupling/force_window.hpp"
 #include "fsi/coupling/settings.hpp"
+#include "fsi/state.hpp"
 #include "mps/solver.hpp"
 
 namespace mps {
@@ -63,6 +64,13 @@ class CouplingDriver {
   /// Solver-thread wall time spent in send_forces + receive_state (waiting for the structure
   /// included), s.
   double exchange_seconds() const { return exchange_s_; }
+  /// Between two windows (the forces sent, the next state received): where both sides of a
+  /// coupled run checkpoint (docs/running.md).
+  bool at_window_end() const { return false; }
+  /// The driver's part of a checkpoint (the state of the window just started, the endpoint's
+  /// clock, forces_sent.csv's length) under "coupling/".
+  void save_state(fsi::State&) const {}
+  void load_state(const fsi::State&) {}
   /// True when the structure said goodbye before end_time.
   bool ended_by_structure() const { return ended_by_structure_; }
 

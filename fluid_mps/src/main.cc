@@ -20,6 +20,7 @@
 
 #include "coupling_driver.hpp"
 #include "fsi/case_file.hpp"
+#include "fsi/checkpoint.hpp"
 #include "fsi/cli.hpp"
 #include "fsi/coupling/settings.hpp"
 #include "fsi/error.hpp"
@@ -39,6 +40,7 @@ std::atomic<int> g_stop_signal{0};
 extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 
 const char* kHelp = R"(usage: fluid_mps CASE.toml --out DIR [--set key=value ...] [--endpoint URL]
+                [--restart DIR [--restart-at INDEX]]
 
 Explicit multi-resolution MPS (Zheng et al. 2023, sections 2-4.1) with multi-resolution
 ghost-cell walls. Runs the scene in CASE.toml until end_time and writes into DIR:
@@ -58,6 +60,10 @@ Options:
   --out DIR            output folder (default out/<case name>)
   --set key=value      override a case key, e.g. --set coarsen=2 --set fluid.sound_speed=30
   --endpoint URL       ZeroMQ endpoint to bind (default [coupling] endpoint); implies coupled
+  --restart DIR        continue the run in DIR from its newest checkpoint (DIR/checkpoints,
+                       written every [output] checkpoint_interval s and on SIGTERM / Ctrl-C);
+                       --set end_time=... extends a finished run (docs/running.md)
+  --restart-at INDEX   the checkpoint of that step (exchange, coupled) instead of the newest
   -h, --help           this text
 Every case key is documented in fluid_mps/README.md and (coupled runs) fluid_mps/COUPLING.md.
 OMP_NUM_THREADS sets the thread count.
@@ -98,13 +104,20 @@ void write_cells(fsi::PointFrameWriter& cw, const mps::Solver& s) {
   cw.write(s.time(), pos, f);
 }
 
+double cpu_seconds() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return double(ru.ru_utime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec) +
+         double(ru.ru_stime.tv_sec) + 1e-6 * double(ru.ru_stime.tv_usec);
+}
+
 std::string dir_of(const std::string& path) {
   const auto k = path.find_last_of('/');
   return k == std::string::npos ? "." : path.substr(0, k);
 }
 
 int run(int argc, char** argv) {
-  const auto cl = fsi::parse_command_line(argc, argv, {"--endpoint"});
+  const auto cl = fsi::parse_command_line(argc, argv, {"--endpoint", "--restart", "--restart-at"});
   if (cl.help) {
     std::fputs(kHelp, stdout);
     return 0;
@@ -172,14 +185,37 @@ int run(int argc, char** argv) {
              "needs a structure ([structure] section)");
   std::optional<mps::PenetrationProbe> penetration;
   if (check_penetration) penetration.emplace();
+  // Checkpoints (docs/running.md): the complete state every checkpoint_interval simulated
+  // seconds, the newest checkpoint_keep of them kept.
+  const double ckpt_dt = cf.get_double("output.checkpoint_interval", 0.0);
+  cf.require(ckpt_dt >= 0.0, "output.checkpoint_interval", "must be >= 0 (0: no checkpoints)");
+  const long ckpt_keep = cf.get_int("output.checkpoint_keep", 2);
+  cf.require(ckpt_keep >= 0, "output.checkpoint_keep", "must be >= 0 (0: keep all)");
   cf.mark_used("structure");
   if (!coupled) fsi::coupling::check_coupling_section(cf);  // typos there are refused too
   cf.check_all_used();
+  fsi::CheckpointMeta ckpt_meta{"fluid_mps", fsi::restart_hash(cf), omp_get_max_threads(), 0, 0};
+  // A restart reads (and so checks) its checkpoint before anything in the folder is touched.
+  std::optional<fsi::State> restart;
+  if (!cl.restart_dir.empty()) {
+    std::int64_t at = -1;
+    if (cl.opts.count("--restart-at")) at = std::stoll(cl.opts.at("--restart-at"));
+    // Results depend on the thread count (the per-thread Eq. 41 force sums): same count only.
+    restart =
+        fsi::read_checkpoint(fsi::find_checkpoint(cl.out_dir, "fluid_mps", at), ckpt_meta, true);
+  } else if (cl.opts.count("--restart-at")) {
+    throw fsi::InputError("--restart-at needs --restart DIR");
+  }
 
   fsi::make_output_dir(cl.out_dir);
   fsi::write_file_atomic(cl.out_dir + "/case.resolved.toml", cf.resolved_toml());
-  fsi::PointFrameWriter frames(cl.out_dir, "particles");
-  fsi::PointFrameWriter wall_frames(cl.out_dir, "walls");
+  // A restart continues the frame indices as they were at its checkpoint.
+  fsi::PointFrameWriter frames =
+      restart ? fsi::PointFrameWriter(cl.out_dir, "particles", "", restart->text("run/frames"))
+              : fsi::PointFrameWriter(cl.out_dir, "particles");
+  fsi::PointFrameWriter wall_frames =
+      restart ? fsi::PointFrameWriter(cl.out_dir, "walls", "", restart->text("run/wall_frames"))
+              : fsi::PointFrameWriter(cl.out_dir, "walls");
 
   // Coupled: the handshake gives the structure's interface, its first state places it.
   std::unique_ptr<mps::CouplingDriver> driver;
@@ -231,7 +267,10 @@ int run(int argc, char** argv) {
   if (driver) cols.push_back("exchange");
   if (penetration)
     for (auto& c : penetration->columns()) cols.push_back(c);
-  fsi::CsvWriter ts(cl.out_dir + "/timeseries.csv", cols);
+  // A restart keeps the rows up to its checkpoint and continues after them.
+  fsi::CsvWriter ts = restart ? fsi::CsvWriter(cl.out_dir + "/timeseries.csv", cols,
+                                               restart->integer("run/timeseries_bytes"))
+                              : fsi::CsvWriter(cl.out_dir + "/timeseries.csv", cols);
 
   const auto& gv = s.params().gravity;
   const double gnorm = std::sqrt(gv[0] * gv[0] + gv[1] * gv[1] + gv[2] * gv[2]);
@@ -241,13 +280,13 @@ int run(int argc, char** argv) {
       draft_last = draft->sample(s.particles(), s.body(driver->body()).positions(), s.time(),
                                  s.params().density * gnorm);
   };
-  sample_draft();
+  if (!restart) sample_draft();  // a restart has the samples of its checkpoint
   std::vector<double> penetration_last;
   auto sample_penetration = [&]() {
     if (penetration)
       penetration_last = penetration->sample(s.particles(), s.body(driver->body()), s.time());
   };
-  sample_penetration();
+  if (!restart) sample_penetration();
   auto row = [&]() {
     std::vector<double> v = {s.time(), s.last_dt(), double(s.steps()), s.kinetic_energy()};
     if (hydro)
@@ -276,18 +315,24 @@ int run(int argc, char** argv) {
   fsi::Json summary;
   summary.set("program", std::string("fluid_mps"));
   summary.set("case", cf.path());
+  // The run's figures cover every segment of a restarted run: the times of the segments before
+  // this one come from the checkpoint.
+  double wall_before = 0.0, cpu_before = 0.0;
+  std::int64_t restarts = 0, checkpoints = 0;
+  double checkpoint_s = 0.0, checkpoint_bytes = 0.0;
   auto finish = [&](const std::string& status, double wall) {
+    wall += wall_before;
     summary.set("status", status);
     summary.set("wall_time_s", wall);
-    {
-      // CPU seconds of this process (all threads): the cost figure that a shared machine's
-      // load does not inflate, unlike wall_time_s.
-      rusage ru{};
-      getrusage(RUSAGE_SELF, &ru);
-      summary.set("cpu_time_s", double(ru.ru_utime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec) +
-                                    double(ru.ru_stime.tv_sec) +
-                                    1e-6 * double(ru.ru_stime.tv_usec));
-    }
+    // CPU seconds of this process (all threads): the cost figure that a shared machine's load
+    // does not inflate, unlike wall_time_s.
+    summary.set("cpu_time_s", cpu_before + cpu_seconds());
+    summary.set("restarts", restarts);
+    summary.set("checkpoints_written", checkpoints);
+    summary.set("checkpoint_s", checkpoint_s);
+    summary.set("checkpoint_bytes", checkpoint_bytes);
+    summary.set("checkpoint_bytes_per_particle",
+                checkpoint_bytes / static_cast<double>(s.particles().size()));
     summary.set("steps", static_cast<std::int64_t>(s.steps()));
     summary.set("t_end", s.time());
     summary.set("n_particles", static_cast<std::int64_t>(s.particles().size()));
@@ -367,15 +412,83 @@ int run(int argc, char** argv) {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
   fsi::Progress progress("fluid_mps", scene.end_time);
-  write_frames(frames, s);
-  write_cells(wall_frames, s);
-  row();
   double next_frame = frame_dt, next_log = log_dt;
   const double t_start = fsi::wall_seconds();
+  // Checkpoints at the first step at or after each multiple of checkpoint_interval (from the
+  // current time, so that a restart may change the interval).
+  const auto next_multiple = [](double t, double dt) {
+    return dt > 0 ? dt * (std::floor(t / dt) + 1.0) : 1e300;
+  };
+  double next_ckpt = next_multiple(s.time(), ckpt_dt);
+  auto save_checkpoint = [&]() {
+    const double t0 = fsi::wall_seconds();
+    fsi::State st;
+    s.save_state(st);
+    st.put_real("run/next_frame", next_frame);
+    st.put_real("run/next_log", next_log);
+    st.put_real("run/wall_time_s", wall_before + (t0 - t_start));
+    st.put_real("run/cpu_time_s", cpu_before + cpu_seconds());
+    st.put_int("run/restarts", restarts);
+    st.put_int("run/checkpoints", checkpoints + 1);
+    st.put_real("run/checkpoint_s", checkpoint_s);
+    std::vector<double> fa;
+    for (const auto& f : favg) fa.insert(fa.end(), f.begin(), f.end());
+    st.put("run/force_avg_sum", fa);
+    st.put_int("run/force_avg_samples", nf);
+    st.put("run/draft_last", draft_last);
+    st.put("run/penetration_last", penetration_last);
+    st.put_int("run/timeseries_bytes", static_cast<std::int64_t>(ts.bytes()));
+    st.put_text("run/frames", frames.state());
+    st.put_text("run/wall_frames", wall_frames.state());
+    if (hydro) hydro->save(st, "probes/hydrostatic");
+    if (dam) dam->save(st, "probes/dam_break");
+    if (draft) draft->save(st, "probes/draft");
+    if (penetration) penetration->save(st, "probes/penetration");
+    if (driver) driver->save_state(st);
+    ckpt_meta.index = driver ? static_cast<std::int64_t>(driver->exchanges()) : s.steps();
+    ckpt_meta.time = s.time();
+    checkpoint_bytes = static_cast<double>(
+        fsi::write_checkpoint(cl.out_dir, ckpt_meta, std::move(st), static_cast<int>(ckpt_keep)));
+    ++checkpoints;
+    checkpoint_s += fsi::wall_seconds() - t0;
+  };
+  if (restart) {
+    const auto& st = *restart;
+    s.load_state(st);
+    next_frame = st.real("run/next_frame");
+    next_log = st.real("run/next_log");
+    wall_before = st.real("run/wall_time_s");
+    cpu_before = st.real("run/cpu_time_s");
+    restarts = st.integer("run/restarts") + 1;
+    checkpoints = st.integer("run/checkpoints");
+    checkpoint_s = st.real("run/checkpoint_s");
+    const auto& fa = st.get<double>("run/force_avg_sum", 3 * favg.size());
+    for (std::size_t w = 0; w < favg.size(); ++w)
+      for (int a = 0; a < 3; ++a) favg[w][a] = fa[3 * w + a];
+    nf = static_cast<long>(st.integer("run/force_avg_samples"));
+    draft_last = st.get<double>("run/draft_last");
+    penetration_last = st.get<double>("run/penetration_last");
+    if (hydro) hydro->load(st, "probes/hydrostatic");
+    if (dam) dam->load(st, "probes/dam_break");
+    if (draft) draft->load(st, "probes/draft");
+    if (penetration) penetration->load(st, "probes/penetration");
+    if (driver) driver->load_state(st);
+    next_ckpt = next_multiple(s.time(), ckpt_dt);
+    std::fprintf(stderr, "fluid_mps: restarted at t = %.9g s, step %lld\n", s.time(),
+                 static_cast<long long>(s.steps()));
+  } else {
+    write_frames(frames, s);
+    write_cells(wall_frames, s);
+    row();
+  }
   try {
     while (running()) {
-      if (const int sig = g_stop_signal.load())
+      if (const int sig = g_stop_signal.load()) {
+        // The state between two steps is complete: a final checkpoint to continue from (coupled:
+        // only where the structure checkpoints too, at the end of a window).
+        if (!driver || driver->at_window_end()) save_checkpoint();
         throw fsi::RunError(std::string("stopped by ") + strsignal(sig));
+      }
       scene.apply_motions(s.time());  // prescribed [[fluid.wall]] motions
       if (driver)
         driver->step();  // the structure's walls, one step of the current exchange window
@@ -403,7 +516,13 @@ int run(int argc, char** argv) {
         while (next_frame <= s.time()) next_frame += frame_dt > 0 ? frame_dt : 1e300;
       }
       progress.update(s.steps(), s.time());
+      if (s.time() >= next_ckpt && (!driver || driver->at_window_end())) {
+        save_checkpoint();
+        next_ckpt = next_multiple(s.time(), ckpt_dt);
+      }
     }
+    // A finished run keeps its final state: --restart with a later end_time continues it.
+    if (ckpt_dt > 0 && !driver) save_checkpoint();
     if (driver) driver->finish();
   } catch (const std::exception& e) {
     // Keep what was written readable: the last state as a frame, and a summary saying why; tell

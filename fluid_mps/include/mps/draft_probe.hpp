@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "fsi/output.hpp"
+#include "fsi/state.hpp"
 #include "mps/particles.hpp"
 
 namespace mps {
@@ -37,6 +38,9 @@ class DraftProbe {
   /// figures (surface_z_from_pressure_m, draft_from_pressure_m, pressure_slope_over_rho_g),
   /// samples.
   void summarise(fsi::Json& j, double expected) const;
+  /// Checkpoint (checkpoint.cc): what the probe accumulated, under `key`/.
+  void save(fsi::State& st, const std::string& key) const;
+  void load(const fsi::State& st, const std::string& key);
   double mean_draft() const { return n_ ? sum_ / static_cast<double>(n_) : 0.0; }
 
  private:

@@ -35,6 +35,8 @@ class HexBody {
   /// Nodal forces (N x 3) from the cells' forces (M x 3, this body's slice).
   void node_forces(const double* cell_force, std::vector<double>& out) const;
   const std::vector<double>& positions() const { return x_; }
+  const std::vector<double>& velocities() const { return v_; }
+  const std::vector<double>& accelerations() const { return a_; }
   const std::vector<std::uint32_t>& connectivity() const { return hex_; }
   /// Volume of hexahedron `h` at the current node positions (6 tetrahedra about the 0-6 diagonal).
   double volume(std::size_t h) const;

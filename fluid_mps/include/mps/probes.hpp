@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "fsi/output.hpp"
+#include "fsi/state.hpp"
 #include "mps/solver.hpp"
 
 namespace mps {
@@ -25,6 +26,9 @@ class HydrostaticProbe {
   /// Values for the timeseries row; accumulates the averages when t >= average_from.
   std::vector<double> sample(const Solver& s);
   void summarise(fsi::Json& j) const;
+  /// Checkpoint (checkpoint.cc): what the probe accumulated, under `key`/.
+  void save(fsi::State& st, const std::string& key) const;
+  void load(const fsi::State& st, const std::string& key);
   double depth() const { return H_; }
   double floor_z() const { return z0_; }
 
@@ -53,6 +57,9 @@ class DamBreakProbe {
   /// front in units of L over the common time range.
   void add_reference(const std::string& name, const std::string& path);
   void summarise(fsi::Json& j) const;
+  /// Checkpoint (checkpoint.cc): what the probe accumulated, under `key`/.
+  void save(fsi::State& st, const std::string& key) const;
+  void load(const fsi::State& st, const std::string& key);
 
  private:
   struct Reference {
@@ -80,6 +87,9 @@ class PenetrationProbe {
   /// Counts the particles inside `body` now; remembers which ones (by Particles::id) ever were.
   std::vector<double> sample(const Particles& p, const HexBody& body, double t);
   void summarise(fsi::Json& j) const;
+  /// Checkpoint (checkpoint.cc): what the probe accumulated, under `key`/.
+  void save(fsi::State& st, const std::string& key) const;
+  void load(const fsi::State& st, const std::string& key);
 
  private:
   struct Inside {

@@ -26,6 +26,10 @@
 #include "mps/neighbor_list.hpp"
 #include "mps/particles.hpp"
 
+namespace fsi {
+class State;
+}
+
 namespace mps {
 
 using Vec3 = std::array<double, 3>;
@@ -221,6 +225,16 @@ class Solver {
   /// The corrected form uses the C_i of the last density pass (compute_number_density()).
   std::size_t pressure_gradient_pass(std::vector<double>& gx, std::vector<double>& gy,
                                      std::vector<double>& gz);
+
+  // ---- checkpoint and restart (checkpoint.cc) ----
+  /// Everything the next step reads, under "fluid/": the particles in their current order, time,
+  /// step, the candidate lists with the positions they were built at and the reordering clock
+  /// (list reuse makes step n depend on when the lists were built: GUIDE section 7), the
+  /// bodies' states and the moving wall points, the counters summary.json reports.
+  void save_state(fsi::State& st) const;
+  /// Restores save_state()'s state into a solver built from the same case with the same bodies
+  /// added; the next step() is then bit for bit the step the saved run took.
+  void load_state(const fsi::State& st);
 
  private:
   struct Body {
