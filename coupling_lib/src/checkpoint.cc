@@ -217,7 +217,7 @@ std::uint64_t write_checkpoint(const std::string& out_dir, const CheckpointMeta&
   return bytes;
 }
 
-State read_checkpoint(const std::string& path, const CheckpointMeta& expect, bool threads_matter) {
+State read_checkpoint_file(const std::string& path) {
   State st;
   st.source = path;
   if (!fs::is_regular_file(path)) throw InputError(path + ": no such checkpoint file");
@@ -234,6 +234,11 @@ State read_checkpoint(const std::string& path, const CheckpointMeta& expect, boo
                      ")");
   if (!st.has("meta/complete") || !st.has("meta/program"))
     throw InputError(path + ": not a complete checkpoint (no meta/complete)");
+  return st;
+}
+
+State read_checkpoint(const std::string& path, const CheckpointMeta& expect, bool threads_matter) {
+  State st = read_checkpoint_file(path);
   const std::string& program = st.text("meta/program");
   if (program != expect.program)
     throw InputError(path + ": a checkpoint of " + program + ", not of " + expect.program);

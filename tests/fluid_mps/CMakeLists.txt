@@ -25,3 +25,8 @@ fsi_add_gtest(test_fluid_enhanced_scheme SOURCES test_enhanced_scheme.cc LIBS fl
 # Still water in a small tank, seed against enhanced scheme, 1.5 s each (about 2 minutes).
 fsi_add_gtest(test_fluid_still_water SOURCES test_still_water.cc LIBS fluid_mps_core
   LABELS integration TIMEOUT 900)
+# Checkpoint and restart (issue 18): the coarsened dam break killed with SIGKILL and restarted,
+# bit for bit against the uninterrupted run; refused checkpoints (about 15 s).
+fsi_add_gtest(test_fluid_checkpoint SOURCES test_checkpoint.cc
+  LIBS fsi_point_frames PkgConfig::HDF5S LABELS integration)
+add_dependencies(test_fluid_checkpoint fluid_mps)

@@ -63,6 +63,9 @@ std::uint64_t write_checkpoint(const std::string& out_dir, const CheckpointMeta&
 /// hash), or of another thread count when `threads_matter` (results depend on it).
 State read_checkpoint(const std::string& path, const CheckpointMeta& expect, bool threads_matter);
 
+/// The file's content, refused only when unreadable, truncated or incomplete (tools, tests).
+State read_checkpoint_file(const std::string& path);
+
 /// The checkpoint to resume from in OUT: the newest of `program`, or the one of `index` when
 /// index >= 0. InputError when there is none.
 std::string find_checkpoint(const std::string& out_dir, const std::string& program,
