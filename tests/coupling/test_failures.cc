@@ -173,7 +173,7 @@ TEST(Handshake, AnotherProtocolVersionIsRefusedNamingBoth) {
   for (const auto* log : {&p.structure.log, &p.fluid.log}) {
     const std::string t = slurp(*log);
     EXPECT_TRUE(contains(t, "protocol version mismatch")) << t;
-    EXPECT_TRUE(contains(t, "version 1")) << t;
+    EXPECT_TRUE(contains(t, "version 2")) << t;
     EXPECT_TRUE(contains(t, "version 99")) << t;
   }
 }

@@ -87,6 +87,7 @@ InterfaceLayout FluidEndpoint::handshake() {
   mine.case_hash = settings_.case_hash;
   mine.own_dt = own_dt_;
   mine.end_time = settings_.end_time;
+  mine.start_step = start_step_;
   mine.solver = solver_;
   auto problems = detail::compare_handshakes(mine, hello, me, peer);
   layout_.node_count = hello.node_count;
@@ -110,6 +111,12 @@ InterfaceLayout FluidEndpoint::handshake() {
         detail::layout_text(hello.node_count, cells, computed) + ", " + me + " expects " +
         detail::layout_text(expect_.node_count, expect_.cell_count, expect_.layout_hash) +
         " (0 = any)");
+  if (!problems.empty() && mine.start_step != hello.start_step) {
+    // Two checkpoints that do not belong together: bad input (exit 2), not a run-time failure.
+    const std::string msg = "handshake refused: " + detail::join(problems);
+    fail(msg);
+    throw InputError(msg);
+  }
   if (!problems.empty()) refuse("handshake refused: " + detail::join(problems));
   peer_ = PeerInfo{hello.solver, hello.own_dt, hello.exchange_every};
 
@@ -121,8 +128,8 @@ InterfaceLayout FluidEndpoint::handshake() {
   h.type = static_cast<std::uint16_t>(MessageType::welcome);
   h.dt = own_dt_;
   channel_->send(wire::encode_handshake(h, mine, false));
-  step_ = 0;
-  time_ = 0.0;
+  step_ = start_step_;
+  time_ = start_time_;
   return layout_;
 }
 
@@ -177,7 +184,7 @@ bool FluidEndpoint::receive_state(std::vector<double>& x, std::vector<double>& v
 }
 
 void FluidEndpoint::send_forces(double dt, const std::vector<double>& forces,
-                                std::uint32_t fluid_steps) {
+                                std::uint32_t fluid_steps, bool checkpoint) {
   if (!state_received_)
     throw RunError("send_forces before receive_state at step " + std::to_string(step_));
   const std::size_t n3 = 3 * std::size_t(layout_.node_count);
@@ -201,7 +208,8 @@ void FluidEndpoint::send_forces(double dt, const std::vector<double>& forces,
   const bool sent = channel_->send_checked(
       wire::forces_message_bytes(layout_.node_count), [&](unsigned char* msg) {
         bool finite = false;
-        wire::encode_forces(msg, h, forces.data(), layout_.node_count, fluid_steps, &finite);
+        wire::encode_forces(msg, h, forces.data(), layout_.node_count, fluid_steps, &finite,
+                            checkpoint);
         return finite;
       });
   if (!sent)

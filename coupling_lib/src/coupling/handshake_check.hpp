@@ -36,6 +36,11 @@ inline std::vector<std::string> compare_handshakes(const wire::Handshake& mine,
            std::to_string(theirs.exchange_every), "");
   if (mine.end_time != theirs.end_time)
     differ("end_time", real(mine.end_time), real(theirs.end_time), "");
+  if (mine.start_step != theirs.start_step)
+    out.push_back("fluid and structure checkpoints of different exchanges: " + me +
+                  " starts at exchange " + std::to_string(mine.start_step) + ", " + peer +
+                  " at exchange " + std::to_string(theirs.start_step) +
+                  " (restart both from the same exchange: --restart-at, or fsi run --restart)");
   return out;
 }
 

@@ -66,6 +66,7 @@ PeerInfo StructureEndpoint::handshake(const InterfaceLayout& layout) {
   hello.layout_hash = layout.hash();
   hello.own_dt = own_dt_;
   hello.end_time = settings_.end_time;
+  hello.start_step = start_step_;
   hello.solver = solver_;
   hello.cells = layout.cells;
   wire::Header h;
@@ -104,10 +105,12 @@ PeerInfo StructureEndpoint::handshake(const InterfaceLayout& layout) {
   if (!problems.empty()) {
     const std::string msg = "handshake refused: " + detail::join(problems);
     fail(msg);
+    // Two checkpoints that do not belong together: bad input (exit 2).
+    if (hello.start_step != welcome.start_step) throw InputError(msg);
     throw RunError(msg);
   }
-  step_ = 0;
-  time_ = 0.0;
+  step_ = start_step_;
+  time_ = start_time_;
   return PeerInfo{welcome.solver, welcome.own_dt, welcome.exchange_every};
 }
 
@@ -164,8 +167,8 @@ bool StructureEndpoint::receive_forces(std::vector<double>& forces, double& dt) 
       forces.resize(3 * std::size_t(layout_.node_count));
       bool finite = false;  // checked while copying out of the message (one pass)
       try {
-        fluid_steps_ =
-            wire::decode_forces(r.payload, r.size, layout_.node_count, forces.data(), &finite);
+        fluid_steps_ = wire::decode_forces(r.payload, r.size, layout_.node_count, forces.data(),
+                                           &finite, &checkpoint_);
       } catch (const wire::FormatError& e) {
         refuse(std::string("malformed forces from the fluid: ") + e.what());
       }

@@ -16,7 +16,9 @@ namespace fsi::wire {
 /// "FSIC" as the first four bytes of every message.
 constexpr std::uint32_t kMagic = 0x43495346u;
 /// Bumped on any change of a layout below; peers with different versions refuse each other.
-constexpr std::uint16_t kProtocolVersion = 1;
+/// Version 2 (checkpoint and restart): the handshake carries start_step, the forces' fluid_steps
+/// word the checkpoint request (kCheckpointRequest).
+constexpr std::uint16_t kProtocolVersion = 2;
 constexpr std::size_t kHeaderBytes = 48;
 
 enum class MessageType : std::uint16_t {
@@ -69,8 +71,8 @@ struct Header {
 
 /// Handshake payload of hello (structure -> fluid) and welcome (fluid -> structure).
 /// Byte offsets within the payload: units 0, node_count 4, cell_count 8, exchange_every 12,
-/// case_hash 16, layout_hash 24, own_dt 32, end_time 40, name_length 48, name bytes 52..,
-/// then (hello only) cell_count * 8 uint32 node indices.
+/// case_hash 16, layout_hash 24, own_dt 32, end_time 40, start_step 48, name_length 56, name
+/// bytes 60.., then (hello only) cell_count * 8 uint32 node indices.
 struct Handshake {
   std::uint32_t units = static_cast<std::uint32_t>(Units::si);
   std::uint32_t node_count = 0;
@@ -80,9 +82,16 @@ struct Handshake {
   std::uint64_t layout_hash = 0;     // layout_hash(node_count, cells)
   double own_dt = 0.0;               // sender's nominal step (s); 0 = not limited
   double end_time = 0.0;             // s
+  /// The exchange the sender starts at: 0, or the exchange of the checkpoint it restarted from
+  /// (both sides must restart from the same exchange).
+  std::uint64_t start_step = 0;
   std::string solver;                // the sender's program name, for messages
   std::vector<std::uint32_t> cells;  // hello only: 8 node ids per cell, VTK hexahedron order
 };
+
+/// Forces payload: the top bit of the fluid_steps word asks the structure to checkpoint the state
+/// it sends next (the fluid checkpoints on receiving it: the pair is of the same exchange).
+constexpr std::uint32_t kCheckpointRequest = 0x80000000u;
 
 /// FNV-1a (64 bit) over bytes, the hash used for layouts and traces.
 inline std::uint64_t fnv1a(const void* data, std::size_t n,

@@ -192,7 +192,7 @@ inline Header decode_header(const unsigned char* p, std::size_t size) {
 inline std::vector<unsigned char> encode_handshake(Header h, const Handshake& hs, bool with_cells) {
   const std::size_t name = std::min(hs.solver.size(), kMaxNameBytes);
   const std::size_t cells = with_cells ? hs.cells.size() : 0;
-  const std::size_t payload = 52 + name + 4 * cells;
+  const std::size_t payload = 60 + name + 4 * cells;
   std::vector<unsigned char> out(kHeaderBytes + payload);
   h.payload_bytes = payload;
   encode_header(out.data(), h);
@@ -205,16 +205,17 @@ inline std::vector<unsigned char> encode_handshake(Header h, const Handshake& hs
   detail::store(p + 24, hs.layout_hash);
   detail::store(p + 32, hs.own_dt);
   detail::store(p + 40, hs.end_time);
-  detail::store(p + 48, static_cast<std::uint32_t>(name));
-  std::memcpy(p + 52, hs.solver.data(), name);
-  for (std::size_t i = 0; i < cells; ++i) detail::store(p + 52 + name + 4 * i, hs.cells[i]);
+  detail::store(p + 48, hs.start_step);
+  detail::store(p + 56, static_cast<std::uint32_t>(name));
+  std::memcpy(p + 60, hs.solver.data(), name);
+  for (std::size_t i = 0; i < cells; ++i) detail::store(p + 60 + name + 4 * i, hs.cells[i]);
   return out;
 }
 
 inline Handshake decode_handshake(const unsigned char* p, std::size_t size, bool with_cells) {
-  if (size < 52)
+  if (size < 60)
     throw FormatError("truncated handshake: " + std::to_string(size) +
-                      " payload bytes, at least 52");
+                      " payload bytes, at least 60");
   Handshake hs;
   hs.units = detail::load<std::uint32_t>(p + 0);
   hs.node_count = detail::load<std::uint32_t>(p + 4);
@@ -224,12 +225,13 @@ inline Handshake decode_handshake(const unsigned char* p, std::size_t size, bool
   hs.layout_hash = detail::load<std::uint64_t>(p + 24);
   hs.own_dt = detail::load<double>(p + 32);
   hs.end_time = detail::load<double>(p + 40);
-  const std::uint32_t name = detail::load<std::uint32_t>(p + 48);
-  if (name > kMaxNameBytes || 52 + static_cast<std::size_t>(name) > size)
+  hs.start_step = detail::load<std::uint64_t>(p + 48);
+  const std::uint32_t name = detail::load<std::uint32_t>(p + 56);
+  if (name > kMaxNameBytes || 60 + static_cast<std::size_t>(name) > size)
     throw FormatError("handshake solver name of " + std::to_string(name) +
                       " bytes does not fit the payload of " + std::to_string(size));
-  hs.solver.assign(reinterpret_cast<const char*>(p + 52), name);
-  const std::size_t rest = size - 52 - name;
+  hs.solver.assign(reinterpret_cast<const char*>(p + 60), name);
+  const std::size_t rest = size - 60 - name;
   const std::size_t expected = with_cells ? 4 * 8 * static_cast<std::size_t>(hs.cell_count) : 0;
   if (rest != expected)
     throw FormatError("handshake carries " + std::to_string(rest) + " connectivity bytes, " +
@@ -237,7 +239,7 @@ inline Handshake decode_handshake(const unsigned char* p, std::size_t size, bool
   if (with_cells) {
     hs.cells.resize(8 * static_cast<std::size_t>(hs.cell_count));
     for (std::size_t i = 0; i < hs.cells.size(); ++i)
-      hs.cells[i] = detail::load<std::uint32_t>(p + 52 + name + 4 * i);
+      hs.cells[i] = detail::load<std::uint32_t>(p + 60 + name + 4 * i);
   }
   return hs;
 }
@@ -293,7 +295,7 @@ inline void decode_state(const unsigned char* p, std::size_t size, std::uint32_t
 }
 
 // ---- forces: fluid -> structure. Payload: node_count u32, fluid_steps u32 (fluid steps in the
-// window), forces 3N f64 (N, time average over the window). ----
+// window; top bit kCheckpointRequest), forces 3N f64 (N, time average over the window). ----
 
 inline std::size_t forces_message_bytes(std::uint32_t n) {
   return kHeaderBytes + 8 + 24 * std::size_t(n);
@@ -301,12 +303,14 @@ inline std::size_t forces_message_bytes(std::uint32_t n) {
 
 /// Writes the whole message (forces_message_bytes(n)) to `msg`; `all_finite` as in encode_state.
 inline void encode_forces(unsigned char* msg, Header h, const double* f, std::uint32_t n,
-                          std::uint32_t fluid_steps, bool* all_finite = nullptr) {
+                          std::uint32_t fluid_steps, bool* all_finite = nullptr,
+                          bool checkpoint = false) {
   h.payload_bytes = forces_message_bytes(n) - kHeaderBytes;
   encode_header(msg, h);
   unsigned char* p = msg + kHeaderBytes;
   detail::store(p + 0, n);
-  detail::store(p + 4, fluid_steps);
+  detail::store(p + 4,
+                (fluid_steps & ~kCheckpointRequest) | (checkpoint ? kCheckpointRequest : 0u));
   if (all_finite)
     *all_finite = detail::store_doubles_checked(p + 8, f, 3 * std::size_t(n));
   else
@@ -314,9 +318,10 @@ inline void encode_forces(unsigned char* msg, Header h, const double* f, std::ui
 }
 
 /// Returns fluid_steps; throws FormatError unless the payload holds exactly `n` nodes;
-/// `all_finite` as in decode_state.
+/// `all_finite` as in decode_state; `checkpoint`: the checkpoint request.
 inline std::uint32_t decode_forces(const unsigned char* p, std::size_t size, std::uint32_t n,
-                                   double* f, bool* all_finite = nullptr) {
+                                   double* f, bool* all_finite = nullptr,
+                                   bool* checkpoint = nullptr) {
   if (size < 8) throw FormatError("truncated forces: " + std::to_string(size) + " payload bytes");
   const std::uint32_t got = detail::load<std::uint32_t>(p);
   if (got != n)
@@ -329,7 +334,9 @@ inline std::uint32_t decode_forces(const unsigned char* p, std::size_t size, std
     *all_finite = detail::load_doubles_checked(f, p + 8, 3 * std::size_t(n));
   else
     detail::load_doubles(f, p + 8, 3 * std::size_t(n));
-  return detail::load<std::uint32_t>(p + 4);
+  const std::uint32_t word = detail::load<std::uint32_t>(p + 4);
+  if (checkpoint) *checkpoint = (word & kCheckpointRequest) != 0;
+  return word & ~kCheckpointRequest;
 }
 
 // ---- goodbye / error: code u32 (goodbye: 0 = finished, 1 = interrupted), length u32, UTF-8 text.

@@ -40,11 +40,17 @@ class FluidEndpoint {
   /// Binds the endpoint, waits for the structure's hello, checks it, answers with a welcome.
   /// Throws RunError naming both sides' values on a mismatch (after telling the structure).
   InterfaceLayout handshake();
+  /// A restarted run (checkpoint): the next handshake declares exchange `step` at `time` as the
+  /// start (the structure must restart from the same one) and the clock continues from there.
+  void resume(std::uint64_t step, double time) { start_step_ = step, start_time_ = time; }
   /// Waits for the structure's state of the current step. False when the structure said goodbye.
   bool receive_state(std::vector<double>& x, std::vector<double>& v);
   /// Sends the forces (3N, N, time-averaged) of the window [time(), time() + dt] made of
   /// `fluid_steps` fluid steps; then step() and time() advance.
-  void send_forces(double dt, const std::vector<double>& forces, std::uint32_t fluid_steps);
+  /// `checkpoint`: ask the structure to checkpoint the state it sends next (PROTOCOL.md,
+  /// "Checkpoints"); the fluid checkpoints on receiving it.
+  void send_forces(double dt, const std::vector<double>& forces, std::uint32_t fluid_steps,
+                   bool checkpoint = false);
   /// Ends the run: sends goodbye and, unless the structure said it first, waits for its goodbye.
   void goodbye();
   void fail(const std::string& why) noexcept;
@@ -63,8 +69,8 @@ class FluidEndpoint {
   std::unique_ptr<Channel> channel_;
   InterfaceLayout layout_;
   PeerInfo peer_;
-  std::uint64_t step_ = 0;
-  double time_ = 0.0;
+  std::uint64_t step_ = 0, start_step_ = 0;
+  double time_ = 0.0, start_time_ = 0.0;
   bool state_received_ = false, said_goodbye_ = false, peer_goodbye_ = false, failed_ = false;
 };
 

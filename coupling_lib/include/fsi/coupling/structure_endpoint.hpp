@@ -37,6 +37,9 @@ class StructureEndpoint {
   /// units, case hash, exchange_every, end_time, the layout it received). Throws RunError naming
   /// both sides' values on a mismatch, or on a timeout.
   PeerInfo handshake(const InterfaceLayout& layout);
+  /// A restarted run (checkpoint): the next handshake declares exchange `step` at `time` as the
+  /// start (the fluid must restart from the same one) and the clock continues from there.
+  void resume(std::uint64_t step, double time) { start_step_ = step, start_time_ = time; }
   /// Sends positions and velocities (3N each, m and m/s) for step() and time().
   void send_state(const std::vector<double>& x, const std::vector<double>& v);
   /// Waits for the forces (3N, N) of the current window; on return `dt` is the window length and
@@ -50,6 +53,8 @@ class StructureEndpoint {
   std::uint64_t step() const { return step_; }
   double time() const { return time_; }
   std::uint32_t fluid_steps_last() const { return fluid_steps_; }
+  /// The last forces asked for a checkpoint of the state to be sent next (PROTOCOL.md).
+  bool checkpoint_requested() const { return checkpoint_; }
   ChannelStats stats() const;
 
  private:
@@ -58,8 +63,9 @@ class StructureEndpoint {
   double own_dt_;
   std::unique_ptr<Channel> channel_;
   InterfaceLayout layout_;
-  std::uint64_t step_ = 0;
-  double time_ = 0.0;
+  std::uint64_t step_ = 0, start_step_ = 0;
+  double time_ = 0.0, start_time_ = 0.0;
+  bool checkpoint_ = false;
   std::uint32_t fluid_steps_ = 0;
   bool state_sent_ = false, said_goodbye_ = false, peer_goodbye_ = false, failed_ = false;
 };
