@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 
 #include "fsi/error.hpp"
@@ -20,6 +21,7 @@ CouplingDriver::~CouplingDriver() {
 void CouplingDriver::connect() {
   ep_ = std::make_unique<fsi::coupling::FluidEndpoint>(settings_, "fluid_mps", s_.stable_dt(),
                                                        out_dir_ + "/coupling_trace.csv");
+  if (resume_) ep_->resume(ep_resume_step_, ep_resume_time_);
   layout_ = ep_->handshake();
   std::fprintf(stderr, "fluid_mps: coupled with %s: %u nodes, %u cells, exchange every %d\n",
                ep_->peer().solver.c_str(), layout_.node_count, layout_.cell_count(),
@@ -27,8 +29,19 @@ void CouplingDriver::connect() {
   if (!ep_->receive_state(x_, v_))
     throw fsi::RunError("the structure ended the run before sending its first state");
 
-  if (check_body_) check_body_(x_, layout_.cells);
-  refuse_particles_inside();
+  if (resume_) {
+    // A restart: the structure's first state is the one it checkpointed; it must be the one
+    // this checkpoint received at that exchange, bit for bit.
+    const auto& st = *resume_;
+    if (x_ != st.get<double>("coupling/x") || v_ != st.get<double>("coupling/v"))
+      throw fsi::InputError(st.source + ": the structure's state at exchange " +
+                            std::to_string(ep_->step()) +
+                            " differs from this checkpoint's (checkpoints of different runs)");
+  } else {
+    // The initial layout only (a restarted body may be anywhere the run took it).
+    if (check_body_) check_body_(x_, layout_.cells);
+    refuse_particles_inside();
+  }
 
   body_ = s_.add_hex_body("structure", no_slip_, x_, layout_.cells);
   s_.set_body_state(body_, x_, v_);
@@ -36,11 +49,46 @@ void CouplingDriver::connect() {
   window_ = std::make_unique<fsi::coupling::ForceWindow>(3 * std::size_t(layout_.node_count));
   // Full precision: the tests compare these totals with what the structure applied.
   const std::string path = out_dir_ + "/forces_sent.csv";
-  sent_ = std::fopen(path.c_str(), "w");
+  if (resume_) {
+    // The rows up to the checkpoint, then this run's.
+    const auto bytes = static_cast<std::uintmax_t>(resume_->integer("coupling/forces_sent_bytes"));
+    std::error_code ec;
+    if (std::filesystem::file_size(path, ec) < bytes || ec)
+      throw fsi::InputError(path + ": shorter than the checkpoint recorded");
+    std::filesystem::resize_file(path, bytes, ec);
+    sent_ = std::fopen(path.c_str(), "a");
+  } else {
+    sent_ = std::fopen(path.c_str(), "w");
+  }
   if (!sent_) throw fsi::RunError("cannot write " + path);
-  std::fputs("step,t,dt,fluid_steps,Fx,Fy,Fz\n", sent_);
+  if (!resume_) std::fputs("step,t,dt,fluid_steps,Fx,Fy,Fz\n", sent_);
   std::fflush(sent_);
   done_ = ep_->time() >= end_ * (1 - 1e-12);
+  if (resume_) {
+    const auto& st = *resume_;
+    v_old_ = st.get<double>("coupling/v_old");
+    a_ = st.get<double>("coupling/a");
+    exchange_s_ = st.real("coupling/exchange_s");
+    resume_ = nullptr;
+  }
+}
+
+void CouplingDriver::resume_from(const fsi::State& st) {
+  resume_ = &st;
+  ep_resume_step_ = static_cast<std::uint64_t>(st.integer("coupling/step"));
+  ep_resume_time_ = st.real("coupling/time");
+}
+
+void CouplingDriver::save_state(fsi::State& st) const {
+  st.put_int("coupling/step", static_cast<std::int64_t>(ep_->step()));
+  st.put_real("coupling/time", ep_->time());
+  st.put("coupling/x", x_);
+  st.put("coupling/v", v_);
+  st.put("coupling/v_old", v_old_);
+  st.put("coupling/a", a_);
+  st.put_real("coupling/exchange_s", exchange_s_);
+  std::fflush(sent_);
+  st.put_int("coupling/forces_sent_bytes", static_cast<std::int64_t>(std::ftell(sent_)));
 }
 
 // The fluid regions are laid out before the structure is known: a particle inside one of its
@@ -126,9 +174,12 @@ void CouplingDriver::step() {
   std::fflush(sent_);
   const double t0 = fsi::wall_seconds();
   const double window_dt = window_->dt();
-  ep_->send_forces(window_dt, mean, window_->steps());
+  // A checkpoint is asked for with the forces, written by both once the next state is here.
+  const bool checkpoint = want_ && !last && want_();
+  ep_->send_forces(window_dt, mean, window_->steps(), checkpoint);
   window_->reset();
   receive(window_dt);
+  due_ = checkpoint && !ended_by_structure_;
   exchange_s_ += fsi::wall_seconds() - t0;
 }
 

@@ -64,18 +64,34 @@ class CouplingDriver {
   /// Solver-thread wall time spent in send_forces + receive_state (waiting for the structure
   /// included), s.
   double exchange_seconds() const { return exchange_s_; }
-  /// Between two windows (the forces sent, the next state received): where both sides of a
-  /// coupled run checkpoint (docs/running.md).
-  bool at_window_end() const { return false; }
-  /// The driver's part of a checkpoint (the state of the window just started, the endpoint's
-  /// clock, forces_sent.csv's length) under "coupling/".
-  void save_state(fsi::State&) const {}
-  void load_state(const fsi::State&) {}
+  // ---- checkpoints (docs/running.md): both sides at the same exchange ----
+  /// Asked at the end of every window, before its forces go: true asks the structure to
+  /// checkpoint the state it sends next; once that state has arrived, checkpoint_due() is true.
+  void set_checkpoint_request(std::function<bool()> want) { want_ = std::move(want); }
+  /// A checkpoint was asked for with the window just exchanged: the fluid writes its own now
+  /// (the call clears it).
+  bool take_checkpoint_due() {
+    const bool due = due_;
+    due_ = false;
+    return due;
+  }
+  /// The driver's part of a checkpoint under "coupling/": the state of the window just started,
+  /// the endpoint's clock, forces_sent.csv's length, the coupling figures.
+  void save_state(fsi::State& st) const;
+  /// Before connect(): the handshake then declares the checkpoint's exchange, and connect()
+  /// checks that the structure's first state is the state the checkpoint holds (both sides
+  /// restarted from the same exchange of the same run).
+  void resume_from(const fsi::State& st);
   /// True when the structure said goodbye before end_time.
   bool ended_by_structure() const { return ended_by_structure_; }
 
  private:
   void receive(double window_dt);
+  std::function<bool()> want_;
+  bool due_ = false;
+  const fsi::State* resume_ = nullptr;
+  std::uint64_t ep_resume_step_ = 0;
+  double ep_resume_time_ = 0.0;
   void refuse_particles_inside() const;
   BodyCheck check_body_;
   fsi::coupling::Settings settings_;

@@ -227,6 +227,7 @@ int run(int argc, char** argv) {
           scene.check_body(x, cells);
         });
     try {
+      if (restart) driver->resume_from(*restart);
       driver->connect();
     } catch (const std::exception& e) {
       // The structure learns why at once; the summary says why there is no run.
@@ -420,6 +421,10 @@ int run(int argc, char** argv) {
     return dt > 0 ? dt * (std::floor(t / dt) + 1.0) : 1e300;
   };
   double next_ckpt = next_multiple(s.time(), ckpt_dt);
+  // Coupled: asked at the end of each window; a signal asks for the checkpoint to stop at.
+  if (driver)
+    driver->set_checkpoint_request(
+        [&]() { return s.time() >= next_ckpt || g_stop_signal.load() != 0; });
   auto save_checkpoint = [&]() {
     const double t0 = fsi::wall_seconds();
     fsi::State st;
@@ -444,7 +449,12 @@ int run(int argc, char** argv) {
     if (dam) dam->save(st, "probes/dam_break");
     if (draft) draft->save(st, "probes/draft");
     if (penetration) penetration->save(st, "probes/penetration");
-    if (driver) driver->save_state(st);
+    if (driver) {
+      driver->save_state(st);
+      // Taken from the body's first state (the restarted run's first state is another).
+      st.put_real("run/draft_expected", draft_expected);
+      st.put_real("run/body_volume", scene.wall_volume.back());
+    }
     ckpt_meta.index = driver ? static_cast<std::int64_t>(driver->exchanges()) : s.steps();
     ckpt_meta.time = s.time();
     checkpoint_bytes = static_cast<double>(
@@ -472,7 +482,10 @@ int run(int argc, char** argv) {
     if (dam) dam->load(st, "probes/dam_break");
     if (draft) draft->load(st, "probes/draft");
     if (penetration) penetration->load(st, "probes/penetration");
-    if (driver) driver->load_state(st);
+    if (driver) {
+      draft_expected = st.real("run/draft_expected");
+      scene.wall_volume.back() = st.real("run/body_volume");
+    }
     next_ckpt = next_multiple(s.time(), ckpt_dt);
     std::fprintf(stderr, "fluid_mps: restarted at t = %.9g s, step %lld\n", s.time(),
                  static_cast<long long>(s.steps()));
@@ -483,10 +496,9 @@ int run(int argc, char** argv) {
   }
   try {
     while (running()) {
-      if (const int sig = g_stop_signal.load()) {
-        // The state between two steps is complete: a final checkpoint to continue from (coupled:
-        // only where the structure checkpoints too, at the end of a window).
-        if (!driver || driver->at_window_end()) save_checkpoint();
+      if (const int sig = g_stop_signal.load(); sig && !driver) {
+        // The state between two steps is complete: a final checkpoint to continue from.
+        save_checkpoint();
         throw fsi::RunError(std::string("stopped by ") + strsignal(sig));
       }
       scene.apply_motions(s.time());  // prescribed [[fluid.wall]] motions
@@ -516,10 +528,17 @@ int run(int argc, char** argv) {
         while (next_frame <= s.time()) next_frame += frame_dt > 0 ? frame_dt : 1e300;
       }
       progress.update(s.steps(), s.time());
-      if (s.time() >= next_ckpt && (!driver || driver->at_window_end())) {
+      // Coupled: where the structure checkpointed the state it just sent (the request went
+      // with the window's forces, set_checkpoint_request below).
+      const bool due = driver ? driver->take_checkpoint_due() : s.time() >= next_ckpt;
+      if (due) {
         save_checkpoint();
         next_ckpt = next_multiple(s.time(), ckpt_dt);
       }
+      // Coupled, stopped by a signal: at the end of the window, once both sides have their
+      // checkpoint of it.
+      if (const int sig = g_stop_signal.load(); sig && driver && due)
+        throw fsi::RunError(std::string("stopped by ") + strsignal(sig));
     }
     // A finished run keeps its final state: --restart with a later end_time continues it.
     if (ckpt_dt > 0 && !driver) save_checkpoint();
