@@ -6,11 +6,13 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "fitted_mesh.hpp"
 #include "fsi/case_file.hpp"
+#include "fsi/checkpoint.hpp"
 #include "fsi/cli.hpp"
 #include "fsi/coupling/settings.hpp"
 #include "fsi/coupling/structure_endpoint.hpp"
@@ -26,6 +28,7 @@ namespace {
 
 const char* kHelp =
     R"(usage: structure_rigid CASE.toml [--out DIR] [--set key=value ...] [--endpoint URL]
+                       [--restart DIR [--restart-at EXCHANGE]]
 
 A rigid body coupled to a fluid solver over ZeroMQ (interface/PROTOCOL.md). It connects to the
 fluid at --endpoint (default [coupling] endpoint), declares its voxelised interface cells, then
@@ -56,6 +59,11 @@ each exchange sends node positions and velocities and applies the fluid's nodal 
                           (t since impact, depth, force_z, ...) with RMSEs in summary.json
 [output] frame_interval   s between HDF5/XDMF frames (default end_time / 20, the fluid's)
 
+Checkpoints (docs/running.md): written to DIR/checkpoints when the fluid asks for one with its
+forces ([output] checkpoint_interval, SIGTERM to the fluid). --restart DIR continues the run in
+DIR from its newest checkpoint (or that of --restart-at EXCHANGE; the fluid restarts from the
+same exchange: `fsi run CASE --out DIR --restart` pairs them).
+
 Output in DIR: timeseries.csv, summary.json, nodes.xdmf (the interface hexahedra where the
 body is, velocity and fluid force per node) + cells.xdmf (one point per interface cell) for
 ParaView (docs/output.md),
@@ -65,7 +73,7 @@ case.resolved.toml, coupling_trace.csv when [coupling] trace = true, water_entry
 
 int body(int argc, char** argv) {
   using namespace fsi;
-  CommandLine cl = parse_command_line(argc, argv, {"--endpoint"});
+  CommandLine cl = parse_command_line(argc, argv, {"--endpoint", "--restart", "--restart-at"});
   if (cl.help) {
     std::fputs(kHelp, stdout);
     return 0;
@@ -128,9 +136,24 @@ int body(int argc, char** argv) {
   std::unique_ptr<rigid::WaterEntryProbe> entry;
   if (c.has("structure.water_entry"))
     entry = std::make_unique<rigid::WaterEntryProbe>(c, vb.lowest_z(), gravity.norm());
+  const int ckpt_keep = static_cast<int>(c.get_int("output.checkpoint_keep", 2));
+  c.require(ckpt_keep >= 0, "output.checkpoint_keep", "must be >= 0 (0: keep all)");
   c.mark_used("fluid");   // fluid_mps's
   c.mark_used("output");  // shared: other keys belong to the fluid
   c.check_all_used();
+  // A restart reads (and so checks) its checkpoint before anything in the folder is touched.
+  CheckpointMeta ckpt_meta{"structure_rigid", restart_hash(c), 1, 0, 0};
+  std::optional<State> restart;
+  if (!cl.restart_dir.empty()) {
+    if (entry)
+      throw InputError(c.where("structure.water_entry") +
+                       ": [structure.water_entry] runs are not restartable (its probe keeps no "
+                       "checkpoint)");
+    const long long at =
+        cl.opts.count("--restart-at") ? std::stoll(cl.opts.at("--restart-at")) : -1;
+    // One thread: the thread count does not matter here.
+    restart = read_checkpoint(find_checkpoint(cl.out_dir, "structure_rigid", at), ckpt_meta, false);
+  }
   double geometric_volume = 0;
   for (const auto& s : shapes) geometric_volume += s->volume();
   std::vector<double> offsets(vb.nodes.size());
@@ -153,15 +176,27 @@ int body(int argc, char** argv) {
     // ---- handshake ----
     coupling::StructureEndpoint ep(settings, "structure_rigid", motion->max_substep(),
                                    cl.out_dir + "/coupling_trace.csv");
+    if (restart)
+      ep.resume(static_cast<std::uint64_t>(restart->integer("rigid/step")),
+                restart->real("rigid/time"));
     const coupling::PeerInfo peer = ep.handshake(vb.layout);
     std::fprintf(stderr, "structure_rigid: coupled with %s at %s\n", peer.solver.c_str(),
                  settings.endpoint.c_str());
 
     // ---- the staggered loop (PROTOCOL.md "Time stepping"; seed Fig. 5) ----
-    CsvWriter ts(cl.out_dir + "/timeseries.csv",
-                 {"t", "x", "y", "z", "vx", "vy", "vz", "Fx", "Fy", "Fz", "Tx", "Ty", "Tz", "angle",
-                  "wx", "wy", "wz", "step", "fluid_steps"});
-    PointFrameWriter cells(cl.out_dir, "cells"), nodes(cl.out_dir, "nodes");
+    const std::vector<std::string> cols = {"t",  "x",  "y",  "z",    "vx",         "vy", "vz",
+                                           "Fx", "Fy", "Fz", "Tx",   "Ty",         "Tz", "angle",
+                                           "wx", "wy", "wz", "step", "fluid_steps"};
+    // A restart continues the rows and frames of its checkpoint.
+    CsvWriter ts = restart ? CsvWriter(cl.out_dir + "/timeseries.csv", cols,
+                                       restart->integer("rigid/timeseries_bytes"))
+                           : CsvWriter(cl.out_dir + "/timeseries.csv", cols);
+    PointFrameWriter cells =
+        restart ? PointFrameWriter(cl.out_dir, "cells", "", restart->text("rigid/cells_frames"))
+                : PointFrameWriter(cl.out_dir, "cells");
+    PointFrameWriter nodes =
+        restart ? PointFrameWriter(cl.out_dir, "nodes", "", restart->text("rigid/nodes_frames"))
+                : PointFrameWriter(cl.out_dir, "nodes");
     std::vector<double> x, v, f(3 * std::size_t(vb.layout.node_count), 0.0);
     Eigen::Vector3d F = Eigen::Vector3d::Zero(), T = Eigen::Vector3d::Zero();
     double max_force = 0, next_frame = 0;
@@ -194,8 +229,39 @@ int body(int argc, char** argv) {
     };
     Progress progress("structure_rigid", settings.end_time);
     const double t_start = wall_seconds();
+    double wall_before = 0;
+    // The checkpoint the fluid asked for: the state about to be sent (exchange ep.step()).
+    auto save_checkpoint = [&]() {
+      State st;
+      st.put("rigid/motion", motion->state());
+      st.put_int("rigid/step", static_cast<std::int64_t>(ep.step()));
+      st.put_real("rigid/time", ep.time());
+      st.put("rigid/forces", f);
+      st.put("rigid/F_T", std::vector<double>{F[0], F[1], F[2], T[0], T[1], T[2]});
+      st.put("rigid/frame_clock", std::vector<double>{max_force, next_frame, last_frame});
+      st.put_real("rigid/wall_time_s", wall_before + wall_seconds() - t_start);
+      st.put_int("rigid/timeseries_bytes", static_cast<std::int64_t>(ts.bytes()));
+      st.put_text("rigid/cells_frames", cells.state());
+      st.put_text("rigid/nodes_frames", nodes.state());
+      ckpt_meta.index = static_cast<std::int64_t>(ep.step());
+      ckpt_meta.time = ep.time();
+      write_checkpoint(cl.out_dir, ckpt_meta, std::move(st), ckpt_keep);
+    };
+    if (restart) {
+      const State& st = *restart;
+      motion->set_state(st.get<double>("rigid/motion"));
+      f = st.get<double>("rigid/forces", f.size());
+      const auto& ft = st.get<double>("rigid/F_T", 6);
+      F = Eigen::Vector3d(ft[0], ft[1], ft[2]);
+      T = Eigen::Vector3d(ft[3], ft[4], ft[5]);
+      const auto& fc = st.get<double>("rigid/frame_clock", 3);
+      max_force = fc[0], next_frame = fc[1], last_frame = fc[2];
+      wall_before = st.real("rigid/wall_time_s");
+      std::fprintf(stderr, "structure_rigid: restarted at exchange %lld, t = %.9g s\n",
+                   static_cast<long long>(st.integer("rigid/step")), st.real("rigid/time"));
+    }
     motion->nodes(offsets, x, v);
-    row(0.0, 0);
+    if (!restart) row(0.0, 0);
     try {
       for (;;) {
         const double t = ep.time();
@@ -221,6 +287,7 @@ int body(int argc, char** argv) {
           throw RunError("non-finite rigid-body state at t = " + std::to_string(ep.time()));
         row(ep.time(), ep.fluid_steps_last());
         progress.update(static_cast<std::int64_t>(ep.step()), ep.time());
+        if (ep.checkpoint_requested()) save_checkpoint();
       }
       if (ep.time() != last_frame) frame(ep.time());  // the end, unless just written
       ep.goodbye();
@@ -258,7 +325,8 @@ int body(int argc, char** argv) {
     s.set("coupling_wait_s", st.wait_s);
     s.set("coupling_bytes_sent", static_cast<std::int64_t>(st.bytes_sent));
     s.set("coupling_bytes_received", static_cast<std::int64_t>(st.bytes_received));
-    s.set("wall_time_s", wall_seconds() - t_start);
+    s.set("wall_time_s", wall_before + wall_seconds() - t_start);
+    s.set("restarted", restart.has_value());
     if (entry) entry->summarise(s);
     write_summary(cl.out_dir, s);
     return 0;

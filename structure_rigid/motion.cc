@@ -98,6 +98,22 @@ void FreeMotion::advance(double, double dt, const Eigen::Vector3d& F, const Eige
   substeps_ += n;
 }
 
+std::vector<double> Motion::state() const {
+  return {p_[0], p_[1], p_[2],  vp_[0], vp_[1], vp_[2], w_[0],
+          w_[1], w_[2], q_.x(), q_.y(), q_.z(), q_.w(), static_cast<double>(substeps())};
+}
+
+void Motion::set_state(const std::vector<double>& s) {
+  if (s.size() != 14)
+    throw InputError("rigid-body checkpoint state of " + std::to_string(s.size()) +
+                     " values, expected 14");
+  p_ = Eigen::Vector3d(s[0], s[1], s[2]);
+  vp_ = Eigen::Vector3d(s[3], s[4], s[5]);
+  w_ = Eigen::Vector3d(s[6], s[7], s[8]);
+  q_ = Eigen::Quaterniond(s[12], s[9], s[10], s[11]);  // (w, x, y, z)
+  set_substeps(static_cast<long>(s[13]));
+}
+
 // ---- prescribed ----
 
 PrescribedMotion::PrescribedMotion(const PrescribedMotionParams& p) : prm_(p) {

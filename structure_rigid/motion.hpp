@@ -30,6 +30,7 @@ class Motion {
   /// The longest step the integrator takes (s), 0 = any: it subcycles a longer window.
   virtual double max_substep() const { return 0; }
   virtual long substeps() const { return 0; }  // taken so far
+  virtual void set_substeps(long) {}
 
   const Eigen::Vector3d& point() const { return p_; }
   const Eigen::Vector3d& point_velocity() const { return vp_; }
@@ -37,6 +38,10 @@ class Motion {
   Eigen::Matrix3d rotation() const { return q_.toRotationMatrix(); }
   /// Rotation angle from the initial orientation, rad.
   double angle() const { return 2 * std::atan2(q_.vec().norm(), std::abs(q_.w())); }
+  /// The pose, its velocities and the substep count, for checkpoints (exact: the doubles as they
+  /// are): p, v_p, omega, q (x y z w), substeps.
+  std::vector<double> state() const;
+  void set_state(const std::vector<double>& s);
   /// Positions and velocities (3N) of nodes with body-frame offsets `offsets` (3N).
   void nodes(const std::vector<double>& offsets, std::vector<double>& x,
              std::vector<double>& v) const;
@@ -77,6 +82,7 @@ class FreeMotion : public Motion {
   void advance(double t, double dt, const Eigen::Vector3d& F, const Eigen::Vector3d& T) override;
   double max_substep() const override { return prm_.max_substep; }
   long substeps() const override { return substeps_; }
+  void set_substeps(long n) override { substeps_ = n; }
 
  private:
   Eigen::Vector3d acceleration(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
