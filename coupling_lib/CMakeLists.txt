@@ -38,5 +38,5 @@ fsi_warnings(fsi_fluid_peer)
 # fsi: the launcher (fsi run CASE.toml).
 add_executable(fsi launcher/fsi.cc launcher/process.cc launcher/scene_index.cc)
 target_include_directories(fsi PRIVATE launcher)
-target_link_libraries(fsi PRIVATE fsi_coupling fsi_runtime)
+target_link_libraries(fsi PRIVATE fsi_coupling fsi_runtime fsi_point_frames)  # + checkpoint listing
 fsi_warnings(fsi)

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "fsi/case_file.hpp"
+#include "fsi/checkpoint.hpp"
 #include "fsi/cli.hpp"
 #include "fsi/coupling/settings.hpp"
 #include "fsi/error.hpp"
@@ -29,7 +30,7 @@ namespace {
 
 const char* kHelp =
     R"(usage: fsi run CASE.toml [--out DIR] [--set key=value ...] [--transport ipc|tcp]
-                [--endpoint URL]
+                [--endpoint URL] [--restart]
 
 Starts the processes a scene needs and watches them:
   [fluid] present                     fluid_mps
@@ -40,7 +41,11 @@ Executables are taken from the folder of fsi itself. Their output goes to DIR/fl
 DIR/structure (DIR itself for a fluid alone: its summary.json then gains fsi's figures under
 "fsi"), their log lines to the terminal prefixed "[fluid] " and "[structure] ". If one fails, the
 other is stopped and fsi's last line repeats the failing solver's error line. Ctrl-C and SIGTERM
-are passed to both.
+are passed to both; with [output] checkpoint_interval > 0 to the fluid only, which writes a
+checkpoint (coupled: with the structure, at the end of the window) and stops the run.
+--restart continues the run in DIR from its newest checkpoint; coupled, from the newest exchange
+of which both the fluid (DIR/fluid/checkpoints) and the structure (DIR/structure/checkpoints)
+have one. --set end_time=... with --restart extends a finished run (fluid alone).
 Exit status: 0 success, 2 bad input (fsi's own, or a solver's that exited 2), 1 any other failure.
 
 options:
@@ -48,6 +53,7 @@ options:
   --set key=value    override a case key, passed to both solvers (repeatable)
   --transport T      ipc (default: a fresh ipc:// socket in $TMPDIR) or tcp (a free 127.0.0.1 port)
   --endpoint URL     use this ZeroMQ endpoint instead (the fluid binds it)
+  --restart          continue the run in DIR from its checkpoints (docs/running.md)
 
 environment (tests, other solvers):
   FSI_FLUID_EXE, FSI_STRUCTURE_EXE    executable to start in place of fluid_mps / the structure
@@ -165,9 +171,38 @@ void merge_summary(const std::string& dir, const fsi::Json& ours) {
   fsi::write_file_atomic(dir + "/summary.json", fluid);
 }
 
+// The newest exchange of which both sides of a coupled run in DIR have a checkpoint.
+std::int64_t matching_checkpoint(const std::string& fluid_out, const std::string& structure_out,
+                                 const std::string& structure_exe) {
+  const auto f = fsi::list_checkpoints(fluid_out, "fluid_mps");
+  const std::string prog = structure_exe.substr(structure_exe.find_last_of('/') + 1);
+  const auto s = fsi::list_checkpoints(structure_out, prog);
+  for (auto it = f.rbegin(); it != f.rend(); ++it)
+    for (const auto& e : s)
+      if (e.index == it->index) return e.index;
+  auto list = [](const std::vector<fsi::CheckpointEntry>& v) {
+    std::string out;
+    for (const auto& e : v) out += (out.empty() ? "" : " ") + std::to_string(e.index);
+    return out.empty() ? std::string("none") : out;
+  };
+  throw fsi::InputError(fluid_out + ", " + structure_out +
+                        ": no fluid and structure checkpoints of the same exchange to restart "
+                        "from (fluid: " +
+                        list(f) + "; structure: " + list(s) + ")");
+}
+
 int run(int argc, char** argv) {
   using namespace fsi;
-  CommandLine cl = parse_command_line(argc, argv, {"--transport", "--endpoint"});
+  // --restart is a flag here (the folder is --out); the solvers take --restart DIR.
+  bool restart = false;
+  std::vector<char*> args;
+  for (int i = 0; i < argc; ++i)
+    if (std::string(argv[i]) == "--restart")
+      restart = true;
+    else
+      args.push_back(argv[i]);
+  CommandLine cl =
+      parse_command_line(static_cast<int>(args.size()), args.data(), {"--transport", "--endpoint"});
   if (cl.help) {
     std::fputs(kHelp, stdout);
     return 0;
@@ -206,12 +241,29 @@ int run(int argc, char** argv) {
       throw InputError("--transport " + t + ": must be ipc or tcp");
   }
 
+  const bool checkpoints = c.get_double("output.checkpoint_interval", 0.0) > 0.0;
+  const std::string fluid_out = solver.empty() ? cl.out_dir : cl.out_dir + "/fluid";
+  const std::string structure_out = cl.out_dir + "/structure";
+  std::vector<std::string> fluid_restart, structure_restart;
+  if (restart) {
+    if (solver.empty()) {
+      find_checkpoint(fluid_out, "fluid_mps");  // none: refused here, naming the folder
+      fluid_restart = {"--restart", fluid_out};
+    } else {
+      const std::string at =
+          std::to_string(matching_checkpoint(fluid_out, structure_out, structure_exe));
+      fluid_restart = {"--restart", fluid_out, "--restart-at", at};
+      structure_restart = {"--restart", structure_out, "--restart-at", at};
+    }
+  }
   make_output_dir(cl.out_dir);
   // A summary left from an earlier run in DIR must not be taken for this run's fluid's.
   std::remove((cl.out_dir + "/summary.json").c_str());
   write_file_atomic(cl.out_dir + "/case.resolved.toml", c.resolved_toml());
-  auto args_for = [&](const std::string& exe, const std::string& out, const char* extra_env) {
+  auto args_for = [&](const std::string& exe, const std::string& out, const char* extra_env,
+                      const std::vector<std::string>& restart_args) {
     std::vector<std::string> a = {exe, cl.case_path, "--out", out};
+    a.insert(a.end(), restart_args.begin(), restart_args.end());
     for (const auto& o : cl.overrides) a.push_back("--set"), a.push_back(o);
     if (!endpoint.empty()) a.push_back("--endpoint"), a.push_back(endpoint);
     for (auto& w : split_words(extra_env)) a.push_back(w);
@@ -226,12 +278,12 @@ int run(int argc, char** argv) {
 
   const double t0 = wall_seconds();
   std::vector<std::unique_ptr<launcher::ChildProcess>> owned;
-  const std::string fluid_out = solver.empty() ? cl.out_dir : cl.out_dir + "/fluid";
   owned.push_back(std::make_unique<launcher::ChildProcess>(
-      "fluid", args_for(fluid_exe, fluid_out, "FSI_FLUID_ARGS")));
+      "fluid", args_for(fluid_exe, fluid_out, "FSI_FLUID_ARGS", fluid_restart)));
   if (!solver.empty())
     owned.push_back(std::make_unique<launcher::ChildProcess>(
-        "structure", args_for(structure_exe, cl.out_dir + "/structure", "FSI_STRUCTURE_ARGS")));
+        "structure",
+        args_for(structure_exe, structure_out, "FSI_STRUCTURE_ARGS", structure_restart)));
   std::vector<launcher::ChildProcess*> children;
   for (auto& p : owned) children.push_back(p.get());
   std::fprintf(stderr, "fsi: started %s%s%s\n", fluid_exe.c_str(),
@@ -252,8 +304,14 @@ int run(int argc, char** argv) {
     const double now = wall_seconds();
     if (int sig = g_signal.load(); sig && !forwarded) {
       forwarded = sig;
-      std::fprintf(stderr, "fsi: %s: passing it to the solvers\n", strsignal(sig));
-      for (auto* ch : children) ch->signal(sig);
+      // With checkpoints, to the fluid only: it owns the clock, asks the structure for a
+      // checkpoint with the window's forces, writes its own, then stops the structure through
+      // the protocol. Without, to both.
+      const bool fluid_only = checkpoints && children.size() > 1;
+      std::fprintf(stderr, "fsi: %s: passing it to the %s\n", strsignal(sig),
+                   fluid_only ? "fluid (it checkpoints and stops the structure)" : "solvers");
+      for (auto* ch : children)
+        if (ch == children[0] || !fluid_only) ch->signal(sig);
       term_at = now;
     }
     bool all_done = true;
