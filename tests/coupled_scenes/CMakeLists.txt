@@ -50,3 +50,17 @@ if(TARGET fluid_mps AND TARGET structure_rigid AND TARGET fsi)
   set_tests_properties(test_render_scene PROPERTIES
     LABELS "paraview;optional;integration" SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
+# Issue 18: coupled checkpoint and restart through `fsi run --restart` after SIGKILL, bit for bit
+# against the uninterrupted run: the floating block (structure_rigid) and, where structure_fem is
+# built, the elastic plate; checkpoints of different exchanges refused (about 30 s).
+if(TARGET fluid_mps AND TARGET structure_rigid AND TARGET fsi)
+  fsi_add_gtest(test_checkpoint_coupled
+    SOURCES test_checkpoint_coupled.cc
+    LIBS fsi_point_frames PkgConfig::HDF5S
+    LABELS integration TIMEOUT 600)
+  add_dependencies(test_checkpoint_coupled fluid_mps structure_rigid fsi)
+  if(TARGET structure_fem)
+    target_compile_definitions(test_checkpoint_coupled PRIVATE FSI_WITH_FEM=1)
+    add_dependencies(test_checkpoint_coupled structure_fem)
+  endif()
+endif()

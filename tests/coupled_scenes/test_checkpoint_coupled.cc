@@ -1,0 +1,167 @@
+// Checkpoint and restart of coupled runs (issue 18) through `fsi run`, real processes over
+// ipc://: the floating block (fluid_mps + structure_rigid) and the elastic plate (fluid_mps +
+// structure_fem), coarsened. Both solvers are killed with SIGKILL at a random fluid step between
+// two checkpoints (a crash of the machine: either may have written a checkpoint the other has
+// not), then `fsi run --restart` resumes from the newest exchange both have: every file the
+// uninterrupted run wrote (timeseries, forces sent, frames) comes out the same, bit for bit.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "../checkpoint_support.hpp"
+#include "scene_support.hpp"
+
+namespace {
+
+using namespace fsi::scene_test;
+
+struct Scene {
+  std::string name, case_file, structure;
+  std::vector<std::string> sets;    // the coarsened scene
+  std::string interval;             // checkpoint_interval: four in the run
+  std::vector<std::string> csv;     // files compared byte for byte
+  std::vector<std::string> frames;  // frame series compared dataset by dataset
+};
+
+std::ostream& operator<<(std::ostream& o, const Scene& s) { return o << s.name; }
+
+std::vector<std::string> plus(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+long steps_of(const std::string& summary) {
+  const auto k = summary.find("\"steps\"");
+  return k == std::string::npos
+             ? -1
+             : std::strtol(summary.c_str() + summary.find(':', k) + 1, nullptr, 10);
+}
+
+class CoupledCheckpoint : public ::testing::TestWithParam<Scene> {};
+
+TEST_P(CoupledCheckpoint, KilledAndRestartedRunEqualsTheUninterruptedOne) {
+  const Scene& sc = GetParam();
+  setenv("OMP_NUM_THREADS", "1", 1);
+  const std::string plain = scene_dir("checkpoint_" + sc.name + "_plain"),
+                    run = scene_dir("checkpoint_" + sc.name + "_killed");
+  const std::vector<std::string> ckpt = {"output.checkpoint_interval=" + sc.interval,
+                                         "output.checkpoint_keep=0"};
+  {
+    Process p = fsi_run(sc.case_file, plain, sc.sets);
+    ASSERT_EQ(wait(p, 300), 0) << slurp(p.log);
+  }
+  const long total = steps_of(slurp(plain + "/fluid/summary.json"));
+  ASSERT_GT(total, 20);
+  // Killed at a random fluid step between the second and the third checkpoint (of four).
+  const long target = ckpt_test::random_between(total * 11 / 20, total * 14 / 20);
+  {
+    Process p = fsi_run(sc.case_file, run, plus(sc.sets, ckpt));
+    const double t0 = now_s();
+    pid_t fluid = -1, structure = -1;
+    while ((fluid < 0 || structure < 0) && now_s() - t0 < 60) {
+      fluid = child_named(p.pid, "fluid_mps");
+      structure = child_named(p.pid, sc.structure.substr(0, 15));
+      sleep_s(0.01);
+    }
+    ASSERT_GT(fluid, 0);
+    ASSERT_GT(structure, 0);
+    while (ckpt_test::last_step(run + "/fluid/timeseries.csv") < target && now_s() - t0 < 300 &&
+           kill(fluid, 0) == 0)
+      std::this_thread::sleep_for(std::chrono::microseconds(300));
+    kill(fluid, SIGKILL);
+    kill(structure, SIGKILL);
+    const long at = ckpt_test::last_step(run + "/fluid/timeseries.csv");
+    std::printf("killed at fluid step %ld of %ld\n", at, total);
+    EXPECT_NE(wait(p, 60), 0);
+    ASSERT_LT(at, total) << "the run ended before it was killed";
+  }
+  ASSERT_FALSE(fsi::list_checkpoints(run + "/fluid", "fluid_mps").empty());
+  {
+    Process p = start(plus({bin("fsi"), "run", sc.case_file, "--out", run, "--restart"},
+                           [&] {
+                             std::vector<std::string> a;
+                             for (const auto& s : plus(sc.sets, ckpt))
+                               a.push_back("--set"), a.push_back(s);
+                             return a;
+                           }()),
+                      run + "_restart.log");
+    ASSERT_EQ(wait(p, 300), 0) << slurp(p.log);
+    EXPECT_TRUE(contains(slurp(p.log), "restarted at")) << slurp(p.log);
+  }
+  for (const auto& f : sc.csv)
+    EXPECT_EQ(slurp(plain + "/" + f), slurp(run + "/" + f)) << f << " differs";
+  for (const auto& f : sc.frames)
+    EXPECT_GT(ckpt_test::expect_same_frames(plain + "/" + f.substr(0, f.find('/')),
+                                            run + "/" + f.substr(0, f.find('/')),
+                                            f.substr(f.find('/') + 1)),
+              1)
+        << f;
+  EXPECT_EQ(steps_of(slurp(run + "/fluid/summary.json")), total);
+}
+
+const std::string kBlock = fsi::test::source("cases/floating_block/floating_block.toml");
+const std::string kPlate = fsi::test::source("cases/dam_break_elastic/multi.toml");
+
+INSTANTIATE_TEST_SUITE_P(
+    Scenes, CoupledCheckpoint,
+    ::testing::Values(
+        Scene{"floating_block",
+              kBlock,
+              "structure_rigid",
+              {"coarsen=3", "end_time=0.1", "output.log_interval=0", "output.frame_interval=0.02"},
+              "0.025",
+              {"fluid/timeseries.csv", "fluid/forces_sent.csv", "structure/timeseries.csv"},
+              {"fluid/particles", "fluid/walls", "structure/nodes", "structure/cells"}}
+#ifdef FSI_WITH_FEM
+        ,
+        Scene{
+            "elastic_plate",
+            kPlate,
+            "structure_fem",
+            {"coarsen=4", "end_time=0.004", "output.log_interval=0", "output.frame_interval=0.001"},
+            "0.001",
+            {"fluid/timeseries.csv", "fluid/forces_sent.csv", "structure/timeseries.csv"},
+            {"fluid/particles", "structure/structure"}}
+#endif
+        ),
+    [](const ::testing::TestParamInfo<Scene>& i) { return i.param.name; });
+
+TEST(CoupledCheckpoint, CheckpointsOfDifferentExchangesAreRefused) {
+  setenv("OMP_NUM_THREADS", "1", 1);
+  const std::string dir = scene_dir("checkpoint_pairs");
+  const std::vector<std::string> sets = {
+      "coarsen=3", "end_time=0.06", "output.checkpoint_interval=0.015", "output.checkpoint_keep=0"};
+  {
+    Process p = fsi_run(kBlock, dir, sets);
+    ASSERT_EQ(wait(p, 300), 0) << slurp(p.log);
+  }
+  const auto f = fsi::list_checkpoints(dir + "/fluid", "fluid_mps");
+  ASSERT_GE(f.size(), 2u);
+  // The fluid from the first checkpoint, the structure from the second: refused at the
+  // handshake, exit 2, one line naming both exchanges.
+  const std::string ep = ipc_endpoint("ckpt_pairs");
+  std::vector<std::string> common = {kBlock, "--endpoint", ep};
+  for (const auto& s : sets) common.push_back("--set"), common.push_back(s);
+  Process fl = start(
+      plus({bin("fluid_mps")},
+           plus(common, {"--restart", dir + "/fluid", "--restart-at", std::to_string(f[0].index)})),
+      dir + "_fluid.log");
+  Process st = start(
+      plus({bin("structure_rigid")}, plus(common, {"--restart", dir + "/structure", "--restart-at",
+                                                   std::to_string(f[1].index)})),
+      dir + "_structure.log");
+  EXPECT_EQ(wait(fl, 60), 2) << slurp(fl.log);
+  EXPECT_NE(wait(st, 60), 0) << slurp(st.log);
+  EXPECT_TRUE(contains(slurp(fl.log), "checkpoints of different exchanges")) << slurp(fl.log);
+  EXPECT_TRUE(contains(slurp(st.log), "checkpoints of different exchanges")) << slurp(st.log);
+  // A structure checkpoint of another case is refused before it connects.
+  Process other =
+      start(plus({bin("structure_rigid")},
+                 plus(common, {"--set", "structure.density=400", "--restart", dir + "/structure"})),
+            dir + "_other.log");
+  EXPECT_EQ(wait(other, 60), 2) << slurp(other.log);
+  EXPECT_TRUE(contains(slurp(other.log), "a checkpoint of another case")) << slurp(other.log);
+}
+
+}  // namespace
