@@ -258,6 +258,18 @@ void Discretization::write_frame(const std::string& dir, const std::string& stem
   d.writer->write(time, x, nodal, cells);
 }
 
+std::string Discretization::frames_state() const {
+  return impl_->writer ? impl_->writer->state() : std::string();
+}
+
+void Discretization::resume_frames(const std::string& dir, const std::string& stem,
+                                   const std::string& state) {
+  Impl& d = *impl_;
+  if (state.empty()) return;  // nothing written yet: the first frame starts the series
+  d.writer = std::make_unique<PointFrameWriter>(dir, stem, "frames/" + stem + "_", state);
+  d.writer_key = dir + "/" + stem;
+}
+
 struct MpiSession::Impl {
   Utilities::MPI::MPI_InitFinalize mpi;
   Impl(int& argc, char**& argv) : mpi(argc, argv, 1) {}

@@ -313,6 +313,33 @@ const std::vector<double>& ElasticBody::displacement() const { return impl_->sta
 const std::vector<double>& ElasticBody::velocity() const { return impl_->state.v; }
 const std::vector<double>& ElasticBody::reference_positions() const { return impl_->mesh->X; }
 
+void ElasticBody::save_state(fsi::State& st) const {
+  const Impl& m = *impl_;
+  st.put("fem/u", m.state.u);
+  st.put("fem/v", m.state.v);
+  st.put("fem/a", m.state.a);
+  st.put("fem/f_iface", m.f_iface);
+  st.put("fem/power_vector", m.power_vector);
+  st.put("fem/clock", std::vector<double>{m.t, m.dt_stable, m.w_ext, m.w_damp});
+  st.put("fem/steps", std::vector<std::int64_t>{m.n_steps, m.last_check});
+  st.put_text("fem/frames", m.disc->frames_state());
+}
+
+void ElasticBody::load_state(const fsi::State& st, const std::string& dir) {
+  Impl& m = *impl_;
+  const std::size_t ndof = m.state.u.size();
+  m.state.u = st.get<double>("fem/u", ndof);
+  m.state.v = st.get<double>("fem/v", ndof);
+  m.state.a = st.get<double>("fem/a", ndof);
+  m.f_iface = st.get<double>("fem/f_iface", ndof);
+  m.power_vector = st.get<double>("fem/power_vector");
+  const auto& c = st.get<double>("fem/clock", 4);
+  m.t = c[0], m.dt_stable = c[1], m.w_ext = c[2], m.w_damp = c[3];
+  const auto& n = st.get<std::int64_t>("fem/steps", 2);
+  m.n_steps = n[0], m.last_check = n[1];
+  m.disc->resume_frames(dir, "structure", st.text("fem/frames"));
+}
+
 void ElasticBody::write_frame(const std::string& dir) {
   std::vector<double> vm(impl_->mesh->n_cells);
   cell_von_mises(*impl_->mesh, *impl_->material, impl_->state.u.data(), vm.data());

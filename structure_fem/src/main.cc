@@ -6,12 +6,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "fsi/case_file.hpp"
+#include "fsi/checkpoint.hpp"
 #include "fsi/cli.hpp"
 #include "fsi/coupling/settings.hpp"
 #include "fsi/coupling/structure_endpoint.hpp"
@@ -26,6 +29,7 @@ namespace {
 
 const char* kHelp =
     R"(usage: structure_fem CASE.toml --out DIR [--set section.key=value ...] [--endpoint URL]
+                     [--restart DIR [--restart-at EXCHANGE]]
 
 Finite-element elastic body (deal.II, Q1/Q2 hexahedra, linear elastic or St. Venant-Kirchhoff,
 explicit central difference with lumped mass, or a static Newton solve). Reads [structure],
@@ -49,6 +53,9 @@ options:
   --out DIR          output folder (created)
   --set key=value    override a case-file key, e.g. --set structure.element_order=2
   --endpoint URL     couple to the fluid at this ZeroMQ address (tcp://HOST:PORT, ipc:///path)
+  --restart DIR      coupled runs: continue the run in DIR from its newest checkpoint (written
+                     when the fluid asks, [output] checkpoint_interval; docs/running.md), or
+                     that of --restart-at EXCHANGE (the fluid restarts from the same exchange)
   -h, --help         this text
 exit status: 0 success, 2 bad input, 1 run-time failure)";
 
@@ -97,6 +104,16 @@ class CouplingForceLog {
     std::fputs("step,t,dt,fluid_steps,substeps,Fx,Fy,Fz\n", f_);
     std::fflush(f_);
   }
+  /// A restarted run: the rows up to its checkpoint (`bytes`), then this run's.
+  CouplingForceLog(const std::string& path, std::uintmax_t bytes) : path_(path) {
+    std::error_code ec;
+    if (std::filesystem::file_size(path, ec) < bytes || ec)
+      throw fsi::InputError(path + ": shorter than the checkpoint recorded");
+    std::filesystem::resize_file(path, bytes, ec);
+    f_ = std::fopen(path.c_str(), "a");
+    if (!f_) throw fsi::RunError("cannot write " + path);
+  }
+  long bytes() const { return std::ftell(f_); }
   ~CouplingForceLog() { std::fclose(f_); }
   CouplingForceLog(const CouplingForceLog&) = delete;
   CouplingForceLog& operator=(const CouplingForceLog&) = delete;
@@ -115,7 +132,7 @@ class CouplingForceLog {
 
 int run(int argc, char** argv) {
   fsi::fem::MpiSession mpi(argc, argv);
-  const auto cl = fsi::parse_command_line(argc, argv, {"--endpoint"});
+  const auto cl = fsi::parse_command_line(argc, argv, {"--endpoint", "--restart", "--restart-at"});
   if (cl.help) {
     std::cout << kHelp << "\n";
     return 0;
@@ -132,8 +149,22 @@ int run(int argc, char** argv) {
   } else {
     fsi::coupling::check_coupling_section(c);  // refused here too: a typo is a typo
   }
+  const int ckpt_keep = static_cast<int>(c.get_int("output.checkpoint_keep", 2));
+  c.require(ckpt_keep >= 0, "output.checkpoint_keep", "must be >= 0 (0: keep all)");
   c.check_all_used();
   const auto& cfg = body.config();
+  // A restart reads (and so checks) its checkpoint before anything in the folder is touched.
+  fsi::CheckpointMeta ckpt_meta{"structure_fem", fsi::restart_hash(c), 1, 0, 0};
+  std::optional<fsi::State> restart;
+  if (!cl.restart_dir.empty()) {
+    if (!coupled)
+      throw fsi::InputError("--restart: structure_fem restarts coupled runs (with --endpoint)");
+    const long long at =
+        cl.opts.count("--restart-at") ? std::stoll(cl.opts.at("--restart-at")) : -1;
+    // One thread (deal.II's limit is set to 1 by MpiSession).
+    restart = fsi::read_checkpoint(fsi::find_checkpoint(cl.out_dir, "structure_fem", at), ckpt_meta,
+                                   false);
+  }
   if (coupled) {
     c.require(cfg.analysis == "dynamic", "structure.analysis",
               "a coupled run is dynamic (\"static\" runs standalone only, without --endpoint)");
@@ -162,7 +193,9 @@ int run(int argc, char** argv) {
       for (const char* ax : {"_ux", "_uy", "_uz"}) cols.push_back(w.name + ax);
     for (const char* e : {"kinetic", "strain", "external_work", "damping_work", "energy_balance"})
       cols.push_back(e);
-    fsi::CsvWriter csv(cl.out_dir + "/timeseries.csv", cols);
+    fsi::CsvWriter csv = restart ? fsi::CsvWriter(cl.out_dir + "/timeseries.csv", cols,
+                                                  restart->integer("run/timeseries_bytes"))
+                                 : fsi::CsvWriter(cl.out_dir + "/timeseries.csv", cols);
     auto record = [&](std::vector<double>* watch_out) {
       std::vector<double> row = {body.time()};
       const auto w = body.watch_displacements();
@@ -205,9 +238,19 @@ int run(int argc, char** argv) {
       fsi::coupling::InterfaceLayout layout;
       layout.node_count = static_cast<std::uint32_t>(body.n_interface_nodes());
       layout.cells = body.interface_cells();
-      force_log = std::make_unique<CouplingForceLog>(cl.out_dir + "/coupling_forces.csv");
+      force_log =
+          restart ? std::make_unique<CouplingForceLog>(
+                        cl.out_dir + "/coupling_forces.csv",
+                        static_cast<std::uintmax_t>(restart->integer("run/coupling_forces_bytes")))
+                  : std::make_unique<CouplingForceLog>(cl.out_dir + "/coupling_forces.csv");
+      // own_dt: the stable step of the initial state, as the run declared it when it started.
       ep = std::make_unique<fsi::coupling::StructureEndpoint>(
           settings, "structure_fem", body.stable_time_step(), cl.out_dir + "/coupling_trace.csv");
+      if (restart) {
+        body.load_state(*restart, cl.out_dir);
+        ep->resume(static_cast<std::uint64_t>(restart->integer("run/step")),
+                   restart->real("run/time"));
+      }
       try {
         peer = ep->handshake(layout);
       } catch (const std::exception& e) {
@@ -229,14 +272,44 @@ int run(int argc, char** argv) {
       ts.push_back(body.time());
       for (std::size_t k = 0; k < w.size(); ++k) signal[k].push_back(w[k]);
     };
-    const double e0 = body.energies().balance();
+    double e0 = body.energies().balance();
     double e_scale = std::max(std::abs(e0), 1e-300), drift = 0;
     double next_frame = cfg.frame_interval, next_row = cfg.timeseries_interval;
     std::vector<double> w;
-    record(&w);
-    sample(w);
-    body.write_frame(cl.out_dir);
-    double step_wall = 0, coupling_wall = 0, max_force = 0;
+    double step_wall = 0, coupling_wall = 0, max_force = 0, wall_before = 0;
+    // The checkpoint the fluid asked for: the state about to be sent (exchange ep->step()).
+    auto save_checkpoint = [&]() {
+      fsi::State st;
+      body.save_state(st);
+      st.put_int("run/step", static_cast<std::int64_t>(ep->step()));
+      st.put_real("run/time", ep->time());
+      st.put("run/figures",
+             std::vector<double>{e0, e_scale, drift, next_frame, next_row, step_wall, coupling_wall,
+                                 max_force, wall_before + fsi::wall_seconds() - t0});
+      st.put("run/sample_t", ts);
+      for (std::size_t k = 0; k < signal.size(); ++k)
+        st.put("run/sample_" + std::to_string(k), signal[k]);
+      st.put_int("run/timeseries_bytes", static_cast<std::int64_t>(csv.bytes()));
+      st.put_int("run/coupling_forces_bytes", force_log->bytes());
+      ckpt_meta.index = static_cast<std::int64_t>(ep->step());
+      ckpt_meta.time = ep->time();
+      fsi::write_checkpoint(cl.out_dir, ckpt_meta, std::move(st), ckpt_keep);
+    };
+    if (restart) {
+      const auto& st = *restart;
+      const auto& fig = st.get<double>("run/figures", 9);
+      e0 = fig[0], e_scale = fig[1], drift = fig[2], next_frame = fig[3], next_row = fig[4];
+      step_wall = fig[5], coupling_wall = fig[6], max_force = fig[7], wall_before = fig[8];
+      ts = st.get<double>("run/sample_t");
+      for (std::size_t k = 0; k < signal.size(); ++k)
+        signal[k] = st.get<double>("run/sample_" + std::to_string(k), ts.size());
+      std::fprintf(stderr, "structure_fem: restarted at exchange %lld, t = %.9g s\n",
+                   static_cast<long long>(st.integer("run/step")), st.real("run/time"));
+    } else {
+      record(&w);
+      sample(w);
+      body.write_frame(cl.out_dir);
+    }
     const std::size_t n3 = 3 * body.n_interface_nodes();
     std::vector<double> xi(n3), vi(n3), f(n3);
     try {
@@ -284,6 +357,7 @@ int run(int argc, char** argv) {
         }
         progress.update(coupled ? std::int64_t(ep->step()) : std::int64_t(body.steps()),
                         body.time());
+        if (coupled && ep->checkpoint_requested()) save_checkpoint();
       }
       if (coupled) ep->goodbye();
     } catch (const std::exception& e) {
@@ -308,7 +382,9 @@ int run(int argc, char** argv) {
     }
     s.set("steps", std::int64_t(body.steps()));
     s.set("end_time_s", body.time());
-    s.set("wall_time_s", fsi::wall_seconds() - t0);
+    // Every segment of a restarted run.
+    s.set("wall_time_s", wall_before + fsi::wall_seconds() - t0);
+    s.set("restarted", restart.has_value());
     s.set("wall_time_per_step_ms", 1e3 * step_wall / std::max<long>(1, body.steps()));
     s.set("energy_drift", drift / e_scale);
     if (!which.empty()) {

@@ -54,6 +54,10 @@ class Discretization {
   /// its 8 sub-cells), displacement and velocity per node and the von Mises stress per cell.
   void write_frame(const std::string& dir, const std::string& stem, double time, const double* u,
                    const double* v, const double* von_mises);
+  /// The frames written so far (PointFrameWriter::state(); "" before the first), and the
+  /// writer of a restarted run continuing them (checkpoints).
+  std::string frames_state() const;
+  void resume_frames(const std::string& dir, const std::string& stem, const std::string& state);
 
  private:
   struct Impl;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "fsi/case_file.hpp"
+#include "fsi/state.hpp"
 #include "structure_fem/static_solver.hpp"
 #include "structure_fem/structure_config.hpp"
 
@@ -81,6 +82,16 @@ class ElasticBody {
   const std::vector<double>& reference_positions() const;
   /// Writes an HDF5 + XDMF frame into dir (needs an MpiSession).
   void write_frame(const std::string& dir);
+
+  // ---- checkpoint and restart ----
+  /// Everything the next step reads, under "fem/": u, v, a, the interface forces held, time,
+  /// step count, the work sums, the stable step with the power-iteration vector and the step it
+  /// was estimated at (re-estimated every 500 steps: a restart must re-estimate at the same
+  /// steps), and the frames written so far.
+  void save_state(fsi::State& st) const;
+  /// Restores save_state()'s state into a body built from the same case; frames continue in
+  /// `dir`.
+  void load_state(const fsi::State& st, const std::string& dir);
 
  private:
   struct Impl;
