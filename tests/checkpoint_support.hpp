@@ -85,14 +85,17 @@ inline std::map<std::string, std::vector<double>> read_h5(const std::string& pat
 
 /// The frames of `name` (particles, walls, structure ...) in two output folders are the same
 /// frames with the same values, bit for bit; returns how many were compared.
-inline int expect_same_frames(const std::string& a, const std::string& b, const std::string& name) {
+/// `stem`: the frame files' path before the index (PointFrameWriter's default: name/frame_).
+inline int expect_same_frames(const std::string& a, const std::string& b, const std::string& name,
+                              std::string stem = "") {
+  if (stem.empty()) stem = name + "/frame_";
   EXPECT_EQ(fsi::test::slurp(a + "/" + name + ".xdmf"), fsi::test::slurp(b + "/" + name + ".xdmf"))
       << name << ".xdmf differs between " << a << " and " << b;
   int frames = 0;
   for (int i = 0;; ++i) {
     char buf[32];
-    std::snprintf(buf, sizeof buf, "/frame_%06d.h5", i);
-    const std::string fa = a + "/" + name + buf, fb = b + "/" + name + buf;
+    std::snprintf(buf, sizeof buf, "%06d.h5", i);
+    const std::string fa = a + "/" + stem + buf, fb = b + "/" + stem + buf;
     if (!fs::exists(fa)) break;
     const auto da = read_h5(fa), db = read_h5(fb);
     EXPECT_FALSE(da.empty()) << fa;

@@ -91,12 +91,15 @@ TEST_P(CoupledCheckpoint, KilledAndRestartedRunEqualsTheUninterruptedOne) {
   }
   for (const auto& f : sc.csv)
     EXPECT_EQ(slurp(plain + "/" + f), slurp(run + "/" + f)) << f << " differs";
-  for (const auto& f : sc.frames)
-    EXPECT_GT(ckpt_test::expect_same_frames(plain + "/" + f.substr(0, f.find('/')),
-                                            run + "/" + f.substr(0, f.find('/')),
-                                            f.substr(f.find('/') + 1)),
-              1)
+  for (const auto& f : sc.frames) {
+    // "side/name" or "side/name:stem" (structure_fem's frames are frames/structure_NNNNNN.h5).
+    const std::string side = f.substr(0, f.find('/')), rest = f.substr(f.find('/') + 1);
+    const auto colon = rest.find(':');
+    const std::string name = rest.substr(0, colon),
+                      stem = colon == std::string::npos ? "" : rest.substr(colon + 1);
+    EXPECT_GT(ckpt_test::expect_same_frames(plain + "/" + side, run + "/" + side, name, stem), 1)
         << f;
+  }
   EXPECT_EQ(steps_of(slurp(run + "/fluid/summary.json")), total);
 }
 
@@ -119,10 +122,11 @@ INSTANTIATE_TEST_SUITE_P(
             "elastic_plate",
             kPlate,
             "structure_fem",
-            {"coarsen=4", "end_time=0.004", "output.log_interval=0", "output.frame_interval=0.001"},
-            "0.001",
-            {"fluid/timeseries.csv", "fluid/forces_sent.csv", "structure/timeseries.csv"},
-            {"fluid/particles", "structure/structure"}}
+            {"coarsen=4", "end_time=0.008", "output.log_interval=0", "output.frame_interval=0.002"},
+            "0.002",
+            {"fluid/timeseries.csv", "fluid/forces_sent.csv", "structure/timeseries.csv",
+             "structure/coupling_forces.csv"},
+            {"fluid/particles", "fluid/walls", "structure/structure:frames/structure_"}}
 #endif
         ),
     [](const ::testing::TestParamInfo<Scene>& i) { return i.param.name; });
