@@ -149,8 +149,7 @@ int body(int argc, char** argv) {
       throw InputError(c.where("structure.water_entry") +
                        ": [structure.water_entry] runs are not restartable (its probe keeps no "
                        "checkpoint)");
-    const long long at =
-        cl.opts.count("--restart-at") ? std::stoll(cl.opts.at("--restart-at")) : -1;
+    const std::int64_t at = fsi::restart_index(cl);
     // One thread: the thread count does not matter here.
     restart = read_checkpoint(find_checkpoint(cl.out_dir, "structure_rigid", at), ckpt_meta, false);
   }

@@ -258,6 +258,16 @@ State read_checkpoint(const std::string& path, const CheckpointMeta& expect, boo
   return st;
 }
 
+std::int64_t restart_index(const CommandLine& cl) {
+  const auto it = cl.opts.find("--restart-at");
+  if (it == cl.opts.end()) return -1;
+  if (cl.restart_dir.empty()) throw InputError("--restart-at needs --restart DIR");
+  const std::string& v = it->second;
+  if (v.empty() || v.size() > 18 || v.find_first_not_of("0123456789") != std::string::npos)
+    throw InputError("--restart-at " + v + ": not a step or exchange index (0, 1, 2, ...)");
+  return std::stoll(v);
+}
+
 std::string find_checkpoint(const std::string& out_dir, const std::string& program,
                             std::int64_t index) {
   const auto all = list_checkpoints(out_dir, program);

@@ -198,13 +198,12 @@ int run(int argc, char** argv) {
   // A restart reads (and so checks) its checkpoint before anything in the folder is touched.
   std::optional<fsi::State> restart;
   if (!cl.restart_dir.empty()) {
-    std::int64_t at = -1;
-    if (cl.opts.count("--restart-at")) at = std::stoll(cl.opts.at("--restart-at"));
+    const std::int64_t at = fsi::restart_index(cl);
     // Results depend on the thread count (the per-thread Eq. 41 force sums): same count only.
     restart =
         fsi::read_checkpoint(fsi::find_checkpoint(cl.out_dir, "fluid_mps", at), ckpt_meta, true);
-  } else if (cl.opts.count("--restart-at")) {
-    throw fsi::InputError("--restart-at needs --restart DIR");
+  } else {
+    fsi::restart_index(cl);  // refuses --restart-at without --restart
   }
 
   fsi::make_output_dir(cl.out_dir);
@@ -421,6 +420,7 @@ int run(int argc, char** argv) {
     return dt > 0 ? dt * (std::floor(t / dt) + 1.0) : 1e300;
   };
   double next_ckpt = next_multiple(s.time(), ckpt_dt);
+  std::int64_t last_ckpt_step = -1;
   // Coupled: asked at the end of each window; a signal asks for the checkpoint to stop at.
   if (driver)
     driver->set_checkpoint_request(
@@ -460,6 +460,7 @@ int run(int argc, char** argv) {
     checkpoint_bytes = static_cast<double>(
         fsi::write_checkpoint(cl.out_dir, ckpt_meta, std::move(st), static_cast<int>(ckpt_keep)));
     ++checkpoints;
+    last_ckpt_step = s.steps();
     checkpoint_s += fsi::wall_seconds() - t0;
   };
   if (restart) {
@@ -541,7 +542,7 @@ int run(int argc, char** argv) {
         throw fsi::RunError(std::string("stopped by ") + strsignal(sig));
     }
     // A finished run keeps its final state: --restart with a later end_time continues it.
-    if (ckpt_dt > 0 && !driver) save_checkpoint();
+    if (ckpt_dt > 0 && !driver && last_ckpt_step != s.steps()) save_checkpoint();
     if (driver) driver->finish();
   } catch (const std::exception& e) {
     // Keep what was written readable: the last state as a frame, and a summary saying why; tell

@@ -159,8 +159,7 @@ int run(int argc, char** argv) {
   if (!cl.restart_dir.empty()) {
     if (!coupled)
       throw fsi::InputError("--restart: structure_fem restarts coupled runs (with --endpoint)");
-    const long long at =
-        cl.opts.count("--restart-at") ? std::stoll(cl.opts.at("--restart-at")) : -1;
+    const std::int64_t at = fsi::restart_index(cl);
     // One thread (deal.II's limit is set to 1 by MpiSession).
     restart = fsi::read_checkpoint(fsi::find_checkpoint(cl.out_dir, "structure_fem", at), ckpt_meta,
                                    false);

@@ -131,6 +131,42 @@ INSTANTIATE_TEST_SUITE_P(
         ),
     [](const ::testing::TestParamInfo<Scene>& i) { return i.param.name; });
 
+TEST(CoupledCheckpoint, SigtermCheckpointsBothSidesAtOneExchange) {
+  // fsi passes SIGTERM to the fluid alone; the fluid asks the structure for a checkpoint with
+  // the window's forces and stops the run once both have it.
+  setenv("OMP_NUM_THREADS", "1", 1);
+  const std::string plain = scene_dir("checkpoint_sigterm_plain"),
+                    run = scene_dir("checkpoint_sigterm");
+  const std::vector<std::string> sets = {"coarsen=3", "end_time=0.06", "output.log_interval=0",
+                                         "output.checkpoint_interval=1"};
+  {
+    Process p = fsi_run(kBlock, plain, sets);
+    ASSERT_EQ(wait(p, 300), 0) << slurp(p.log);
+  }
+  {
+    Process p = fsi_run(kBlock, run, sets);
+    const double t0 = now_s();
+    while (ckpt_test::last_step(run + "/fluid/timeseries.csv") < 60 && now_s() - t0 < 120)
+      sleep_s(0.002);
+    kill(p.pid, SIGTERM);
+    EXPECT_EQ(wait(p, 60), 128 + SIGTERM) << slurp(p.log);
+  }
+  const auto f = fsi::list_checkpoints(run + "/fluid", "fluid_mps");
+  const auto s = fsi::list_checkpoints(run + "/structure", "structure_rigid");
+  ASSERT_EQ(f.size(), 1u);
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_EQ(f[0].index, s[0].index);
+  {
+    std::vector<std::string> a = {bin("fsi"), "run", kBlock, "--out", run, "--restart"};
+    for (const auto& x : sets) a.push_back("--set"), a.push_back(x);
+    Process p = start(a, run + "_restart.log");
+    ASSERT_EQ(wait(p, 300), 0) << slurp(p.log);
+  }
+  for (const auto& file :
+       {"fluid/timeseries.csv", "fluid/forces_sent.csv", "structure/timeseries.csv"})
+    EXPECT_EQ(slurp(plain + "/" + file), slurp(run + "/" + file)) << file;
+}
+
 TEST(CoupledCheckpoint, CheckpointsOfDifferentExchangesAreRefused) {
   setenv("OMP_NUM_THREADS", "1", 1);
   const std::string dir = scene_dir("checkpoint_pairs");

@@ -80,6 +80,7 @@ TEST(Wire, HandshakeRoundTripAndEveryTruncationRefused) {
   hs.case_hash = 0xdeadbeefcafef00dull;
   hs.own_dt = 1e-4;
   hs.end_time = 2.5;
+  hs.start_step = 0x123456789ull;  // a restart's exchange (version 2)
   hs.solver = "structure_rigid";
   hs.cells = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 26};
   hs.layout_hash = layout_hash(hs.node_count, hs.cells);
@@ -95,6 +96,7 @@ TEST(Wire, HandshakeRoundTripAndEveryTruncationRefused) {
   EXPECT_EQ(r.layout_hash, hs.layout_hash);
   EXPECT_EQ(r.own_dt, 1e-4);
   EXPECT_EQ(r.end_time, 2.5);
+  EXPECT_EQ(r.start_step, hs.start_step);
   EXPECT_EQ(r.solver, "structure_rigid");
   EXPECT_EQ(r.cells, hs.cells);
   for (std::size_t n = 0; n < d.payload_bytes; ++n)
@@ -138,6 +140,16 @@ TEST(Wire, StateAndForcesRoundTripBitForBit) {
   std::vector<double> f2(3 * n);
   EXPECT_EQ(decode_forces(fm.data() + kHeaderBytes, fm.size() - kHeaderBytes, n, f2.data()), 5u);
   EXPECT_EQ(0, std::memcmp(f.data(), f2.data(), 8 * f.size()));
+  // The checkpoint request rides on the top bit of fluid_steps (version 2).
+  bool ckpt = true;
+  encode_forces(fm.data(), h, f.data(), n, 5, nullptr, false);
+  decode_forces(fm.data() + kHeaderBytes, fm.size() - kHeaderBytes, n, f2.data(), nullptr, &ckpt);
+  EXPECT_FALSE(ckpt);
+  encode_forces(fm.data(), h, f.data(), n, 5, nullptr, true);
+  EXPECT_EQ(decode_forces(fm.data() + kHeaderBytes, fm.size() - kHeaderBytes, n, f2.data(), nullptr,
+                          &ckpt),
+            5u);
+  EXPECT_TRUE(ckpt);
   EXPECT_THROW(decode_forces(fm.data() + kHeaderBytes, fm.size() - kHeaderBytes - 1, n, f2.data()),
                FormatError);
 }

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "fsi/case_file.hpp"
+#include "fsi/cli.hpp"
 #include "fsi/state.hpp"
 
 namespace fsi {
@@ -65,6 +66,10 @@ State read_checkpoint(const std::string& path, const CheckpointMeta& expect, boo
 
 /// The file's content, refused only when unreadable, truncated or incomplete (tools, tests).
 State read_checkpoint_file(const std::string& path);
+
+/// --restart-at INDEX of a command line (-1 without it); InputError for a value that is not an
+/// index, or without --restart.
+std::int64_t restart_index(const CommandLine& cl);
 
 /// The checkpoint to resume from in OUT: the newest of `program`, or the one of `index` when
 /// index >= 0. InputError when there is none.
