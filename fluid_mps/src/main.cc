@@ -191,6 +191,9 @@ int run(int argc, char** argv) {
   cf.require(ckpt_dt >= 0.0, "output.checkpoint_interval", "must be >= 0 (0: no checkpoints)");
   const long ckpt_keep = cf.get_int("output.checkpoint_keep", 2);
   cf.require(ckpt_keep >= 0, "output.checkpoint_keep", "must be >= 0 (0: keep all)");
+  cf.require(!coupled || ckpt_keep != 1, "output.checkpoint_keep",
+             "a coupled run keeps at least 2: a crash can leave the structure one checkpoint "
+             "ahead of the fluid, and the pair to restart from is then the one before");
   cf.mark_used("structure");
   if (!coupled) fsi::coupling::check_coupling_section(cf);  // typos there are refused too
   cf.check_all_used();
