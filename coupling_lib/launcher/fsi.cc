@@ -45,7 +45,7 @@ are passed to both; with [output] checkpoint_interval > 0 to the fluid only, whi
 checkpoint (coupled: with the structure, at the end of the window) and stops the run.
 --restart continues the run in DIR from its newest checkpoint; coupled, from the newest exchange
 of which both the fluid (DIR/fluid/checkpoints) and the structure (DIR/structure/checkpoints)
-have one. --set end_time=... with --restart extends a finished run (fluid alone).
+have one. --set end_time=... with --restart extends a finished run.
 Exit status: 0 success, 2 bad input (fsi's own, or a solver's that exited 2), 1 any other failure.
 
 options:

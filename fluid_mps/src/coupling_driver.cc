@@ -175,7 +175,7 @@ void CouplingDriver::step() {
   const double t0 = fsi::wall_seconds();
   const double window_dt = window_->dt();
   // A checkpoint is asked for with the forces, written by both once the next state is here.
-  const bool checkpoint = want_ && !last && want_();
+  const bool checkpoint = want_ && want_(last);
   ep_->send_forces(window_dt, mean, window_->steps(), checkpoint);
   window_->reset();
   receive(window_dt);

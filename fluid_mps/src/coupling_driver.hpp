@@ -65,9 +65,10 @@ class CouplingDriver {
   /// included), s.
   double exchange_seconds() const { return exchange_s_; }
   // ---- checkpoints (docs/running.md): both sides at the same exchange ----
-  /// Asked at the end of every window, before its forces go: true asks the structure to
-  /// checkpoint the state it sends next; once that state has arrived, checkpoint_due() is true.
-  void set_checkpoint_request(std::function<bool()> want) { want_ = std::move(want); }
+  /// Asked at the end of every window, before its forces go (the argument: the run's last
+  /// window): true asks the structure to checkpoint the state it sends next; once that state
+  /// has arrived, take_checkpoint_due() is true.
+  void set_checkpoint_request(std::function<bool(bool)> want) { want_ = std::move(want); }
   /// A checkpoint was asked for with the window just exchanged: the fluid writes its own now
   /// (the call clears it).
   bool take_checkpoint_due() {
@@ -87,7 +88,7 @@ class CouplingDriver {
 
  private:
   void receive(double window_dt);
-  std::function<bool()> want_;
+  std::function<bool(bool)> want_;
   bool due_ = false;
   const fsi::State* resume_ = nullptr;
   std::uint64_t ep_resume_step_ = 0;

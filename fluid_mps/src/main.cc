@@ -424,10 +424,12 @@ int run(int argc, char** argv) {
   };
   double next_ckpt = next_multiple(s.time(), ckpt_dt);
   std::int64_t last_ckpt_step = -1;
-  // Coupled: asked at the end of each window; a signal asks for the checkpoint to stop at.
+  // Coupled: asked at the end of each window; a signal asks for the checkpoint to stop at; the
+  // last window for the final state (as alone: --restart with a later end_time continues it).
   if (driver)
-    driver->set_checkpoint_request(
-        [&]() { return s.time() >= next_ckpt || g_stop_signal.load() != 0; });
+    driver->set_checkpoint_request([&](bool last) {
+      return s.time() >= next_ckpt || (last && ckpt_dt > 0) || (!last && g_stop_signal.load() != 0);
+    });
   auto save_checkpoint = [&]() {
     const double t0 = fsi::wall_seconds();
     fsi::State st;
@@ -541,10 +543,11 @@ int run(int argc, char** argv) {
       }
       // Coupled, stopped by a signal: at the end of the window, once both sides have their
       // checkpoint of it.
-      if (const int sig = g_stop_signal.load(); sig && driver && due)
+      if (const int sig = g_stop_signal.load(); sig && driver && due && running())
         throw fsi::RunError(std::string("stopped by ") + strsignal(sig));
     }
-    // A finished run keeps its final state: --restart with a later end_time continues it.
+    // A finished run keeps its final state: --restart with a later end_time continues it
+    // (coupled: the last window asked for it, above).
     if (ckpt_dt > 0 && !driver && last_ckpt_step != s.steps()) save_checkpoint();
     if (driver) driver->finish();
   } catch (const std::exception& e) {

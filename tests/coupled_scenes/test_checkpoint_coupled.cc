@@ -165,6 +165,20 @@ TEST(CoupledCheckpoint, SigtermCheckpointsBothSidesAtOneExchange) {
   for (const auto& file :
        {"fluid/timeseries.csv", "fluid/forces_sent.csv", "structure/timeseries.csv"})
     EXPECT_EQ(slurp(plain + "/" + file), slurp(run + "/" + file)) << file;
+  // The finished pair extended with a later end_time: its final checkpoints (asked for with the
+  // last window's forces) continue; the rows so far stay as they are.
+  {
+    std::vector<std::string> a = {bin("fsi"), "run", kBlock, "--out", run, "--restart"};
+    for (const auto& x : sets) a.push_back("--set"), a.push_back(x);
+    a.insert(a.end(), {"--set", "end_time=0.08"});
+    Process p = start(a, run + "_extend.log");
+    ASSERT_EQ(wait(p, 300), 0) << slurp(p.log);
+  }
+  const std::string before = slurp(plain + "/fluid/timeseries.csv"),
+                    after = slurp(run + "/fluid/timeseries.csv");
+  EXPECT_EQ(after.substr(0, before.size()), before);
+  EXPECT_GT(after.size(), before.size());
+  EXPECT_NE(slurp(run + "/fluid/summary.json").find("\"t_end\": 0.08"), std::string::npos);
 }
 
 TEST(CoupledCheckpoint, CheckpointsOfDifferentExchangesAreRefused) {
