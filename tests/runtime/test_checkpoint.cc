@@ -4,12 +4,13 @@
 #include "fsi/checkpoint.hpp"
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include <cmath>
 #include <cstring>
-#include <functional>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <sstream>
 
@@ -101,6 +102,25 @@ TEST(Checkpoint, RefusesTruncatedForeignAndOtherThreadFilesNamingThem) {
         << f;
   }
   EXPECT_NE(message([&] { fsi::find_checkpoint(fresh("none"), "prog"); }).find("no checkpoint"),
+            std::string::npos);
+  // Written by another version: its meta/version replaced in place.
+  {
+    hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    H5Ldelete(f, "meta/version", H5P_DEFAULT);
+    const std::string old = "0.0.1+checkpoint0";
+    hsize_t n = old.size();
+    hid_t sp = H5Screate_simple(1, &n, nullptr);
+    hid_t d =
+        H5Dcreate2(f, "meta/version", H5T_NATIVE_CHAR, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Dwrite(d, H5T_NATIVE_CHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, old.data());
+    H5Dclose(d);
+    H5Sclose(sp);
+    H5Fclose(f);
+  }
+  EXPECT_NE(message([&] {
+              fsi::read_checkpoint(path, meta, true);
+            }).find("written by version 0.0.1+checkpoint0"),
             std::string::npos);
 }
 
