@@ -4,10 +4,14 @@
 // The particles are saved in their current (sorted) order with every array a pass reads. The
 // candidate lists are kept between steps while they stay exact (Solver::ensure_lists), so the
 // order in which a pass sums a particle's neighbours, and with it the last bit of every sum,
-// depends on where and when the lists were last built: they are saved as they are, with the
-// positions they were built at and the step of the last reordering. The static walls' points
-// are rebuilt (a function of the case alone); the moving bodies' points are saved, since they
-// are split at the body's shape of the last wall-list build. Arrays a step recomputes before
+// depends on where and when the lists were last built. The fluid-fluid list (about 60 % of a
+// checkpoint's bytes if stored) is rebuilt on restore from the positions it was built at: the
+// particle order has not changed since (reordering happens only right before a fluid-list
+// build) and the build is deterministic; its pair count and hash are saved and checked. The
+// fluid-wall list is saved as it is (its wall points may have moved since its build). Both
+// with the positions they were built at and the step of the last reordering. The static walls'
+// points are rebuilt (a function of the case alone); the moving bodies' points are saved, since
+// they are split at the body's shape of the last wall-list build. Arrays a step recomputes before
 // reading them (pressure-gradient corrections, <grad C>, the shifts, per-thread forces) are not
 // saved. A new array that a step reads before writing must be added here, or the restart tests
 // (tests/fluid_mps/test_checkpoint.cc) fail.
@@ -23,6 +27,16 @@
 namespace mps {
 
 namespace {
+// FNV-1a over a list's rows and entries: the check that a rebuilt list is the saved one.
+std::int64_t list_hash(const NeighborList& l) {
+  std::uint64_t h = 1469598103934665603ull;
+  const auto mix = [&h](std::uint64_t v) {
+    for (int b = 0; b < 8; ++b) h = (h ^ ((v >> (8 * b)) & 0xffu)) * 1099511628211ull;
+  };
+  for (auto s : l.start) mix(static_cast<std::uint64_t>(s));
+  for (auto j : l.idx) mix(static_cast<std::uint32_t>(j));
+  return static_cast<std::int64_t>(h);
+}
 using I64 = std::vector<std::int64_t>;
 using I32 = std::vector<std::int32_t>;
 using F64 = std::vector<double>;
@@ -59,9 +73,8 @@ void Solver::save_state(fsi::State& st) const {
   st.put_int(P + "last_reorder", last_reorder_);
   st.put_int(P + "lists_valid", lists_valid_ ? 1 : 0);
   st.put_int(P + "cells_dirty", cells_dirty_ ? 1 : 0);
-  // Candidate lists and where they were built.
-  st.put(P + "lists/ff_start", ff_.start);
-  st.put(P + "lists/ff_idx", ff_.idx);
+  // Candidate lists and where they were built (the fluid list as its size and hash only).
+  st.put(P + "lists/ff_check", I64{static_cast<std::int64_t>(ff_.pairs()), list_hash(ff_)});
   st.put(P + "lists/fw_start", fw_.start);
   st.put(P + "lists/fw_idx", fw_.idx);
   st.put(P + "lists/bx", bx_);
@@ -74,8 +87,8 @@ void Solver::save_state(fsi::State& st) const {
   st.put(P + "lists/cby", cby_);
   st.put(P + "lists/cbz", cbz_);
   st.put(P + "lists/cbl", cbl_);
-  // Walls: forces of the last step, the bodies, the moving wall points.
-  st.put(P + "walls/cell_force", cell_force_);
+  // Walls: the bodies, the moving wall points. (The cells' forces of the last step are not
+  // saved: a step recomputes them before anything reads them.)
   st.put_int(P + "walls/cells", static_cast<std::int64_t>(cells_.size()));
   st.put_int(P + "walls/static_points", static_cast<std::int64_t>(static_pts_));
   st.put_int(P + "walls/bodies", static_cast<std::int64_t>(bodies_.size()));
@@ -150,8 +163,6 @@ void Solver::load_state(const fsi::State& st) {
   list_builds_ = st.integer(P + "list_builds");
   wall_list_builds_ = st.integer(P + "wall_list_builds");
   last_reorder_ = st.integer(P + "last_reorder");
-  ff_.start = st.get<std::int64_t>(P + "lists/ff_start");
-  ff_.idx = st.get<std::int32_t>(P + "lists/ff_idx");
   fw_.start = st.get<std::int64_t>(P + "lists/fw_start");
   fw_.idx = st.get<std::int32_t>(P + "lists/fw_idx");
   bx_ = st.get<double>(P + "lists/bx");
@@ -165,9 +176,21 @@ void Solver::load_state(const fsi::State& st) {
   cbz_ = st.get<double>(P + "lists/cbz");
   cbl_ = st.get<double>(P + "lists/cbl");
   const bool lists = st.integer(P + "lists_valid") != 0;
-  if (lists && (ff_.start.size() != n + 1 || fw_.start.size() != n + 1 || bx_.size() != n ||
-                bwx_.size() != n))
+  if (lists && (fw_.start.size() != n + 1 || bx_.size() != n || bwx_.size() != n))
     throw fsi::InputError(st.source + ": candidate lists do not match the particles");
+  if (lists) {
+    fluid_grids_.build(bx_.data(), by_.data(), bz_.data(), p_.l.data(), n, prm_.radius_factor,
+                       skin_);
+    build_candidates(bx_.data(), by_.data(), bz_.data(), p_.l.data(), n, bx_.data(), by_.data(),
+                     bz_.data(), p_.l.data(), fluid_grids_, prm_.radius_factor, skin_, true, ff_);
+    const auto& check = st.get<std::int64_t>(P + "lists/ff_check", 2);
+    if (static_cast<std::int64_t>(ff_.pairs()) != check[0] || list_hash(ff_) != check[1])
+      throw fsi::RunError(st.source +
+                          ": the fluid list rebuilt from the checkpoint differs from "
+                          "the saved run's (" +
+                          std::to_string(ff_.pairs()) + " pairs, saved " +
+                          std::to_string(check[0]) + ")");
+  }
   // Bodies: their states place their cells (and accelerations) as the saved run had them.
   for (std::size_t b = 0; b < bodies_.size(); ++b) {
     const std::string B = P + "walls/body" + std::to_string(b) + "/";
@@ -176,7 +199,6 @@ void Solver::load_state(const fsi::State& st) {
                    st.get<double>(B + "a", m));
     bodies_[b].node_force = st.get<double>(B + "node_force", m);
   }
-  cell_force_ = st.get<double>(P + "walls/cell_force");
   // Static wall points: rebuilt from the case (as the saved run built them), then the moving
   // points as they were saved.
   if (!static_views_valid_ || static_cells_ != first_moving_cell()) build_static_views();
