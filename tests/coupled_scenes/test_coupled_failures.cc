@@ -168,10 +168,12 @@ TEST(CoupledFailures, BadInputToASolverIsExitStatusTwoWithItsLineLast) {
     const char* expect;
   } cases[] = {
       {"fluid_value", {"fluid.density=-1.0"}, "fluid_mps: error: ", "fluid.density: = -1"},
+      // A key only the structure reads (fluid_mps reads structure.density too, for the draft,
+      // and then either refusal may come first).
       {"structure_value",
-       {"structure.density=-1.0", "coupling.connect_timeout=3"},
+       {"structure.motion=flyng", "coupling.connect_timeout=3"},
        "structure_rigid: error: ",
-       "structure.density: = -1"},
+       "structure.motion = 'flyng'"},
   };
   for (const auto& c : cases) {
     const std::string dir = scene_dir(std::string("input_") + c.name);
