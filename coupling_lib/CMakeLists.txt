@@ -1,12 +1,14 @@
 # coupling_lib: what every solver process shares.
 #   fsi_runtime      case files, command line, CSV / JSON output, progress (no third-party headers
 #                    in its public interface; toml++ stays inside case_file.cc)
-#   fsi_point_frames HDF5 + XDMF point-cloud frames (serial HDF5: never link into structure_fem)
+#   fsi_point_frames HDF5 + XDMF point-cloud frames and checkpoints (serial HDF5: never link into
+#                    structure_fem)
 #   fsi_coupling     the ZeroMQ staggered co-simulation transport (see interface/PROTOCOL.md)
 #   fsi_coupling_shared  libfsi_coupling.so: runtime + coupling + the C API (fsi_coupling.h), the
 #                    library `cmake --install` ships for solvers outside this tree (docs/package.md)
 # The in-tree solvers link the static libraries (one self-contained executable each, nothing to
 # find at run time); the shared library is built from the same object files, so both are one code.
+
 # The protocol version, read from its one definition (protocol.hpp), for the C header
 # (fsi_coupling_version.h, generated), the CMake package and the pkg-config file. CMake reads
 # protocol.hpp again whenever it changes.
@@ -26,7 +28,9 @@ add_library(fsi_runtime STATIC $<TARGET_OBJECTS:fsi_runtime_objects>)
 target_include_directories(fsi_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fsi_runtime PRIVATE tomlplusplus::tomlplusplus)
 
-add_library(fsi_point_frames STATIC src/point_frames.cc)
+add_library(fsi_point_frames STATIC src/point_frames.cc src/checkpoint.cc)
+# Checkpoints record the version that wrote them; another version's are refused.
+target_compile_definitions(fsi_point_frames PRIVATE FSI_PROGRAM_VERSION="${PROJECT_VERSION}")
 target_include_directories(fsi_point_frames PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fsi_point_frames PUBLIC fsi_runtime PRIVATE PkgConfig::HDF5S)
 fsi_warnings(fsi_point_frames)
@@ -86,7 +90,7 @@ fsi_warnings(fsi_conformance)
 # fsi: the launcher (fsi run CASE.toml).
 add_executable(fsi launcher/fsi.cc launcher/process.cc launcher/scene_index.cc)
 target_include_directories(fsi PRIVATE launcher)
-target_link_libraries(fsi PRIVATE fsi_coupling fsi_runtime)
+target_link_libraries(fsi PRIVATE fsi_coupling fsi_runtime fsi_point_frames)  # + checkpoint listing
 fsi_warnings(fsi)
 
 include(install.cmake)
