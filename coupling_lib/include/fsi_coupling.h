@@ -95,6 +95,10 @@ double fsi_structure_end_time(const fsi_structure* s);
  * a timeout FSI_ERROR_RUN. */
 int fsi_structure_handshake(fsi_structure* s, uint32_t node_count, const uint32_t* cells,
                             uint32_t cell_count);
+/* Before the handshake, for a run restarted from the solver's own checkpoint: the handshake
+ * declares exchange `step` at `time` as the start (the fluid must restart from the same
+ * exchange; another is refused as bad input) and the clock continues from there. */
+int fsi_structure_resume(fsi_structure* s, uint64_t step, double time);
 /* The fluid's program name, after the handshake. */
 const char* fsi_structure_peer(const fsi_structure* s);
 
@@ -109,6 +113,10 @@ int fsi_structure_exchange(fsi_structure* s, const double* x, const double* v, d
 /* The two halves of fsi_structure_exchange, for a solver that computes between them. */
 int fsi_structure_send_state(fsi_structure* s, const double* x, const double* v);
 int fsi_structure_receive_forces(fsi_structure* s, double* f, double* dt);
+
+/* 1 when the forces just received asked for a checkpoint: the solver saves what it needs to
+ * restart at the current step (before its next send_state), PROTOCOL.md; else 0. */
+int fsi_structure_checkpoint_requested(const fsi_structure* s);
 
 /* The coupling step index n and time T^n, s (bit for bit the fluid's). */
 uint64_t fsi_structure_step(const fsi_structure* s);

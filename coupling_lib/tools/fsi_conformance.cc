@@ -65,6 +65,7 @@ cases (--list prints them):
   units_mismatch        the welcome has other units: refuse, exit 1
   end_time_mismatch     the welcome has another end_time: refuse, exit 1
   exchange_every_mismatch  the welcome has another exchange_every: refuse, exit 1
+  start_step_mismatch   the welcome restarts from exchange 5: refuse (tell the fluid), exit 2
   wrong_layout          the welcome echoes another layout (N + 1 nodes): refuse, exit 1
   layout_refused        the fluid refuses the layout with an error: stop, exit 1
   nan_forces            a NaN force at window 2: refuse (tell the fluid), exit 1
@@ -218,6 +219,9 @@ class Fluid {
                 std::to_string(hs_.node_count));
         break;
       }
+    if (hs_.start_step != 0)
+      problem("hello: start_step " + std::to_string(hs_.start_step) +
+              " (a fresh run starts at exchange 0)");
     if (!(std::isfinite(hs_.own_dt) && hs_.own_dt >= 0))
       problem("hello: own_dt " + fmt("%g", hs_.own_dt));
     solver_ = hs_.solver;
@@ -413,6 +417,10 @@ std::vector<Case> all_cases(const Context& ctx) {
                mismatch([](Handshake& w) { w.end_time *= 2; })});
   c.push_back({"exchange_every_mismatch", 1, start + 3, true, 0, true, false,
                mismatch([](Handshake& w) { w.exchange_every += 1; })});
+  // Protocol version 2: a welcome declaring a restart from another exchange (two checkpoints
+  // that do not belong together) is bad input.
+  c.push_back({"start_step_mismatch", 2, start + 3, true, 0, true, false,
+               mismatch([](Handshake& w) { w.start_step += 5; })});
   c.push_back({"wrong_layout", 1, start + 3, true, 0, true, false, mismatch([](Handshake& w) {
                  w.node_count += 1;
                  w.layout_hash = fsi::wire::layout_hash(w.node_count, {});

@@ -104,6 +104,11 @@ TEST(CApi, OpensFromTheCommandLineAndReadsTheCase) {
   EXPECT_EQ(fsi_structure_handshake(s, 8, cells, 1), FSI_ERROR_INPUT);
   EXPECT_NE(std::string(fsi_last_error()).find("8"), std::string::npos) << fsi_last_error();
   EXPECT_EQ(fsi_structure_handshake(s, 8, nullptr, 1), FSI_ERROR_INPUT);
+  // Restart hooks (protocol version 2): resume only before the handshake, and no checkpoint is
+  // asked for before any forces came.
+  EXPECT_EQ(fsi_structure_checkpoint_requested(s), 0);
+  EXPECT_EQ(fsi_structure_resume(s, 12, 0.125), FSI_OK);
+  EXPECT_EQ(fsi_structure_resume(s, 12, std::nan("")), FSI_ERROR_INPUT);
   fsi_structure_fail(s, "nothing connected: a no-op");
   fsi_structure_close(s);
   fsi_structure_close(nullptr);

@@ -66,6 +66,8 @@ def _load():
         "fsi_structure_end_time": (D, [P]),
         "fsi_structure_handshake": (I, [P, U32, P, U32]),
         "fsi_structure_peer": (S, [P]),
+        "fsi_structure_resume": (I, [P, U64, D]),
+        "fsi_structure_checkpoint_requested": (I, [P]),
         "fsi_structure_exchange": (I, [P, P, P, P, P]),
         "fsi_structure_send_state": (I, [P, P, P]),
         "fsi_structure_receive_forces": (I, [P, P, P]),
@@ -173,6 +175,16 @@ class Structure:
     @property
     def peer(self):
         return _lib.fsi_structure_peer(self._h).decode()
+
+    @property
+    def checkpoint_requested(self):
+        """The forces just received asked for a checkpoint (save before the next state)."""
+        return bool(_lib.fsi_structure_checkpoint_requested(self._h))
+
+    def resume(self, step, time):
+        """Before handshake(), for a run restarted from the solver's own checkpoint: start at
+        exchange `step`, time `time` (the fluid must restart from the same exchange)."""
+        _check(_lib.fsi_structure_resume(self._h, int(step), float(time)))
 
     # ---- the coupling ----
     def handshake(self, node_count, cells):

@@ -3,6 +3,7 @@
 // fsi_last_error(). Nothing of C++ leaves this file.
 #include "fsi_coupling.h"
 
+#include <cmath>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -27,6 +28,8 @@ struct fsi_structure {
   std::string solver, out_dir, peer;
   double own_dt = 0;
   std::unique_ptr<fsi::coupling::StructureEndpoint> endpoint;
+  std::uint64_t resume_step = 0;  // fsi_structure_resume()
+  double resume_time = 0;
 };
 
 namespace {
@@ -170,12 +173,29 @@ int fsi_structure_handshake(fsi_structure* s, uint32_t node_count, const uint32_
     }
     s->endpoint = std::make_unique<fsi::coupling::StructureEndpoint>(
         s->settings, s->solver, s->own_dt, s->out_dir + "/coupling_trace.csv");
+    if (s->resume_step > 0 || s->resume_time > 0)
+      s->endpoint->resume(s->resume_step, s->resume_time);
     s->peer = s->endpoint->handshake(layout).solver;
     return FSI_OK;
   });
 }
 
+int fsi_structure_resume(fsi_structure* s, uint64_t step, double time) {
+  return guarded([&] {
+    need(s, "the fsi_structure handle");
+    if (s->endpoint) throw fsi::InputError("fsi_structure_resume after fsi_structure_handshake");
+    if (!std::isfinite(time) || time < 0)
+      throw fsi::InputError("fsi_structure_resume: time " + std::to_string(time));
+    s->resume_step = step, s->resume_time = time;
+    return FSI_OK;
+  });
+}
+
 const char* fsi_structure_peer(const fsi_structure* s) { return s ? s->peer.c_str() : ""; }
+
+int fsi_structure_checkpoint_requested(const fsi_structure* s) {
+  return s && s->endpoint && s->endpoint->checkpoint_requested() ? 1 : 0;
+}
 
 int fsi_structure_send_state(fsi_structure* s, const double* x, const double* v) {
   return guarded([&] {
