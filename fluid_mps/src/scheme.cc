@@ -20,6 +20,9 @@ std::string choice(const fsi::CaseFile& cf, const std::string& key, const std::s
 }
 }  // namespace
 
+// The enhanced preset's shifting floor U_s / c (read_fluid_scheme, scheme_name).
+constexpr double kEnhancedShiftingFloor = 0.025;
+
 void read_fluid_scheme(const fsi::CaseFile& cf, SolverParams& prm) {
   // The enhanced preset: continuity density with hydrostatic-free diffusion (delta = 0.1),
   // shifting down the gradient's zero-order error (also at rest) and the corrected gradient; see
@@ -54,7 +57,8 @@ void read_fluid_scheme(const fsi::CaseFile& cf, SolverParams& prm) {
              "must lie in (0, 0.5]: a fraction of the particle spacing per step");
   // The consistency vector needs the still water shifted too (particle_shifting.cc); 0.025 c
   // is 0.5 m/s at c = 20 m/s, the value measured on the still-water tank (fluid_mps/README.md).
-  prm.shifting_floor = cf.get_double("fluid.shifting_floor", sh == "consistency" ? 0.025 : 0.0);
+  prm.shifting_floor =
+      cf.get_double("fluid.shifting_floor", sh == "consistency" ? kEnhancedShiftingFloor : 0.0);
   cf.require(prm.shifting_floor >= 0.0 && prm.shifting_floor <= 0.2, "fluid.shifting_floor",
              "must lie in [0, 0.2] (a fraction of the sound speed)");
   const std::string wt =
@@ -74,8 +78,9 @@ std::string scheme_name(const SolverParams& prm) {
                     !prm.wall_normal_terms;
   const bool enhanced = prm.density_model == S::DensityModel::Continuity &&
                         prm.density_diffusion == S::DensityDiffusion::Fourtakas &&
-                        prm.shifting == S::Shifting::Consistency && prm.shifting_floor == 0.025 &&
-                        prm.gradient_correction && prm.wall_normal_terms;
+                        prm.shifting == S::Shifting::Consistency &&
+                        prm.shifting_floor == kEnhancedShiftingFloor && prm.gradient_correction &&
+                        prm.wall_normal_terms;
   return seed ? "seed" : enhanced ? "enhanced" : "custom";
 }
 

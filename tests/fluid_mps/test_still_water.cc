@@ -6,9 +6,9 @@
 // far quieter and its pressure hydrostatic at the artificial viscosity (alpha 0.005,
 // to 2 s; the seed scheme at alpha 0.01 to 1.5 s). Measured by this test (one thread): seed KE
 // 5.6e-2 M g H, RMS pressure error 84 % of rho g H, bottom +3 %; enhanced KE 2e-5 M g H, RMS
-// 1.3 %, bottom +0.3 % (averages over the last 0.2 s). The bottom and RMS bounds are the issue's
+// 1.3 %, bottom +0.2 % (averages over the last 0.2 s). The bottom and RMS bounds are the issue's
 // targets (1 %, 3 %); its KE target (1e-6 M g H) is not met and the KE bound guards what the
-// scheme does today (2e-5, 2-5 x below it in the variants of fluid_mps/README.md).
+// scheme does today (2e-5; 1.5e-5-5e-5 in the variants of fluid_mps/README.md).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -63,7 +63,7 @@ TEST(StillWater, TheEnhancedSchemeKeepsATankAtRestQuietAndHydrostatic) {
   const Quiet enh = run("enhanced", 0.005, 2.0);
   EXPECT_LT(enh.ke, 1e-4);                 // the target, 1e-6, is not met (printed: 2e-5)
   EXPECT_LT(enh.rms, 0.03);                // the target (printed: 1.3 %)
-  EXPECT_LT(std::fabs(enh.bottom), 0.01);  // the target (printed: +0.3 %)
+  EXPECT_LT(std::fabs(enh.bottom), 0.01);  // the target (printed: +0.2 %)
   EXPECT_GT(seed.ke, 10.0 * enh.ke);
   EXPECT_GT(seed.rms, 2.0 * enh.rms);
 }
