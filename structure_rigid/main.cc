@@ -145,10 +145,6 @@ int body(int argc, char** argv) {
   CheckpointMeta ckpt_meta{"structure_rigid", restart_hash(c), 1, 0, 0};
   std::optional<State> restart;
   if (!cl.restart_dir.empty()) {
-    if (entry)
-      throw InputError(c.where("structure.water_entry") +
-                       ": [structure.water_entry] runs are not restartable (its probe keeps no "
-                       "checkpoint)");
     const std::int64_t at = fsi::restart_index(cl);
     // One thread: the thread count does not matter here.
     restart = read_checkpoint(find_checkpoint(cl.out_dir, "structure_rigid", at), ckpt_meta, false);
@@ -242,6 +238,7 @@ int body(int argc, char** argv) {
       st.put_int("rigid/timeseries_bytes", static_cast<std::int64_t>(ts.bytes()));
       st.put_text("rigid/cells_frames", cells.state());
       st.put_text("rigid/nodes_frames", nodes.state());
+      if (entry) entry->save_state(st);
       ckpt_meta.index = static_cast<std::int64_t>(ep.step());
       ckpt_meta.time = ep.time();
       write_checkpoint(cl.out_dir, ckpt_meta, std::move(st), ckpt_keep);
@@ -249,6 +246,7 @@ int body(int argc, char** argv) {
     if (restart) {
       const State& st = *restart;
       motion->set_state(st.get<double>("rigid/motion"));
+      if (entry) entry->load_state(st);
       f = st.get<double>("rigid/forces", f.size());
       const auto& ft = st.get<double>("rigid/F_T", 6);
       F = Eigen::Vector3d(ft[0], ft[1], ft[2]);

@@ -11,6 +11,7 @@
 
 #include "fsi/case_file.hpp"
 #include "fsi/error.hpp"
+#include "fsi/state.hpp"
 
 namespace fsi::rigid {
 
@@ -173,6 +174,21 @@ void WaterEntryProbe::sample(double t, double dz, double vz, double force_z) {
     }
   }
   t_.push_back(t), depth_.push_back(depth), vz_.push_back(vz), fz_.push_back(force_z);
+}
+
+void WaterEntryProbe::save_state(State& st) const {
+  st.put("water_entry/t", t_), st.put("water_entry/depth", depth_);
+  st.put("water_entry/vz", vz_), st.put("water_entry/force_z", fz_);
+  st.put("water_entry/impact", std::vector<double>{t_impact_, v_impact_});
+}
+
+void WaterEntryProbe::load_state(const State& st) {
+  t_ = st.get<double>("water_entry/t");
+  depth_ = st.get<double>("water_entry/depth", t_.size());
+  vz_ = st.get<double>("water_entry/vz", t_.size());
+  fz_ = st.get<double>("water_entry/force_z", t_.size());
+  const auto& imp = st.get<double>("water_entry/impact", 2);
+  t_impact_ = imp[0], v_impact_ = imp[1];
 }
 
 Curve WaterEntryProbe::scaled() const {

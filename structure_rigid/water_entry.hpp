@@ -22,6 +22,7 @@
 
 namespace fsi {
 class CaseFile;
+class State;
 }
 
 namespace fsi::rigid {
@@ -65,6 +66,11 @@ class WaterEntryProbe {
   void write_csv(const std::string& dir) const;
   /// Adds the "water_entry" figures to the summary.
   void summarise(Json& j) const;
+
+  /// The samples and the impact (time, velocity) into / out of a checkpoint (issue 18): a
+  /// restarted run's water_entry.csv and figures then cover the whole run.
+  void save_state(State& st) const;
+  void load_state(const State& st);
 
   double impact_time() const { return t_impact_; }
   bool impacted() const { return t_impact_ >= 0; }

@@ -105,6 +105,7 @@ TEST_P(CoupledCheckpoint, KilledAndRestartedRunEqualsTheUninterruptedOne) {
 
 const std::string kBlock = fsi::test::source("cases/floating_block/floating_block.toml");
 const std::string kPlate = fsi::test::source("cases/dam_break_elastic/multi.toml");
+const std::string kEntry = fsi::test::source("cases/water_entry/multi.toml");
 
 INSTANTIATE_TEST_SUITE_P(
     Scenes, CoupledCheckpoint,
@@ -115,7 +116,18 @@ INSTANTIATE_TEST_SUITE_P(
               {"coarsen=3", "end_time=0.1", "output.log_interval=0", "output.frame_interval=0.02"},
               "0.025",
               {"fluid/timeseries.csv", "fluid/forces_sent.csv", "structure/timeseries.csv"},
-              {"fluid/particles", "fluid/walls", "structure/nodes", "structure/cells"}}
+              {"fluid/particles", "fluid/walls", "structure/nodes", "structure/cells"}},
+        // The cylinder reaches the surface at 0.079 s: the second checkpoint (0.085 s) holds the
+        // impact and the [structure.water_entry] probe's samples, which water_entry.csv (written
+        // from them) must carry over the restart.
+        Scene{"water_entry",
+              kEntry,
+              "structure_rigid",
+              {"coarsen=4", "end_time=0.17", "output.log_interval=0", "output.frame_interval=0.02"},
+              "0.0425",
+              {"fluid/timeseries.csv", "fluid/forces_sent.csv", "structure/timeseries.csv",
+               "structure/water_entry.csv"},
+              {"fluid/particles", "structure/nodes"}}
 #ifdef FSI_WITH_FEM
         ,
         Scene{
