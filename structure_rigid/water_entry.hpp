@@ -23,7 +23,7 @@
 namespace fsi {
 class CaseFile;
 class State;
-}
+}  // namespace fsi
 
 namespace fsi::rigid {
 

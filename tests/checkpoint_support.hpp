@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -57,6 +58,39 @@ inline long kill_at_step(Process& p, const std::string& csv, long step, double t
   waitpid(p.pid, &status, 0);
   p.code = 128 + SIGKILL;
   return last_step(csv, column);
+}
+
+/// Kills `p` with SIGKILL while it writes a checkpoint: as soon as `dir` holds `<name>.tmp` (the
+/// file a checkpoint is written to before its rename, fsi/checkpoint.hpp) for the `nth` time
+/// (1-based, counting distinct names). Returns the .tmp's path if it still exists after the
+/// kill (the kill landed inside the write), "" if the write finished first or the run ended.
+inline std::string kill_during_write(Process& p, const std::string& dir, int nth,
+                                     double timeout_s) {
+  namespace fs = std::filesystem;
+  const double t0 = fsi::test::now_s();
+  std::set<std::string> seen;
+  std::string tmp;
+  while (tmp.empty() && fsi::test::now_s() - t0 < timeout_s) {
+    int status = 0;
+    if (waitpid(p.pid, &status, WNOHANG) == p.pid) {
+      p.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      return "";
+    }
+    std::error_code ec;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string f = it->path().string();
+      if (f.size() > 4 && f.compare(f.size() - 4, 4, ".tmp") == 0 && seen.insert(f).second &&
+          static_cast<int>(seen.size()) == nth) {
+        tmp = f;
+        break;
+      }
+    }
+  }
+  kill(p.pid, SIGKILL);
+  int status = 0;
+  waitpid(p.pid, &status, 0);
+  p.code = 128 + SIGKILL;
+  return !tmp.empty() && fs::exists(tmp) ? tmp : "";
 }
 
 /// Every dataset of an HDF5 file, as doubles (frames hold doubles and uint32 connectivity).

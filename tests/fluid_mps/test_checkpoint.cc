@@ -136,6 +136,38 @@ TEST_P(FluidCheckpoint, KilledAndRestartedRunEqualsTheUninterruptedOne) {
 
 INSTANTIATE_TEST_SUITE_P(Schemes, FluidCheckpoint, ::testing::Values("seed", "enhanced"));
 
+// A real kill inside a checkpoint's write (not a fabricated .tmp): SIGKILL as soon as the third
+// checkpoint's .tmp appears, while HDF5 writes and syncs it. The previous checkpoints stay
+// whole, the half-written file is no checkpoint, and the restart from the second one ends with
+// the uninterrupted run's rows and frames. A write that finished before the kill landed (it takes
+// milliseconds) is tried again, up to five runs.
+TEST(FluidCheckpoint, KilledDuringACheckpointWriteRestartsFromThePreviousOne) {
+  const std::string plain = out_dir("write_plain"), killed = out_dir("write_killed");
+  ASSERT_EQ(run(args("seed", plain), plain + ".log"), 0) << slurp(plain + ".log");
+  std::string tmp;
+  for (int attempt = 0; attempt < 5 && tmp.empty(); ++attempt) {
+    fs::remove_all(killed);
+    fs::create_directories(killed + "/checkpoints");
+    setenv("OMP_NUM_THREADS", "1", 1);
+    auto p = fsi::test::start(with(args("seed", killed), kCheckpoints), killed + ".log");
+    tmp = ckpt_test::kill_during_write(p, killed + "/checkpoints", 3, 60);
+  }
+  ASSERT_FALSE(tmp.empty()) << "five kills all landed outside a checkpoint write";
+  std::printf("killed while writing %s (%ld bytes so far)\n", tmp.c_str(),
+              static_cast<long>(fs::file_size(tmp)));
+  const auto whole = fsi::list_checkpoints(killed, "fluid_mps");
+  ASSERT_EQ(whole.size(), 2u);  // the two before; the .tmp is not one
+  ASSERT_EQ(
+      run(with(args("seed", killed, {"--restart", killed}), kCheckpoints), killed + "_restart.log"),
+      0)
+      << slurp(killed + "_restart.log");
+  EXPECT_NE(slurp(killed + "_restart.log").find(", step " + std::to_string(whole.back().index)),
+            std::string::npos)
+      << slurp(killed + "_restart.log");
+  EXPECT_EQ(slurp(plain + "/timeseries.csv"), slurp(killed + "/timeseries.csv"));
+  EXPECT_EQ(ckpt_test::expect_same_frames(plain, killed, "particles"), 4);
+}
+
 TEST(FluidCheckpoint, RefusesTruncatedForeignAndOtherThreadCheckpoints) {
   const std::string dir = out_dir("refusals");
   ASSERT_EQ(run(with(args("seed", dir, {"end_time=0.03"}), kCheckpoints), dir + ".log"), 0)
