@@ -210,14 +210,18 @@ double Progress::elapsed() const { return wall_seconds() - start_; }
 
 void Progress::update(std::int64_t step, double t) {
   const double now = wall_seconds();
+  if (first_) {
+    first_ = false, step0_ = step, t0_ = t, start_ = now, last_print_ = now;
+    return;
+  }
   if (now - last_print_ < interval_s_) return;
   last_print_ = now;
   const double el = now - start_;
   const double frac = end_time_ > 0 ? t / end_time_ : 0;
-  const double eta = frac > 0 ? el * (1 - frac) / frac : 0;
+  const double eta = t > t0_ ? el * (end_time_ - t) / (t - t0_) : 0;
   std::fprintf(stderr, "%s: step %lld  t = %.4f / %.4f s  (%.1f%%)  %.1f steps/s  ETA %.0f s\n",
                label_.c_str(), static_cast<long long>(step), t, end_time_, 100 * frac,
-               el > 0 ? step / el : 0.0, eta);
+               el > 0 ? (step - step0_) / el : 0.0, eta);
 }
 
 }  // namespace fsi

@@ -1,10 +1,13 @@
 // CSV, summary.json and the command line.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "fsi/cli.hpp"
 #include "fsi/error.hpp"
@@ -70,4 +73,24 @@ TEST(CommandLine, ParsesCaseOutSetAndExtras) {
   EXPECT_THROW(fsi::parse_command_line(4, const_cast<char**>(bad)), fsi::InputError);
   const char* none[] = {"prog"};
   EXPECT_THROW(fsi::parse_command_line(1, const_cast<char**>(none)), fsi::InputError);
+}
+
+// A restarted run's progress line (issue 18): the rate and the ETA count from the segment's
+// first step, not from step 0 at t = 0 (a run restarted at 50 % once claimed 700 steps/s and an
+// ETA of half a minute for an hour's work).
+TEST(Progress, ARestartedRunsRateAndEtaCountFromItsFirstStep) {
+  fsi::Progress progress("p", 100.0, 0.0);
+  testing::internal::CaptureStderr();
+  progress.update(1000, 0.50);  // the checkpoint's step and time: no line yet
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  progress.update(1010, 0.51);
+  const std::string line = testing::internal::GetCapturedStderr();
+  double rate = 0, eta = 0;
+  const auto at = line.find(")  ");
+  ASSERT_NE(at, std::string::npos) << line;
+  ASSERT_EQ(std::sscanf(line.c_str() + at + 3, "%lf steps/s  ETA %lf s", &rate, &eta), 2) << line;
+  // 10 steps for 0.01 s in el = 10 / rate seconds: the 99.49 s left take 9,949 el (to 1 %:
+  // the line rounds). Counted from step 0 the same line read 1010 / el steps/s and an ETA of
+  // 195 el, a product of 19,700.
+  EXPECT_NEAR(eta * rate / 10.0, 9949.0, 100.0) << line;
 }

@@ -60,7 +60,7 @@ class Progress {
  public:
   Progress(std::string label, double end_time, double interval_s = 5.0);
   void update(std::int64_t step, double t);
-  /// Wall-clock seconds since construction.
+  /// Wall-clock seconds since the first update.
   double elapsed() const;
 
  private:
@@ -69,6 +69,11 @@ class Progress {
   double interval_s_;
   double start_;
   double last_print_;
+  // The segment's first update (a restarted run starts at its checkpoint's step and time): the
+  // rate and the ETA count from it, not from step 0.
+  bool first_ = true;
+  std::int64_t step0_ = 0;
+  double t0_ = 0;
 };
 
 /// Monotonic wall clock in seconds.
