@@ -59,6 +59,10 @@ each exchange sends node positions and velocities and applies the fluid's nodal 
                           (t since impact, depth, force_z, ...) with RMSEs in summary.json
 [output] frame_interval   s between HDF5/XDMF frames (default end_time / 20, the fluid's)
 
+With the top-level dimension = 2 (a plane scene in the x-z plane) the body is the shapes' section
+by y = 0 in squares of cell_size, 1 m deep: mass, forces and moments per metre of depth; it moves
+in x and z and turns about y (free_dofs "all" = "x z ry"); its interface cells are quadrilaterals.
+
 Checkpoints (docs/running.md): written to DIR/checkpoints when the fluid asks for one with its
 forces ([output] checkpoint_interval, SIGTERM to the fluid). --restart DIR continues the run in
 DIR from its newest checkpoint (or that of --restart-at EXCHANGE; the fluid restarts from the
@@ -96,6 +100,9 @@ int body(int argc, char** argv) {
   for (std::size_t i = 0; i < nshapes; ++i) shapes.push_back(rigid::read_shape(c, i));
   const auto endpoint = cl.opts.count("--endpoint") ? cl.opts.at("--endpoint") : std::string();
   const coupling::Settings settings = coupling::read_settings(c, endpoint);
+  // dimension = 2: a plane scene in the x-z plane; the body is the shapes' section by y = 0,
+  // 1 m deep (mass, inertia, forces per metre of depth), moving in x, z and turning about y.
+  const bool plane = settings.dimension == 2;
   // The fluid's default too (fluid_mps/src/main.cc): both sides then write frames at the same
   // times, which is how `fsi run`'s scene.xdmf pairs them.
   const double frame_dt = c.get_positive("output.frame_interval", settings.end_time / 20);
@@ -118,16 +125,22 @@ int body(int argc, char** argv) {
       solid += s->volume();
     }
     double grid = 1;
-    for (int d = 0; d < 3; ++d) grid *= std::max(1.0, std::ceil((hi[d] - lo[d]) / h)) + 2;
-    const double voxels = solid / (h * h * h);
+    for (int d = 0; d < 3; ++d)
+      if (!plane || d != 1) grid *= std::max(1.0, std::ceil((hi[d] - lo[d]) / h)) + 2;
+    // A plane body's cells: about its section's area over h^2 (bounded by the 3D count's
+    // section through the bounds).
+    const double voxels = plane ? grid : solid / (h * h * h);
     char what[160];
     std::snprintf(what, sizeof what, "structure: about %.3g voxels of %.3g m (a grid of %.3g)",
                   voxels, h, grid);
     c.check_memory(what, 16.0 * grid + 400.0 * voxels,
                    c.has("coarsen") && coarsen < 1 ? "coarsen" : "structure.cell_size");
   }
-  const rigid::VoxelBody vb =
-      mesh == "fitted" ? rigid::fitted_cylinder(*cylinder, h) : rigid::voxelise(shapes, h, shell);
+  c.require(!plane || mesh == "voxels", "structure.mesh",
+            "a plane (dimension = 2) body is meshed with \"voxels\" (squares in the x-z plane)");
+  const rigid::VoxelBody vb = mesh == "fitted"
+                                  ? rigid::fitted_cylinder(*cylinder, h)
+                                  : rigid::voxelise(shapes, h, shell, settings.dimension);
   rigid::MassProperties mass;
   Eigen::Vector3d point;
   std::unique_ptr<rigid::Motion> motion = rigid::read_motion(c, vb, gravity, &mass, &point);
@@ -213,18 +226,20 @@ int body(int argc, char** argv) {
     auto frame = [&](double t) {
       last_frame = t;
       std::vector<double> cx, cv;
+      const std::size_t npc = vb.layout.nodes_per_cell();
       for (std::size_t k = 0; k < vb.interface_voxel.size(); ++k) {
         for (int d = 0; d < 3; ++d) {
           double sx = 0, sv = 0;
-          for (int j = 0; j < 8; ++j) {
-            const std::size_t n = vb.layout.cells[8 * k + j];
+          for (std::size_t j = 0; j < npc; ++j) {
+            const std::size_t n = vb.layout.cells[npc * k + j];
             sx += x[3 * n + d], sv += v[3 * n + d];
           }
-          cx.push_back(sx / 8), cv.push_back(sv / 8);
+          cx.push_back(sx / double(npc)), cv.push_back(sv / double(npc));
         }
       }
       cells.write(t, cx, {{"velocity", 3, cv}});
-      nodes.write(t, x, {{"velocity", 3, v}, {"force", 3, f}}, HexCells{vb.layout.cells, {}});
+      nodes.write(t, x, {{"velocity", 3, v}, {"force", 3, f}},
+                  HexCells{vb.layout.cells, {}, int(npc)});
     };
     Progress progress("structure_rigid", settings.end_time);
     const double t_start = wall_seconds();
@@ -314,7 +329,13 @@ int body(int argc, char** argv) {
     s.set("interface_cells", static_cast<std::int64_t>(vb.layout.cell_count()));
     s.set("volume_m3", vb.volume());
     s.set("geometric_volume_m3", geometric_volume);
+    s.set("dimension", static_cast<std::int64_t>(settings.dimension));
     s.set("mass_kg", mass.mass);
+    if (plane)
+      s.set("per_metre_of_depth",
+            std::string("plane scene in the x-z plane: volume_m3, mass_kg, the fluid forces "
+                        "(timeseries.csv Fx Fz, max_fluid_force_N) and the moment Ty are per "
+                        "metre of depth along y"));
     s.set("initial_point", std::vector<double>{p0[0], p0[1], p0[2]});
     s.set("final_point", std::vector<double>{p[0], p[1], p[2]});
     s.set("final_velocity", std::vector<double>{vp[0], vp[1], vp[2]});

@@ -27,7 +27,10 @@ MassProperties mass_properties(const VoxelBody& body, double density,
   m.com = body.centroid();
   for (std::size_t k = 0; k < body.voxels.size(); ++k) {
     // Each cell as a cube of its volume: m h^2 / 6 about its centroid, plus the parallel axis.
-    const double mv = density * body.volumes[k], h2 = std::pow(body.volumes[k], 2.0 / 3.0);
+    // A plane cell (a square of area h^2, 1 m deep): m h^2 / 6 about y as well (m (h^2+h^2)/12).
+    const double mv = density * body.volumes[k];
+    const double h2 =
+        body.layout.dimension == 2 ? body.volumes[k] : std::pow(body.volumes[k], 2.0 / 3.0);
     const Eigen::Vector3d d = body.voxels[k] - about;
     m.mass += mv;
     m.inertia +=
@@ -175,7 +178,17 @@ std::unique_ptr<Motion> read_motion(const CaseFile& c, const VoxelBody& body,
     p.point = point;
     p.pivot = pivot;
     p.gravity = gravity;
-    parse_dofs(c, c.get_string("structure.free_dofs", "all"), p.free_translation, p.free_rotation);
+    const std::string dofs = c.get_string("structure.free_dofs", "all");
+    parse_dofs(c, dofs, p.free_translation, p.free_rotation);
+    if (body.layout.dimension == 2) {
+      // A plane scene moves in the x-z plane and turns about y: "all" means x, z and ry.
+      if (dofs == "all") p.free_translation[1] = p.free_rotation[0] = p.free_rotation[2] = false;
+      c.require(!p.free_translation[1] && !p.free_rotation[0] && !p.free_rotation[2],
+                "structure.free_dofs",
+                "a plane (dimension = 2) body moves in the x-z plane: x, z and ry only");
+      c.require(gravity[1] == 0, "gravity",
+                "a plane (dimension = 2) scene lies in the x-z plane: the y component must be 0");
+    }
     if (pivot)
       c.require(!p.free_translation[0] && !p.free_translation[1] && !p.free_translation[2],
                 "structure.free_dofs", "a body on a pivot (structure.pivot) cannot translate");
@@ -209,6 +222,13 @@ std::unique_ptr<Motion> read_motion(const CaseFile& c, const VoxelBody& body,
     p.rotation_amplitude = c.get_double("structure.prescribed.rotation_amplitude", 0.0);
     p.axis = vec3(c.get_vector("structure.prescribed.rotation_axis", 3, {0, 1, 0}));
     c.require(p.axis.norm() > 0, "structure.prescribed.rotation_axis", "must not be zero");
+    if (body.layout.dimension == 2) {
+      c.require(p.amplitude[1] == 0, "structure.prescribed.amplitude",
+                "a plane (dimension = 2) body moves in the x-z plane: the y component must be 0");
+      c.require(p.rotation_amplitude == 0 || (p.axis[0] == 0 && p.axis[2] == 0),
+                "structure.prescribed.rotation_axis",
+                "a plane (dimension = 2) body turns about y only: [0, 1, 0]");
+    }
     return std::make_unique<PrescribedMotion>(p);
   }
   c.require(false, "structure.motion", "unknown motion (free, prescribed)");

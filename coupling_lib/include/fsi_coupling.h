@@ -88,11 +88,17 @@ int fsi_case_string(const fsi_structure* s, const char* key, const char* fallbac
 const char* fsi_structure_out_dir(const fsi_structure* s);
 double fsi_structure_end_time(const fsi_structure* s);
 
+/* The case's top-level dimension: 3, or 2 for a plane scene in the x-z plane (z up; positions,
+ * velocities and forces keep 3 components with y = 0, forces per metre of depth). It sets the
+ * cells of the layout below. */
+int fsi_structure_dimension(const fsi_structure* s);
+
 /* Connects to the fluid and declares the interface layout: node_count nodes and cell_count
  * hexahedra of 8 node indices each, 8 * cell_count in all (VTK_HEXAHEDRON order,
- * docs/CONVENTIONS.md). Checks the fluid's answer (protocol version, units, case hash,
- * exchange_every, end_time, the layout it received). A bad layout is FSI_ERROR_INPUT; a refusal or
- * a timeout FSI_ERROR_RUN. */
+ * docs/CONVENTIONS.md); in a plane scene (fsi_structure_dimension() == 2) quadrilaterals of 4,
+ * 4 * cell_count in all (VTK_QUAD order in the x-z plane, PROTOCOL.md). Checks the fluid's answer
+ * (protocol version, dimension, units, case hash, exchange_every, end_time, the layout it
+ * received). A bad layout is FSI_ERROR_INPUT; a refusal or a timeout FSI_ERROR_RUN. */
 int fsi_structure_handshake(fsi_structure* s, uint32_t node_count, const uint32_t* cells,
                             uint32_t cell_count);
 /* Before the handshake, for a run restarted from the solver's own checkpoint: the handshake

@@ -77,7 +77,7 @@ PointFrameWriter::PointFrameWriter(const std::string& dir, const std::string& na
                                    std::string frames, const std::string& state)
     : dir_(dir), name_(name), frames_stem_(frames.empty() ? name + "/frame_" : std::move(frames)) {
   // The text of state(): "frames N", then per frame "time points cells np (name comps)* nc
-  // (name comps)*" (field names have no blanks).
+  // (name comps)*" (field names have no blanks); cells of quadrilaterals as "cells:4".
   const auto slash = frames_stem_.find_last_of('/');
   make_output_dir(slash == std::string::npos ? dir : dir + "/" + frames_stem_.substr(0, slash));
   std::istringstream in(state);
@@ -88,10 +88,15 @@ PointFrameWriter::PointFrameWriter(const std::string& dir, const std::string& na
   for (std::size_t i = 0; i < count; ++i) {
     Frame f{};
     std::size_t np = 0, nc = 0;
-    std::string t;
-    if (!(in >> t >> f.points >> f.cells >> np))
+    std::string t, cells;
+    if (!(in >> t >> f.points >> cells >> np))
       throw InputError("checkpoint: bad frame index state of " + name);
     f.time = std::strtod(t.c_str(), nullptr);
+    char* rest = nullptr;
+    f.cells = std::strtoull(cells.c_str(), &rest, 10);
+    f.points_per_cell = *rest == ':' ? int(std::strtol(rest + 1, nullptr, 10)) : 8;
+    if (f.points_per_cell != 8 && f.points_per_cell != 4)
+      throw InputError("checkpoint: bad frame index state of " + name);
     for (std::size_t k = 0; k < np; ++k) {
       std::pair<std::string, int> fl;
       in >> fl.first >> fl.second;
@@ -115,7 +120,9 @@ std::string PointFrameWriter::state() const {
   char buf[40];
   for (const auto& f : frames_) {
     std::snprintf(buf, sizeof buf, "%a", f.time);  // exact: the next frame's replace test
-    out << buf << " " << f.points << " " << f.cells << " " << f.point_fields.size();
+    out << buf << " " << f.points << " " << f.cells
+        << (f.points_per_cell == 8 ? "" : ":" + std::to_string(f.points_per_cell)) << " "
+        << f.point_fields.size();
     for (const auto& [n, c] : f.point_fields) out << " " << n << " " << c;
     out << " " << f.cell_fields.size();
     for (const auto& [n, c] : f.cell_fields) out << " " << n << " " << c;
@@ -138,14 +145,17 @@ void PointFrameWriter::write_frame(double t, const std::vector<double>& position
                                    const std::vector<PointField>& fields, const HexCells* cells) {
   if (positions.size() % 3 != 0) throw RunError("positions: not 3 values per point");
   const std::size_t n = positions.size() / 3;
-  Frame fr{t, n, 0, {}, {}};
+  Frame fr{t, n, 0, 8, {}, {}};
   std::vector<std::uint32_t> connectivity;
   if (cells) {
-    if (cells->hexahedra.size() % 8 != 0) throw RunError("hexahedra: not 8 points per cell");
+    const int ppc = cells->points_per_cell;
+    if (ppc != 8 && ppc != 4) throw RunError("cells: 8 (hexahedra) or 4 points per cell");
+    if (cells->hexahedra.size() % ppc != 0)
+      throw RunError("cells: not " + std::to_string(ppc) + " points per cell");
     for (const auto p : cells->hexahedra)
-      if (p >= n)
-        throw RunError("hexahedra: point " + std::to_string(p) + " of " + std::to_string(n));
-    fr.cells = cells->hexahedra.size() / 8;
+      if (p >= n) throw RunError("cells: point " + std::to_string(p) + " of " + std::to_string(n));
+    fr.cells = cells->hexahedra.size() / ppc;
+    fr.points_per_cell = ppc;
   } else {
     connectivity.resize(n);
     std::iota(connectivity.begin(), connectivity.end(), 0u);
@@ -160,7 +170,8 @@ void PointFrameWriter::write_frame(double t, const std::vector<double>& position
   try {
     write_dataset(file, "/position", H5T_NATIVE_DOUBLE, positions.data(), n, 3);
     if (cells) {
-      write_dataset(file, "/hexahedra", H5T_NATIVE_UINT32, cells->hexahedra.data(), fr.cells, 8);
+      write_dataset(file, fr.points_per_cell == 8 ? "/hexahedra" : "/quadrilaterals",
+                    H5T_NATIVE_UINT32, cells->hexahedra.data(), fr.cells, fr.points_per_cell);
       write_fields(file, cells->fields, fr.cells, "cells", fr.cell_fields);
     } else {
       write_dataset(file, "/connectivity", H5T_NATIVE_UINT32, connectivity.data(), n, 1);
@@ -189,10 +200,14 @@ void PointFrameWriter::write_index() const {
     const std::size_t n = f.points;
     x << "   <Grid Name=\"" << name_ << "\" GridType=\"Uniform\">\n"
       << "    <Time Value=\"" << time_text(f.time) << "\"/>\n";
+    const bool hex = f.points_per_cell == 8;
     if (f.cells > 0)
-      x << "    <Topology TopologyType=\"Hexahedron\" NumberOfElements=\"" << f.cells << "\">\n"
-        << "     <DataItem Dimensions=\"" << f.cells << " 8\" NumberType=\"UInt\" Precision=\"4\" "
-        << "Format=\"HDF\">" << file << ":/hexahedra</DataItem>\n    </Topology>\n";
+      x << "    <Topology TopologyType=\"" << (hex ? "Hexahedron" : "Quadrilateral")
+        << "\" NumberOfElements=\"" << f.cells << "\">\n"
+        << "     <DataItem Dimensions=\"" << f.cells << " " << f.points_per_cell
+        << "\" NumberType=\"UInt\" Precision=\"4\" "
+        << "Format=\"HDF\">" << file << (hex ? ":/hexahedra" : ":/quadrilaterals")
+        << "</DataItem>\n    </Topology>\n";
     else
       x << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
         << "\" NodesPerElement=\"1\">\n"

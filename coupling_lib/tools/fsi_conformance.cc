@@ -65,6 +65,9 @@ cases (--list prints them):
   units_mismatch        the welcome has other units: refuse, exit 1
   end_time_mismatch     the welcome has another end_time: refuse, exit 1
   exchange_every_mismatch  the welcome has another exchange_every: refuse, exit 1
+  dimension_mismatch    the welcome is of the other dimension (a 2D fluid for a 3D structure,
+                        or the reverse): refuse (tell the fluid), exit 1, its last line
+                        naming both dimensions
   start_step_mismatch   the welcome restarts from exchange 5: refuse (tell the fluid), exit 2
   wrong_layout          the welcome echoes another layout (N + 1 nodes): refuse, exit 1
   layout_refused        the fluid refuses the layout with an error: stop, exit 1
@@ -211,7 +214,11 @@ class Fluid {
     if (hs_.node_count == 0 || hs_.cell_count == 0)
       problem("hello declares " + std::to_string(hs_.node_count) + " nodes, " +
               std::to_string(hs_.cell_count) + " cells (an interface needs both)");
-    if (fsi::wire::layout_hash(hs_.node_count, hs_.cells) != hs_.layout_hash)
+    if (hs_.dimension != static_cast<std::uint32_t>(s_.dimension))
+      problem("hello: dimension " + std::to_string(hs_.dimension) + ", the case has " +
+              std::to_string(s_.dimension) + " (does the solver read the case's dimension?)");
+    if (fsi::wire::layout_hash(hs_.node_count, hs_.cells,
+                               fsi::wire::nodes_per_cell(hs_.dimension)) != hs_.layout_hash)
       problem("hello: layout hash does not match its connectivity");
     for (std::uint32_t c : hs_.cells)
       if (c >= hs_.node_count) {
@@ -235,6 +242,7 @@ class Fluid {
     w.case_hash = s_.case_hash;
     w.exchange_every = static_cast<std::uint32_t>(s_.exchange_every);
     w.end_time = s_.end_time;
+    w.dimension = static_cast<std::uint32_t>(s_.dimension);
     if (edit) edit(w);
     fsi::wire::Header h;
     h.version = version_;
@@ -350,6 +358,8 @@ struct Case {
   bool bad_case = false;  // bad_case_file: a path that does not exist
   // What the fluid does; anything it writes to o.detail is a reason the case fails.
   std::function<void(Fluid&, const Context&, Outcome&)> script;
+  // Words the solver's last line must contain (its one-line reason).
+  std::vector<std::string> last_line_names = {};
 };
 
 void run_windows(Fluid& f, const Context& ctx, int windows) {
@@ -417,13 +427,24 @@ std::vector<Case> all_cases(const Context& ctx) {
                mismatch([](Handshake& w) { w.end_time *= 2; })});
   c.push_back({"exchange_every_mismatch", 1, start + 3, true, 0, true, false,
                mismatch([](Handshake& w) { w.exchange_every += 1; })});
+  // Protocol version 3: a fluid of the other dimension (the one-line refusal names both).
+  c.push_back({"dimension_mismatch",
+               1,
+               start + 3,
+               true,
+               0,
+               true,
+               false,
+               mismatch([](Handshake& w) { w.dimension = 5 - w.dimension; }),
+               {"2D", "3D"}});
   // Protocol version 2: a welcome declaring a restart from another exchange (two checkpoints
   // that do not belong together) is bad input.
   c.push_back({"start_step_mismatch", 2, start + 3, true, 0, true, false,
                mismatch([](Handshake& w) { w.start_step += 5; })});
   c.push_back({"wrong_layout", 1, start + 3, true, 0, true, false, mismatch([](Handshake& w) {
                  w.node_count += 1;
-                 w.layout_hash = fsi::wire::layout_hash(w.node_count, {});
+                 w.layout_hash = fsi::wire::layout_hash(w.node_count, {},
+                                                        fsi::wire::nodes_per_cell(w.dimension));
                })});
   c.push_back({"layout_refused", 1, start + 3, false, 0, true, false,
                [](Fluid& f, const Context&, Outcome&) {
@@ -540,6 +561,9 @@ Outcome run_case(const Case& k, Context& ctx) {
     for (std::string l; std::getline(in, l);)
       if (!l.empty()) last = l;
   }
+  for (const auto& word : k.last_line_names)
+    if (last.find(word) == std::string::npos)
+      fail("its last line does not name " + word + " (a one-line reason naming both sides)");
   // Bad input is one clear line: the last one names the file that is not there.
   if (k.bad_case && last.find("no_such_case.toml") == std::string::npos)
     fail("its last line does not name the missing case file");

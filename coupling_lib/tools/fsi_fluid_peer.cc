@@ -145,6 +145,9 @@ int body(int argc, char** argv) {
         } else if (model == "spring") {
           for (std::size_t i = 0; i < n3; ++i) f[i] = -scale * (xj[i] - x0[i]);
         }
+        // A plane scene's fluid acts in the x-z plane (PROTOCOL.md): no force along y.
+        if (layout.dimension == 2)
+          for (std::size_t i = 1; i < n3; i += 3) f[i] = 0;
         if (work > 0) std::this_thread::sleep_for(std::chrono::duration<double>(work));
         window.add(dt, f);
         ++fluid_step;

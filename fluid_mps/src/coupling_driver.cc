@@ -23,6 +23,15 @@ void CouplingDriver::connect() {
                                                        out_dir_ + "/coupling_trace.csv");
   if (resume_) ep_->resume(ep_resume_step_, ep_resume_time_);
   layout_ = ep_->handshake();
+  // The moving ghost cells below are built from hexahedra. A plane scene's interface cells are
+  // quadrilaterals (PROTOCOL.md version 3), for the 2D fluid of issue 17 to build its cells from.
+  if (layout_.dimension != 3) {
+    const std::string msg =
+        "fluid_mps: a coupled plane (dimension = 2) scene is not supported yet: the moving "
+        "ghost cells are built from hexahedra, the structure sent quadrilaterals";
+    ep_->fail(msg);
+    throw fsi::InputError(msg);
+  }
   std::fprintf(stderr, "fluid_mps: coupled with %s: %u nodes, %u cells, exchange every %d\n",
                ep_->peer().solver.c_str(), layout_.node_count, layout_.cell_count(),
                settings_.exchange_every);

@@ -38,6 +38,9 @@ bool in(const FaceSet& fs, int id) {
 std::vector<char> fixed_dofs(const FeMesh& mesh, const FaceSet& faces) {
   check_ids(mesh, faces);
   std::vector<char> fixed(3 * mesh.n_nodes, 0);
+  // Plane strain: u_y = 0 everywhere (fe_mesh.hpp), so the y dofs never move.
+  if (mesh.dim == 2)
+    for (std::size_t n = 0; n < mesh.n_nodes; ++n) fixed[3 * n + 1] = 1;
   for (const auto& f : mesh.boundary_faces)
     if (in(faces, f.boundary_id))
       for (auto n : f.nodes) fixed[3 * n] = fixed[3 * n + 1] = fixed[3 * n + 2] = 1;
@@ -103,6 +106,17 @@ InterfaceLayout select_interface(const FeMesh& mesh, const FaceSet& wetted, doub
   std::vector<Tri> tris;
   for (const auto& f : mesh.boundary_faces) {
     if (!in(wetted, f.boundary_id)) continue;
+    if (f.n_corners == 2) {
+      // 2D: the wetted edge is a segment, a triangle whose third corner is its second.
+      const V3 a = node(mesh, f.corners[0]), b = node(mesh, f.corners[1]);
+      Tri tr{a, b, b, {}, {}};
+      for (int d = 0; d < 3; ++d) {
+        tr.lo[d] = std::min(a[d], b[d]);
+        tr.hi[d] = std::max(a[d], b[d]);
+      }
+      tris.push_back(tr);
+      continue;
+    }
     const V3 p[4] = {node(mesh, f.corners[0]), node(mesh, f.corners[1]), node(mesh, f.corners[2]),
                      node(mesh, f.corners[3])};
     for (const auto& t : {std::array<int, 3>{{0, 1, 2}}, std::array<int, 3>{{0, 2, 3}}}) {
@@ -134,13 +148,14 @@ InterfaceLayout select_interface(const FeMesh& mesh, const FaceSet& wetted, doub
     return hit;
   };
   std::vector<long> local(mesh.n_nodes, -1);
+  const int nc = mesh.corners_per_cell();
   for (std::size_t c = 0; c < mesh.n_cells; ++c) {
-    const std::uint32_t* corners = &mesh.cell_corners[8 * c];
+    const std::uint32_t* corners = &mesh.cell_corners[nc * c];
     bool take = false;
-    for (int k = 0; k < 8 && !take; ++k) take = is_near(corners[k]);
+    for (int k = 0; k < nc && !take; ++k) take = is_near(corners[k]);
     if (!take) continue;
     lay.fe_cells.push_back(std::uint32_t(c));
-    for (int k = 0; k < 8; ++k) {
+    for (int k = 0; k < nc; ++k) {
       if (local[corners[k]] < 0) {
         local[corners[k]] = long(lay.nodes.size());
         lay.nodes.push_back(corners[k]);

@@ -15,8 +15,10 @@ double FeMesh::volume() const {
 
 namespace {
 
-// The element loop with the node count known at compile time (8 for Q1, 27 for Q2), so the
-// inner loops unroll and the cell's displacements and forces stay in registers / L1.
+// The element loop with the node count known at compile time (8 for Q1, 27 for Q2; plane
+// strain 4 and 9), so the inner loops unroll and the cell's displacements and forces stay in
+// registers / L1. In 2D the gradients' y components are zero (fe_mesh.hpp): the same loop
+// yields the plane-strain H, whose y row and column vanish.
 // `Op` sees each Gauss point's H and decides what to do with it.
 template <int NPC, class Op>
 void for_each_gauss_point(const FeMesh& m, const double* u, Op&& op) {
@@ -113,23 +115,38 @@ struct VonMisesOp {
   void end_cell(std::size_t c, const std::uint32_t*) { vm[c] = w > 0 ? acc / w : 0.0; }
 };
 
+template <int NPC, class Stress>
+void force_loop_n(const FeMesh& m, const Stress& stress, const double* u, double* f) {
+  ForceOp<NPC, Stress> op{stress, f, {}};
+  for_each_gauss_point<NPC>(m, u, op);
+}
+
 template <class Stress>
 void force_loop(const FeMesh& m, const Stress& stress, const double* u, double* f) {
-  if (m.nodes_per_cell == 8) {
-    ForceOp<8, Stress> op{stress, f, {}};
-    for_each_gauss_point<8>(m, u, op);
-  } else {
-    ForceOp<27, Stress> op{stress, f, {}};
-    for_each_gauss_point<27>(m, u, op);
+  switch (m.nodes_per_cell) {
+    case 4:
+      return force_loop_n<4>(m, stress, u, f);
+    case 8:
+      return force_loop_n<8>(m, stress, u, f);
+    case 9:
+      return force_loop_n<9>(m, stress, u, f);
+    default:
+      return force_loop_n<27>(m, stress, u, f);
   }
 }
 
 template <class Op>
 void dispatch(const FeMesh& m, const double* u, Op& op) {
-  if (m.nodes_per_cell == 8)
-    for_each_gauss_point<8>(m, u, op);
-  else
-    for_each_gauss_point<27>(m, u, op);
+  switch (m.nodes_per_cell) {
+    case 4:
+      return for_each_gauss_point<4>(m, u, op);
+    case 8:
+      return for_each_gauss_point<8>(m, u, op);
+    case 9:
+      return for_each_gauss_point<9>(m, u, op);
+    default:
+      return for_each_gauss_point<27>(m, u, op);
+  }
 }
 
 }  // namespace

@@ -31,9 +31,10 @@ const char* kHelp =
     R"(usage: structure_fem CASE.toml --out DIR [--set section.key=value ...] [--endpoint URL]
                      [--restart DIR [--restart-at EXCHANGE]]
 
-Finite-element elastic body (deal.II, Q1/Q2 hexahedra, linear elastic or St. Venant-Kirchhoff,
+Finite-element elastic body (deal.II, Q1/Q2 hexahedra, or with dimension = 2 plane strain on
+Q1/Q2 quadrilaterals in the x-z plane, per metre of depth; linear elastic or St. Venant-Kirchhoff,
 explicit central difference with lumped mass, or a static Newton solve). Reads [structure],
-[output], end_time, gravity and coarsen; see structure_fem/README.md for every key.
+[output], dimension, end_time, gravity and coarsen; see structure_fem/README.md for every key.
 
 Without --endpoint it runs standalone (static, or free / loaded vibration). With --endpoint
 (`fsi run` passes it for [structure] solver = "fem") it is the structure of a coupled run
@@ -71,18 +72,27 @@ void add_cantilever_reference(const ElasticBody& body, Json& s, double f_measure
     return;
   const int axis = c.fixed.ids[0] / 2;  // the beam axis is normal to the clamped face
   const int t1 = (axis + 1) % 3, t2 = (axis + 2) % 3;
-  fsi::fem::CantileverBeam b{c.geometry.size[axis],
-                             std::min(c.geometry.size[t1], c.geometry.size[t2]),
-                             std::max(c.geometry.size[t1], c.geometry.size[t2]),
-                             c.youngs_modulus,
-                             c.poisson_ratio,
-                             c.density};
+  // Plane strain: bending in the x-z plane, per metre of depth (beam_theory.hpp).
+  const fsi::fem::CantileverBeam b =
+      c.dimension == 2
+          ? fsi::fem::plane_strain_beam(c.geometry.size[axis], c.geometry.size[2 - axis],
+                                        c.youngs_modulus, c.poisson_ratio, c.density)
+          : fsi::fem::CantileverBeam{c.geometry.size[axis],
+                                     std::min(c.geometry.size[t1], c.geometry.size[t2]),
+                                     std::max(c.geometry.size[t1], c.geometry.size[t2]),
+                                     c.youngs_modulus,
+                                     c.poisson_ratio,
+                                     c.density};
   const double f_eb = fsi::fem::euler_bernoulli_frequency(b);
   const double f_t = fsi::fem::timoshenko_frequency(b);
   s.set("euler_bernoulli_frequency_hz", f_eb);
   s.set("reference_frequency_hz", f_t);
-  s.set("reference", std::string("Timoshenko beam (shear coefficient 10(1+nu)/(12+11nu), "
-                                 "rotary inertia), clamped-free, no self-weight"));
+  s.set("reference",
+        std::string(c.dimension == 2 ? "Timoshenko beam in plane strain (E' = E/(1-nu^2), "
+                                       "nu' = nu/(1-nu), shear coefficient 10(1+nu')/(12+11nu'), "
+                                       "rotary inertia), clamped-free, no self-weight"
+                                     : "Timoshenko beam (shear coefficient 10(1+nu)/(12+11nu), "
+                                       "rotary inertia), clamped-free, no self-weight"));
   if (f_measured > 0) {
     s.set("frequency_error_vs_reference", f_measured / f_t - 1);
     s.set("frequency_error_vs_euler_bernoulli", f_measured / f_eb - 1);
@@ -179,7 +189,13 @@ int run(int argc, char** argv) {
   s.set("element_order", std::int64_t(cfg.geometry.degree));
   s.set("cells", std::int64_t(body.n_cells()));
   s.set("nodes", std::int64_t(body.n_nodes()));
+  s.set("dimension", std::int64_t(cfg.dimension));
   s.set("mass_kg", body.mass());
+  if (cfg.dimension == 2)
+    s.set("per_metre_of_depth",
+          std::string("plane strain in the x-z plane: mass_kg, the loads, the fluid forces "
+                      "(coupling_forces.csv, max_fluid_force_N) and the energies "
+                      "(timeseries.csv) are per metre of depth along y"));
   s.set("interface_nodes", std::int64_t(body.n_interface_nodes()));
   s.set("interface_cells", std::int64_t(body.n_interface_cells()));
   // A failure from here on leaves a summary.json saying why (as fluid_mps does), beside what

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "fsi/dimension.hpp"
 #include "fsi/error.hpp"
 #include "structure_fem/material.hpp"
 #include "structure_fem/time_integrator.hpp"
@@ -36,7 +37,8 @@ std::string join(const std::vector<std::string>& v) {
 }
 
 // A string array (or a single string) of face names / ids. An integer array is accepted too.
-FaceSet read_faces(const CaseFile& c, const std::string& key, bool required) {
+// A plane body (dim 2) has no y faces.
+FaceSet read_faces(const CaseFile& c, const std::string& key, bool required, int dim) {
   FaceSet fs;
   fs.key = key;
   if (!c.has(key)) {
@@ -65,6 +67,10 @@ FaceSet read_faces(const CaseFile& c, const std::string& key, bool required) {
     const int id = parse_face(s);
     c.require(id >= 0, key,
               "'" + s + "' is neither a box face (x-, x+, y-, y+, z-, z+) nor a boundary id");
+    c.require(dim == 3 || (s != "y-" && s != "y+"), key,
+              "'" + s +
+                  "': a plane (dimension = 2) body in the x-z plane has the edges x-, x+, "
+                  "z-, z+ only");
     fs.ids.push_back(id);
   }
   return fs;
@@ -72,11 +78,19 @@ FaceSet read_faces(const CaseFile& c, const std::string& key, bool required) {
 
 std::array<double, 3> vec3(const std::vector<double>& v) { return {{v[0], v[1], v[2]}}; }
 
-FaceLoad read_load(const CaseFile& c, const std::string& prefix) {
+// A point or force of a plane scene lies in the x-z plane: its y component must be 0.
+void require_in_plane(const CaseFile& c, int dim, const std::string& key,
+                      const std::array<double, 3>& v) {
+  c.require(dim == 3 || v[1] == 0, key,
+            "a plane (dimension = 2) scene lies in the x-z plane: the y component must be 0");
+}
+
+FaceLoad read_load(const CaseFile& c, const std::string& prefix, int dim) {
   FaceLoad l;
-  l.faces = read_faces(c, prefix + ".faces", true);
+  l.faces = read_faces(c, prefix + ".faces", true, dim);
   c.require(!l.faces.ids.empty(), prefix + ".faces", "name at least one face");
   l.force = vec3(c.get_vector(prefix + ".force", 3));
+  require_in_plane(c, dim, prefix + ".force", l.force);
   return l;
 }
 
@@ -87,18 +101,29 @@ StructureConfig read_structure_config(const CaseFile& c) {
   s.case_path = c.path();
   const std::string solver = c.get_string("structure.solver", "fem");
   c.require(solver == "fem", "structure.solver", "this is the \"fem\" solver");
+  // Plane strain (dimension = 2): the body is a rectangle (or a quadrilateral mesh) in the x-z
+  // plane, one metre deep along y; box origin, size and cells are then given as [x, z].
+  const int dim = read_dimension(c);
+  s.dimension = dim;
+  const std::size_t nv = dim == 3 ? 3 : 2;
+  // [x, z] of a plane scene to (x, y, z) with `y` in the middle.
+  auto spread = [&](const std::vector<double>& v, double y) -> std::array<double, 3> {
+    return dim == 3 ? vec3(v) : std::array<double, 3>{{v[0], y, v[1]}};
+  };
 
   // ---- geometry ----
   const double coarsen = c.get_positive("coarsen", 1.0);
   const std::string type = c.get_string("structure.geometry.type", "box");
   GeometrySpec& g = s.geometry;
+  g.dim = dim;
   if (type == "box") {
     g.kind = GeometrySpec::Kind::box;
-    g.origin = vec3(c.get_vector("structure.geometry.origin", 3, {0, 0, 0}));
-    g.size = vec3(c.get_vector("structure.geometry.size", 3));
+    g.origin =
+        spread(c.get_vector("structure.geometry.origin", nv, std::vector<double>(nv, 0.0)), 0);
+    g.size = spread(c.get_vector("structure.geometry.size", nv), 1.0);  // 2D: 1 m of depth
     for (int d = 0; d < 3; ++d)
       c.require(g.size[d] > 0, "structure.geometry.size", "every extent must be > 0");
-    const auto cells = c.get_vector("structure.geometry.cells", 3);
+    const auto cells = spread(c.get_vector("structure.geometry.cells", nv), 1.0);
     // A fluid resolution study (coupled scenes) may hold the structure's mesh fixed, so that
     // the fluid's discretisation error is not mixed with the mesh's (a thin plate of one Q1
     // element through its thickness locks in bending).
@@ -106,22 +131,31 @@ StructureConfig read_structure_config(const CaseFile& c) {
     double n[3];
     for (int d = 0; d < 3; ++d) {
       c.require(cells[d] >= 1 && cells[d] == std::floor(cells[d]) && cells[d] < 1e5,
-                "structure.geometry.cells", "expected three integers >= 1");
+                "structure.geometry.cells",
+                dim == 3 ? "expected three integers >= 1" : "expected two integers >= 1 ([x, z])");
       // coarsen multiplies the element size: fewer cells, at least one per direction.
       n[d] = follow ? std::max(1.0, std::round(cells[d] / coarsen)) : cells[d];
     }
+    if (dim == 2) n[1] = 1;  // the depth is not meshed
     // The mesh's size before deal.II builds it (a tiny coarsen would otherwise end in
     // std::bad_alloc): elements, nodes of the Q1 / Q2 lattice, and memory per element.
     const int order = int(c.get_int("structure.element_order", 1));
     const double elements = n[0] * n[1] * n[2];
     double nodes = 1;
-    for (int d = 0; d < 3; ++d) nodes *= (order == 2 ? 2 : 1) * n[d] + 1;
+    for (int d = 0; d < 3; ++d)
+      if (dim == 3 || d != 1) nodes *= (order == 2 ? 2 : 1) * n[d] + 1;
     std::ostringstream what;
     what.precision(3);
-    what << "structure: " << n[0] << " x " << n[1] << " x " << n[2] << " = " << elements
-         << " elements, " << 3 * nodes << " degrees of freedom";
+    what << "structure: " << n[0] << " x ";
+    if (dim == 3) what << n[1] << " x ";
+    what << n[2] << " = " << elements << " elements, " << 3 * nodes << " degrees of freedom";
+    // A plane element holds (Gauss points x nodes) 1/4 (Q1) or 1/9 (Q2) of a hexahedron's data.
+    const double per_element =
+        (order == 2 ? kBytesPerQ2Element : kBytesPerQ1Element) / (dim == 3     ? 1.0
+                                                                  : order == 2 ? 9.0
+                                                                               : 4.0);
     c.check_memory(
-        what.str(), elements * (order == 2 ? kBytesPerQ2Element : kBytesPerQ1Element),
+        what.str(), elements * per_element,
         follow && c.has("coarsen") && coarsen < 1 ? "coarsen" : "structure.geometry.cells");
     for (int d = 0; d < 3; ++d) g.cells[d] = int(n[d]);
   } else if (type == "mesh") {
@@ -140,7 +174,7 @@ StructureConfig read_structure_config(const CaseFile& c) {
   }
   g.degree = int(c.get_int("structure.element_order", 1));
   c.require(g.degree == 1 || g.degree == 2, "structure.element_order",
-            "expected 1 (8-node) or 2 (27-node)");
+            dim == 3 ? "expected 1 (8-node) or 2 (27-node)" : "expected 1 (4-node) or 2 (9-node)");
 
   // ---- material ----
   s.material = c.get_string("structure.material", "saint_venant_kirchhoff");
@@ -154,23 +188,24 @@ StructureConfig read_structure_config(const CaseFile& c) {
             "must lie in (-1, 0.5): 0.5 is incompressible, which this solver cannot represent");
 
   // ---- boundaries ----
-  s.fixed = read_faces(c, "structure.fixed", false);
+  s.fixed = read_faces(c, "structure.fixed", false, dim);
   if (s.fixed.ids.empty())
     throw InputError(c.where("structure.fixed") +
                      ": structure.fixed: no fixed face: a floating body needs another solver "
                      "(structure.solver = \"rigid\"); fix at least one face, e.g. [\"z-\"]");
-  s.wetted = read_faces(c, "structure.wetted", false);
+  s.wetted = read_faces(c, "structure.wetted", false, dim);
   s.interface_depth = c.get_double("structure.interface_depth", 0.0);
   c.require(s.interface_depth >= 0, "structure.interface_depth", "must be >= 0");
 
   // ---- loads ----
   for (std::size_t i = 0; i < c.count("structure.load"); ++i)
-    s.loads.push_back(read_load(c, "structure.load[" + std::to_string(i) + "]"));
+    s.loads.push_back(read_load(c, "structure.load[" + std::to_string(i) + "]", dim));
   if (c.has("structure.preload")) {
     s.has_preload = true;
-    s.preload = read_load(c, "structure.preload");
+    s.preload = read_load(c, "structure.preload", dim);
   }
   s.gravity = vec3(c.get_vector("gravity", 3, {0, 0, -9.8}));
+  require_in_plane(c, dim, "gravity", s.gravity);
 
   // ---- analysis and time integration ----
   s.analysis = c.get_string("structure.analysis", "dynamic");
@@ -212,6 +247,7 @@ StructureConfig read_structure_config(const CaseFile& c) {
               "expected a name without spaces or commas (it becomes CSV column names)");
     for (const auto& o : s.watch) c.require(o.name != w.name, p + ".name", "duplicate name");
     w.point = vec3(c.get_vector(p + ".point", 3));
+    require_in_plane(c, dim, p + ".point", w.point);
     s.watch.push_back(w);
   }
   return s;

@@ -14,6 +14,12 @@ fsi_add_gtest(test_structure_fem_verification
   LIBS structure_fem_core
   LABELS integration
   TIMEOUT 600)
+# Plane strain (dimension = 2): beam frequency, tip load, elastica, the 3D twin (a few seconds).
+fsi_add_gtest(test_structure_fem_plane_strain
+  SOURCES test_plane_strain.cc
+  LIBS structure_fem_core
+  LABELS unit
+  TIMEOUT 120)
 # The executable end to end: exit codes, one-line errors, summary.json, HDF5 + XDMF frames.
 fsi_add_gtest(test_structure_fem_cli
   SOURCES test_cli.cc
@@ -38,4 +44,13 @@ if(TARGET fsi_fluid_peer AND TARGET fsi)
   target_include_directories(test_structure_fem_coupled PRIVATE
     ${PROJECT_SOURCE_DIR}/tests/coupling)
   add_dependencies(test_structure_fem_coupled structure_fem fsi_fluid_peer fsi)
+  # Plane scenes on the wire (PROTOCOL.md version 3): quadrilaterals, the dimension handshake.
+  fsi_add_gtest(test_structure_fem_coupled_2d
+    SOURCES test_coupled_2d.cc
+    LIBS fsi_runtime
+    LABELS integration
+    TIMEOUT 120)
+  target_include_directories(test_structure_fem_coupled_2d PRIVATE
+    ${PROJECT_SOURCE_DIR}/tests/coupling)
+  add_dependencies(test_structure_fem_coupled_2d structure_fem fsi_fluid_peer fsi)
 endif()

@@ -22,10 +22,12 @@ struct PointField {
 };
 
 /// The cells of a mesh frame: hexahedra as 8 point indices each, VTK order (docs/CONVENTIONS.md),
-/// and fields with one value (or 3) per cell.
+/// or (a plane scene, points_per_cell = 4) quadrilaterals of 4, VTK_QUAD order; and fields with
+/// one value (or 3) per cell.
 struct HexCells {
   std::vector<std::uint32_t> hexahedra;
   std::vector<PointField> fields;
+  int points_per_cell = 8;  // 8: XDMF Hexahedron, 4: XDMF Quadrilateral
 };
 
 class PointFrameWriter {
@@ -42,7 +44,8 @@ class PointFrameWriter {
   std::string state() const;
   /// A point cloud: positions n * 3 interleaved (x, y, z), one vertex cell per point.
   void write(double t, const std::vector<double>& positions, const std::vector<PointField>& fields);
-  /// A hexahedral mesh on the points (node fields in `fields`, cell fields in `cells.fields`).
+  /// A hexahedral (or quadrilateral) mesh on the points (node fields in `fields`, cell fields in
+  /// `cells.fields`).
   void write(double t, const std::vector<double>& positions, const std::vector<PointField>& fields,
              const HexCells& cells);
   int frames() const { return static_cast<int>(frames_.size()); }
@@ -51,6 +54,7 @@ class PointFrameWriter {
   struct Frame {
     double time;
     std::size_t points, cells;  // cells == 0: a point cloud
+    int points_per_cell = 8;    // of the cells: 8 hexahedra, 4 quadrilaterals
     std::vector<std::pair<std::string, int>> point_fields, cell_fields;
   };
   void write_frame(double t, const std::vector<double>& positions,

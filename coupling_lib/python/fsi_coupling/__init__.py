@@ -64,6 +64,7 @@ def _load():
         "fsi_case_string": (I, [P, S, S, P, _c.c_size_t]),
         "fsi_structure_out_dir": (S, [P]),
         "fsi_structure_end_time": (D, [P]),
+        "fsi_structure_dimension": (I, [P]),
         "fsi_structure_handshake": (I, [P, U32, P, U32]),
         "fsi_structure_peer": (S, [P]),
         "fsi_structure_resume": (I, [P, U64, D]),
@@ -187,13 +188,21 @@ class Structure:
         _check(_lib.fsi_structure_resume(self._h, int(step), float(time)))
 
     # ---- the coupling ----
+    @property
+    def dimension(self):
+        """The case's top-level dimension: 3, or 2 for a plane scene in the x-z plane."""
+        return _lib.fsi_structure_dimension(self._h)
+
     def handshake(self, node_count, cells):
-        """Connects and declares the layout: cells is (M, 8) (or 8M) node indices, VTK order."""
+        """Connects and declares the layout: cells is (M, 8) (or 8M) node indices, VTK order;
+        in a plane scene (dimension 2) (M, 4) quadrilaterals in the x-z plane, VTK_QUAD order."""
+        per = 4 if self.dimension == 2 else 8
         cells = _np.ascontiguousarray(cells, dtype=_np.uint32).reshape(-1)
-        if cells.size % 8:
-            raise InputError(f"cells: {cells.size} node indices, not 8 per cell")
+        if cells.size % per:
+            raise InputError(f"cells: {cells.size} node indices, not {per} per cell"
+                             f" (dimension {self.dimension})")
         _check(_lib.fsi_structure_handshake(self._h, int(node_count), cells.ctypes.data,
-                                            cells.size // 8))
+                                            cells.size // per))
         self._n3 = 3 * int(node_count)
 
     def _connected(self, what):

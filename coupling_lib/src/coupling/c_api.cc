@@ -157,6 +157,8 @@ const char* fsi_structure_out_dir(const fsi_structure* s) { return s ? s->out_di
 
 double fsi_structure_end_time(const fsi_structure* s) { return s ? s->settings.end_time : 0.0; }
 
+int fsi_structure_dimension(const fsi_structure* s) { return s ? s->settings.dimension : 0; }
+
 int fsi_structure_handshake(fsi_structure* s, uint32_t node_count, const uint32_t* cells,
                             uint32_t cell_count) {
   return guarded([&] {
@@ -165,7 +167,9 @@ int fsi_structure_handshake(fsi_structure* s, uint32_t node_count, const uint32_
     if (s->endpoint) throw fsi::InputError("fsi_structure_handshake called twice");
     fsi::coupling::InterfaceLayout layout;
     layout.node_count = node_count;
-    layout.cells.assign(cells, cells + 8 * std::size_t(cell_count));
+    // The case's dimension decides the cells: hexahedra of 8 or (2D) quadrilaterals of 4.
+    layout.dimension = static_cast<std::uint32_t>(s->settings.dimension);
+    layout.cells.assign(cells, cells + layout.nodes_per_cell() * std::size_t(cell_count));
     try {
       layout.check("structure (" + s->solver + ")");
     } catch (const fsi::RunError& e) {

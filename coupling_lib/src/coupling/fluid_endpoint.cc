@@ -88,9 +88,11 @@ InterfaceLayout FluidEndpoint::handshake() {
   mine.own_dt = own_dt_;
   mine.end_time = settings_.end_time;
   mine.start_step = start_step_;
+  mine.dimension = static_cast<std::uint32_t>(settings_.dimension);
   mine.solver = solver_;
   auto problems = detail::compare_handshakes(mine, hello, me, peer);
   layout_.node_count = hello.node_count;
+  layout_.dimension = hello.dimension;
   layout_.cells = std::move(hello.cells);
   const std::uint64_t computed = layout_.hash();
   if (computed != hello.layout_hash)
@@ -118,7 +120,7 @@ InterfaceLayout FluidEndpoint::handshake() {
     throw InputError(msg);
   }
   if (!problems.empty()) refuse("handshake refused: " + detail::join(problems));
-  peer_ = PeerInfo{hello.solver, hello.own_dt, hello.exchange_every};
+  peer_ = PeerInfo{hello.solver, hello.dimension, hello.own_dt, hello.exchange_every};
 
   mine.node_count = layout_.node_count;
   mine.cell_count = cells;

@@ -25,6 +25,11 @@ inline std::vector<std::string> compare_handshakes(const wire::Handshake& mine,
                     const std::string& hint) {
     out.push_back(what + ": " + me + " has " + a + ", " + peer + " has " + b + hint);
   };
+  // First: a plane scene and a 3D one do not even share the meaning of a cell.
+  if (mine.dimension != theirs.dimension)
+    out.push_back("dimension: " + me + " is " + std::to_string(mine.dimension) + "D, " + peer +
+                  " is " + std::to_string(theirs.dimension) +
+                  "D (both must read the same case's top-level dimension)");
   if (mine.units != theirs.units)
     differ("units", wire::to_string(static_cast<wire::Units>(mine.units)),
            std::to_string(theirs.units), "");

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "fsi/case_file.hpp"
+#include "fsi/dimension.hpp"
 #include "fsi/error.hpp"
 
 namespace fsi::coupling {
@@ -52,6 +53,8 @@ Settings read_settings(const CaseFile& c, const std::string& endpoint_override) 
   s.end_time = c.get_positive("end_time");
   c.require(std::isfinite(s.end_time), "end_time", "must be finite");
   s.case_hash = c.hash();
+  // The handshake compares it (PROTOCOL.md): a plane peer and a 3D peer refuse each other.
+  s.dimension = read_dimension(c);
   return s;
 }
 

@@ -57,8 +57,13 @@ void StructureEndpoint::fail(const std::string& why) noexcept {
 PeerInfo StructureEndpoint::handshake(const InterfaceLayout& layout) {
   const std::string& me = channel_->options().self;
   layout.check(me);
+  // The solver's cells and the case's dimension (settings) must agree before anything is sent.
+  if (static_cast<int>(layout.dimension) != settings_.dimension)
+    throw InputError(me + ": its interface layout is " + std::to_string(layout.dimension) +
+                     "D, the case's dimension = " + std::to_string(settings_.dimension));
   layout_ = layout;
   wire::Handshake hello;
+  hello.dimension = layout.dimension;
   hello.node_count = layout.node_count;
   hello.cell_count = layout.cell_count();
   hello.exchange_every = static_cast<std::uint32_t>(settings_.exchange_every);
@@ -111,7 +116,7 @@ PeerInfo StructureEndpoint::handshake(const InterfaceLayout& layout) {
   }
   step_ = start_step_;
   time_ = start_time_;
-  return PeerInfo{welcome.solver, welcome.own_dt, welcome.exchange_every};
+  return PeerInfo{welcome.solver, welcome.dimension, welcome.own_dt, welcome.exchange_every};
 }
 
 void StructureEndpoint::send_state(const std::vector<double>& x, const std::vector<double>& v) {

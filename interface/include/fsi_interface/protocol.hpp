@@ -17,8 +17,9 @@ namespace fsi::wire {
 constexpr std::uint32_t kMagic = 0x43495346u;
 /// Bumped on any change of a layout below; peers with different versions refuse each other.
 /// Version 2 (checkpoint and restart): the handshake carries start_step, the forces' fluid_steps
-/// word the checkpoint request (kCheckpointRequest).
-constexpr std::uint16_t kProtocolVersion = 2;
+/// word the checkpoint request (kCheckpointRequest). Version 3 (plane scenes, issue 17): the
+/// handshake carries the scene's dimension, and a 2D layout's cells are quadrilaterals of 4 nodes.
+constexpr std::uint16_t kProtocolVersion = 3;
 constexpr std::size_t kHeaderBytes = 48;
 
 enum class MessageType : std::uint16_t {
@@ -71,8 +72,9 @@ struct Header {
 
 /// Handshake payload of hello (structure -> fluid) and welcome (fluid -> structure).
 /// Byte offsets within the payload: units 0, node_count 4, cell_count 8, exchange_every 12,
-/// case_hash 16, layout_hash 24, own_dt 32, end_time 40, start_step 48, name_length 56, name
-/// bytes 60.., then (hello only) cell_count * 8 uint32 node indices.
+/// case_hash 16, layout_hash 24, own_dt 32, end_time 40, start_step 48, dimension 56,
+/// name_length 60, name bytes 64.., then (hello only) cell_count * nodes_per_cell(dimension)
+/// uint32 node indices.
 struct Handshake {
   std::uint32_t units = static_cast<std::uint32_t>(Units::si);
   std::uint32_t node_count = 0;
@@ -85,9 +87,18 @@ struct Handshake {
   /// The exchange the sender starts at: 0, or the exchange of the checkpoint it restarted from
   /// (both sides must restart from the same exchange).
   std::uint64_t start_step = 0;
+  /// The scene's dimension (the case's top-level `dimension`): 3, or 2 for a plane scene in the
+  /// x-z plane. Both sides must agree; it also sets the nodes per interface cell.
+  std::uint32_t dimension = 3;
   std::string solver;                // the sender's program name, for messages
-  std::vector<std::uint32_t> cells;  // hello only: 8 node ids per cell, VTK hexahedron order
+  std::vector<std::uint32_t> cells;  // hello only: nodes_per_cell(dimension) node ids per cell
 };
+
+/// Nodes of an interface cell: 8 (VTK hexahedron) in 3D; 4 (VTK quadrilateral, in the x-z
+/// plane, counter-clockwise seen from -y) in 2D. 0 for any other dimension.
+constexpr std::uint32_t nodes_per_cell(std::uint32_t dimension) {
+  return dimension == 3 ? 8u : dimension == 2 ? 4u : 0u;
+}
 
 /// Forces payload: the top bit of the fluid_steps word asks the structure to checkpoint the state
 /// it sends next (the fluid checkpoints on receiving it: the pair is of the same exchange).
@@ -105,16 +116,17 @@ inline std::uint64_t fnv1a(const void* data, std::size_t n,
 }
 
 /// Hash of an interface layout: FNV-1a over the little-endian bytes of node_count, cell_count and
-/// the connectivity. Two sides agree on it only when they agree on every node index.
-inline std::uint64_t layout_hash(std::uint32_t node_count,
-                                 const std::vector<std::uint32_t>& cells) {
+/// the connectivity. Two sides agree on it only when they agree on every node index (the
+/// dimension is compared on its own).
+inline std::uint64_t layout_hash(std::uint32_t node_count, const std::vector<std::uint32_t>& cells,
+                                 std::uint32_t cell_nodes = 8) {
   auto mix32 = [](std::uint64_t h, std::uint32_t v) {
     unsigned char b[4] = {static_cast<unsigned char>(v), static_cast<unsigned char>(v >> 8),
                           static_cast<unsigned char>(v >> 16), static_cast<unsigned char>(v >> 24)};
     return fnv1a(b, 4, h);
   };
   std::uint64_t h = mix32(14695981039346656037ull, node_count);
-  h = mix32(h, static_cast<std::uint32_t>(cells.size() / 8));
+  h = mix32(h, static_cast<std::uint32_t>(cells.size() / cell_nodes));
   for (std::uint32_t c : cells) h = mix32(h, c);
   return h;
 }

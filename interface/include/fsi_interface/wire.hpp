@@ -192,7 +192,7 @@ inline Header decode_header(const unsigned char* p, std::size_t size) {
 inline std::vector<unsigned char> encode_handshake(Header h, const Handshake& hs, bool with_cells) {
   const std::size_t name = std::min(hs.solver.size(), kMaxNameBytes);
   const std::size_t cells = with_cells ? hs.cells.size() : 0;
-  const std::size_t payload = 60 + name + 4 * cells;
+  const std::size_t payload = 64 + name + 4 * cells;
   std::vector<unsigned char> out(kHeaderBytes + payload);
   h.payload_bytes = payload;
   encode_header(out.data(), h);
@@ -206,16 +206,17 @@ inline std::vector<unsigned char> encode_handshake(Header h, const Handshake& hs
   detail::store(p + 32, hs.own_dt);
   detail::store(p + 40, hs.end_time);
   detail::store(p + 48, hs.start_step);
-  detail::store(p + 56, static_cast<std::uint32_t>(name));
-  std::memcpy(p + 60, hs.solver.data(), name);
-  for (std::size_t i = 0; i < cells; ++i) detail::store(p + 60 + name + 4 * i, hs.cells[i]);
+  detail::store(p + 56, hs.dimension);
+  detail::store(p + 60, static_cast<std::uint32_t>(name));
+  std::memcpy(p + 64, hs.solver.data(), name);
+  for (std::size_t i = 0; i < cells; ++i) detail::store(p + 64 + name + 4 * i, hs.cells[i]);
   return out;
 }
 
 inline Handshake decode_handshake(const unsigned char* p, std::size_t size, bool with_cells) {
-  if (size < 60)
+  if (size < 64)
     throw FormatError("truncated handshake: " + std::to_string(size) +
-                      " payload bytes, at least 60");
+                      " payload bytes, at least 64");
   Handshake hs;
   hs.units = detail::load<std::uint32_t>(p + 0);
   hs.node_count = detail::load<std::uint32_t>(p + 4);
@@ -226,20 +227,24 @@ inline Handshake decode_handshake(const unsigned char* p, std::size_t size, bool
   hs.own_dt = detail::load<double>(p + 32);
   hs.end_time = detail::load<double>(p + 40);
   hs.start_step = detail::load<std::uint64_t>(p + 48);
-  const std::uint32_t name = detail::load<std::uint32_t>(p + 56);
-  if (name > kMaxNameBytes || 60 + static_cast<std::size_t>(name) > size)
+  hs.dimension = detail::load<std::uint32_t>(p + 56);
+  if (nodes_per_cell(hs.dimension) == 0)
+    throw FormatError("handshake dimension " + std::to_string(hs.dimension) + " (2 or 3)");
+  const std::uint32_t name = detail::load<std::uint32_t>(p + 60);
+  if (name > kMaxNameBytes || 64 + static_cast<std::size_t>(name) > size)
     throw FormatError("handshake solver name of " + std::to_string(name) +
                       " bytes does not fit the payload of " + std::to_string(size));
-  hs.solver.assign(reinterpret_cast<const char*>(p + 60), name);
-  const std::size_t rest = size - 60 - name;
-  const std::size_t expected = with_cells ? 4 * 8 * static_cast<std::size_t>(hs.cell_count) : 0;
+  hs.solver.assign(reinterpret_cast<const char*>(p + 64), name);
+  const std::size_t rest = size - 64 - name;
+  const std::size_t npc = nodes_per_cell(hs.dimension);
+  const std::size_t expected = with_cells ? 4 * npc * static_cast<std::size_t>(hs.cell_count) : 0;
   if (rest != expected)
     throw FormatError("handshake carries " + std::to_string(rest) + " connectivity bytes, " +
                       std::to_string(hs.cell_count) + " cells need " + std::to_string(expected));
   if (with_cells) {
-    hs.cells.resize(8 * static_cast<std::size_t>(hs.cell_count));
+    hs.cells.resize(npc * static_cast<std::size_t>(hs.cell_count));
     for (std::size_t i = 0; i < hs.cells.size(); ++i)
-      hs.cells[i] = detail::load<std::uint32_t>(p + 60 + name + 4 * i);
+      hs.cells[i] = detail::load<std::uint32_t>(p + 64 + name + 4 * i);
   }
   return hs;
 }

@@ -19,6 +19,20 @@ struct CantileverBeam {
   }
 };
 
+/// The plane-strain beam of a 2D body (dimension = 2), per metre of depth: width b = 1 m and the
+/// plane-strain constants E' = E / (1 - nu^2), nu' = nu / (1 - nu), with which every formula
+/// below holds unchanged (the lateral strain is suppressed; G = E' / (2 (1 + nu')) stays
+/// E / (2 (1 + nu))). The shear coefficient is then 10(1+nu')/(12+11nu'), 5/6 at nu = 0.
+inline CantileverBeam plane_strain_beam(double length, double thickness, double youngs_modulus,
+                                        double poisson_ratio, double density) {
+  return {length,
+          thickness,
+          1.0,
+          youngs_modulus / (1 - poisson_ratio * poisson_ratio),
+          poisson_ratio / (1 - poisson_ratio),
+          density};
+}
+
 /// Euler-Bernoulli first bending frequency (Hz): (1.8751^2 / 2 pi) sqrt(E I / (rho A)) / L^2.
 double euler_bernoulli_frequency(const CantileverBeam& b);
 /// Timoshenko first bending frequency (Hz), with shear deformation and rotary inertia, from the

@@ -17,12 +17,17 @@ namespace fsi::fem {
 struct GeometrySpec {
   enum class Kind { box, mesh_file };
   Kind kind = Kind::box;
+  // 3: hexahedra; 2: plane strain, quadrilaterals in the x-z plane (the y entries of origin,
+  // size and cells below are then 0, 1 m of depth and 1, unused by the mesh).
+  int dim = 3;
   // box: [origin, origin + size] split into cells[0] x cells[1] x cells[2] hexahedra; its faces
-  // get boundary ids 0..5 = x-, x+, y-, y+, z-, z+.
+  // get boundary ids 0..5 = x-, x+, y-, y+, z-, z+ (2D: the edges x-, x+, z-, z+ = 0, 1, 4, 5,
+  // so that a face's name means the same in both dimensions).
   std::array<double, 3> origin{{0, 0, 0}};
   std::array<double, 3> size{{1, 1, 1}};
   std::array<int, 3> cells{{1, 1, 1}};
   // mesh file: Gmsh .msh or Abaqus .inp (hexahedra; boundary ids from physical tags), scaled.
+  // 2D: quadrilaterals, the file's (x, y) read as (x, z).
   std::string mesh_file;
   double scale = 1.0;
   int degree = 1;  // element order
@@ -46,12 +51,13 @@ class Discretization {
   const FeMesh& mesh() const;
   /// The boundary ids present on the mesh surface, sorted.
   std::vector<int> boundary_ids() const;
-  /// Throws InputError when p lies outside the (reference) body.
+  /// Throws InputError when p lies outside the (reference) body (2D: p's y is not looked at).
   PointLocation locate(const std::array<double, 3>& p) const;
 
   /// Writes dir/frames/<stem>_<index>.h5 and (re)writes dir/<stem>.xdmf listing every frame so
   /// far (docs/output.md): the deformed nodes, each once, with hexahedra on them (a Q2 cell as
-  /// its 8 sub-cells), displacement and velocity per node and the von Mises stress per cell.
+  /// its 8 sub-cells; 2D: quadrilaterals in the x-z plane, a Q2 cell as 4), displacement and
+  /// velocity per node and the von Mises stress per cell.
   void write_frame(const std::string& dir, const std::string& stem, double time, const double* u,
                    const double* v, const double* von_mises);
   /// The frames written so far (PointFrameWriter::state(); "" before the first), and the
@@ -61,6 +67,8 @@ class Discretization {
 
  private:
   struct Impl;
+  template <int dim>
+  struct ImplDim;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -43,7 +43,8 @@ class ElasticBody {
   // ---- interface description (constant over a run) ----
   std::size_t n_interface_nodes() const;
   std::size_t n_interface_cells() const;
-  /// 8 interface-node indices per interface cell, VTK hexahedron order.
+  /// 8 interface-node indices per interface cell, VTK hexahedron order (2D: 4, VTK_QUAD order,
+  /// counter-clockwise in the x-z plane seen from -y).
   const std::vector<std::uint32_t>& interface_cells() const;
   /// The FE node of each interface node.
   const std::vector<std::uint32_t>& interface_fe_nodes() const;

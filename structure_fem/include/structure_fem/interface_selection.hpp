@@ -13,8 +13,8 @@
 namespace fsi::fem {
 
 struct InterfaceLayout {
-  std::vector<std::uint32_t> nodes;     // FE node of each interface node
-  std::vector<std::uint32_t> cells;     // 8 per interface cell: interface node indices (VTK)
+  std::vector<std::uint32_t> nodes;  // FE node of each interface node
+  std::vector<std::uint32_t> cells;  // 8 (2D: 4) per interface cell: interface node indices (VTK)
   std::vector<std::uint32_t> fe_cells;  // FE cell of each interface cell
 };
 
@@ -26,7 +26,8 @@ std::vector<char> fixed_dofs(const FeMesh& mesh, const FaceSet& faces);
 /// A_a the integral of N_a over the loaded faces (exact for a uniform traction).
 void add_face_load(const FeMesh& mesh, const FaceLoad& load, std::vector<double>& f);
 
-/// The cells with a corner within `depth` of a wetted face (depth 0: the cells touching it).
+/// The cells with a corner within `depth` of a wetted face (depth 0: the cells touching it); in
+/// 2D the wetted faces are edges and the cells quadrilaterals of 4 corners.
 InterfaceLayout select_interface(const FeMesh& mesh, const FaceSet& wetted, double depth);
 
 /// Distance from p to the triangle (a, b, c).

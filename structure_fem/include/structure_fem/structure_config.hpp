@@ -31,6 +31,9 @@ struct WatchPoint {
 
 struct StructureConfig {
   std::string case_path;
+  /// Top-level `dimension`: 3, or 2 for plane strain in the x-z plane (masses, loads, forces and
+  /// energies per metre of depth).
+  int dimension = 3;
   GeometrySpec geometry;
   std::string material = "saint_venant_kirchhoff";
   double youngs_modulus = 0, poisson_ratio = 0, density = 0;

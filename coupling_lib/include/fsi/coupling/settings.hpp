@@ -37,10 +37,11 @@ struct Settings {
   // Not keys of [coupling]: taken from the case as a whole.
   std::uint64_t case_hash = 0;  // CaseFile::hash()
   double end_time = 0.0;        // top-level end_time
+  int dimension = 3;            // top-level dimension (fsi/dimension.hpp): sent in the handshake
 };
 
-/// Reads and checks [coupling] and end_time. `endpoint_override` (from --endpoint) wins over the
-/// case when not empty. Throws InputError naming the key and value.
+/// Reads and checks [coupling], end_time and dimension. `endpoint_override` (from --endpoint) wins
+/// over the case when not empty. Throws InputError naming the key and value.
 Settings read_settings(const CaseFile& c, const std::string& endpoint_override = "");
 
 /// Reads and checks the [coupling] keys alone, for a run that is not coupled: a mistyped or bad
