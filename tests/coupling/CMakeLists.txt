@@ -62,6 +62,26 @@ if(TARGET structure_fem)
   set_tests_properties(test_conformance_structure_fem PROPERTIES LABELS integration TIMEOUT 120)
 endif()
 
+# Issue 17: the same in a plane scene (dimension = 2, PROTOCOL.md version 3): the cases where
+# the dimension matters (handshake, layout, data of the plane's nodes), not the timeouts, which
+# do not depend on it.
+set(_plane_cases normal_run,fluid_ends_early,dimension_mismatch,case_hash_mismatch,wrong_layout,nan_forces,fluid_vanishes)
+if(TARGET structure_rigid)
+  add_test(NAME test_conformance_structure_rigid_2d
+    COMMAND fsi_conformance --jobs 4 --only ${_plane_cases} --peer $<TARGET_FILE:structure_rigid>
+            ${CMAKE_CURRENT_SOURCE_DIR}/cases/free_block.toml --set dimension=2
+            --out ${PROJECT_BINARY_DIR}/test_out/conformance/structure_rigid_2d)
+  set_tests_properties(test_conformance_structure_rigid_2d PROPERTIES LABELS integration
+                       TIMEOUT 120)
+endif()
+if(TARGET structure_fem)
+  add_test(NAME test_conformance_structure_fem_2d
+    COMMAND fsi_conformance --jobs 4 --only ${_plane_cases} --peer $<TARGET_FILE:structure_fem>
+            ${CMAKE_CURRENT_SOURCE_DIR}/cases/fem_plate_2d.toml
+            --out ${PROJECT_BINARY_DIR}/test_out/conformance/structure_fem_2d)
+  set_tests_properties(test_conformance_structure_fem_2d PROPERTIES LABELS integration TIMEOUT 120)
+endif()
+
 # Issue 20: the coupling library as an installed package (test_package.py): installed into a
 # temporary prefix, examples/ built there as a separate CMake project, each example run and put
 # through `fsi conformance`; the Python floating block against structure_rigid's draft.

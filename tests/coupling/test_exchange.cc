@@ -98,6 +98,43 @@ TEST(ExchangeWindows, FreeFallIsExactAcrossAdaptiveStepsWindowsAndSubsteps) {
                        p.fluid_out() + "/coupling_trace.csv", static_cast<int>(exchanges));
 }
 
+TEST(ExchangeWindows, PlaneBlockMovesInTheXzPlaneWithTheImpulseTheFluidSent) {
+  // dimension = 2: the block's section (0.2 x 0.1 m, 1 m deep: 10 kg per metre) free in x, z
+  // and ry ("all" in a plane scene) under random forces (none along y) and gravity:
+  // m v(T) = impulse + m g T in x and z, and nothing leaves the plane.
+  Pair p = start_pair(
+      "plane_impulse", block_case(), ipc_endpoint("plane"),
+      {"--force", "random", "--scale", "0.5", "--dt", "1e-3", "--jitter", "0.3"},
+      {"dimension=2", "structure.free_dofs=\"all\"", "coupling.exchange_every=3", "end_time=0.2"});
+  EXPECT_EQ(wait(p.structure, 60), 0) << slurp(p.structure.log);
+  EXPECT_EQ(wait(p.fluid, 10), 0) << slurp(p.fluid.log);
+  double ix = 0, iy = 0, iz = 0;
+  for (const auto& r : csv(p.fluid_out() + "/forces_sent.csv"))
+    ix += r[4] * r[2], iy += r[5] * r[2], iz += r[6] * r[2];
+  EXPECT_EQ(iy, 0.0);
+  const std::string s = slurp(p.structure_out() + "/summary.json");
+  EXPECT_EQ(json_number(s, "dimension"), 2);
+  const double m = json_number(s, "mass_kg"), T = json_number(s, "end_time_reached");
+  EXPECT_NEAR(m, 500 * 0.2 * 0.1, 1e-9);
+  EXPECT_NEAR(json_number(s, "interface_cells"), 8, 0);  // 4 x 2 squares of 0.05 m
+  EXPECT_GT(std::abs(ix), 1e-4);
+  EXPECT_NEAR(m * json_number(s, "final_velocity", 0), ix, 1e-8 * std::abs(ix) + 1e-12);
+  EXPECT_NEAR(m * json_number(s, "final_velocity", 2), iz - m * 9.8 * T, 1e-8 * m * 9.8 * T);
+  EXPECT_EQ(json_number(s, "final_velocity", 1), 0.0);
+  EXPECT_EQ(json_number(s, "final_point", 1), 0.0);
+  // Rotation about y only: the random nodal forces turn it, wx and wz stay zero.
+  const auto rows = csv(p.structure_out() + "/timeseries.csv");  // ... angle, wx, wy, wz, ...
+  ASSERT_GT(rows.size(), 10u);
+  double wy = 0;
+  for (const auto& r : rows) {
+    EXPECT_EQ(r[14], 0.0);
+    EXPECT_EQ(r[16], 0.0);
+    wy = std::max(wy, std::abs(r[15]));
+  }
+  EXPECT_GT(wy, 0.0);
+  EXPECT_TRUE(slurp(p.structure_out() + "/nodes.xdmf").find("Quadrilateral") != std::string::npos);
+}
+
 TEST(ExchangeWindows, MomentumEqualsTheImpulseTheFluidSent) {
   // Weightless block under random forces: m v(T) = sum of F_z dt over the windows.
   Pair p = start_pair("impulse", block_case(), ipc_endpoint("impulse"),

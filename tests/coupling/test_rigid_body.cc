@@ -47,6 +47,54 @@ TEST(Voxelise, BoxIsExactAndCellsAreVtkHexahedra) {
   }
 }
 
+TEST(Voxelise, PlaneBodyIsTheSectionInSquaresOfTheXzPlane) {
+  // dimension 2: the section by y = 0, 1 m deep; quadrilaterals (VTK_QUAD, counter-clockwise
+  // seen from -y) on nodes at y = 0; the cell's corners average to its square's centre.
+  const double h = 0.1;
+  auto b =
+      voxelise(one(std::make_unique<Box>(Vector3d(1, 0, 3), Vector3d(0.4, 5.0, 0.5))), h, 0, 2);
+  EXPECT_EQ(b.layout.dimension, 2u);
+  EXPECT_EQ(b.voxels.size(), 4u * 5);
+  EXPECT_NEAR(b.volume(), 0.4 * 0.5, 1e-12);  // m^2 x 1 m: per metre of depth
+  EXPECT_EQ(b.layout.node_count, 5u * 6);
+  EXPECT_EQ(b.layout.cell_count(), 20u);
+  EXPECT_EQ(b.layout.cells.size(), 80u);
+  EXPECT_NO_THROW(b.layout.check("test"));
+  EXPECT_LT((b.centroid() - Vector3d(1, 0, 3)).norm(), 1e-12);
+  for (std::size_t i = 1; i < b.nodes.size(); i += 3) EXPECT_EQ(b.nodes[i], 0.0);
+  for (std::uint32_t c = 0; c < b.layout.cell_count(); ++c) {
+    auto X = [&](int j) {
+      const std::uint32_t n = b.layout.cells[4 * c + j];
+      return Vector3d(b.nodes[3 * n], b.nodes[3 * n + 1], b.nodes[3 * n + 2]);
+    };
+    EXPECT_LT((X(1) - X(0) - Vector3d(h, 0, 0)).norm(), 1e-12);
+    EXPECT_LT((X(2) - X(0) - Vector3d(h, 0, h)).norm(), 1e-12);
+    EXPECT_LT((X(3) - X(0) - Vector3d(0, 0, h)).norm(), 1e-12);
+    Vector3d m = Vector3d::Zero();
+    for (int j = 0; j < 4; ++j) m += X(j) / 4;
+    EXPECT_LT((m - b.voxels[b.interface_voxel[c]]).norm(), 1e-12);
+  }
+  // The surface layers count in the plane only: a 1 x 1 m square of 0.1 m cells keeps its
+  // 36 edge squares for one layer (3D: the faces along y would make every cell a surface one).
+  auto shell =
+      voxelise(one(std::make_unique<Box>(Vector3d(0, 0, 0), Vector3d(1, 1, 1))), 0.1, 0.1, 2);
+  EXPECT_EQ(shell.voxels.size(), 100u);
+  EXPECT_EQ(shell.layout.cell_count(), 100u - 64u);
+  // A circle: the section of a cylinder along y, its area pi r^2 to the staircase's error.
+  auto disc = voxelise(one(std::make_unique<Cylinder>(Vector3d(0, 0, 0), 0.5, 1.0, 1)), 0.01, 0, 2);
+  EXPECT_NEAR(disc.volume(), kPi * 0.25, 0.005 * kPi * 0.25);
+}
+
+TEST(MassProperties, PlaneBoxInertiaAboutYIsAnalytic) {
+  // Per metre of depth: M = rho a c, I_yy = M (a^2 + c^2) / 12.
+  const double a = 0.4, c = 0.6, rho = 800;
+  auto vb = voxelise(one(std::make_unique<Box>(Vector3d(0, 0, 0), Vector3d(a, 1, c))), 0.05, 0, 2);
+  auto m = mass_properties(vb, rho, vb.centroid());
+  const double M = rho * a * c;
+  EXPECT_NEAR(m.mass, M, 1e-9 * M);
+  EXPECT_NEAR(m.inertia(1, 1), M * (a * a + c * c) / 12, 1e-9 * M);
+}
+
 TEST(Voxelise, ShellKeepsOnlySurfaceLayers) {
   auto shapes = one(std::make_unique<Box>(Vector3d(0, 0, 0), Vector3d(1, 1, 1)));
   auto one_layer = voxelise(shapes, 0.1, 0.1);

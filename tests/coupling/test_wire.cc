@@ -108,6 +108,72 @@ TEST(Wire, HandshakeRoundTripAndEveryTruncationRefused) {
   EXPECT_NO_THROW(decode_handshake(w.data() + kHeaderBytes, w.size() - kHeaderBytes, false));
 }
 
+TEST(Wire, PlaneHandshakeCarriesTheDimensionAndQuadrilaterals) {
+  // Version 3: dimension at payload offset 56 (u32), the name's length at 60, the name at 64,
+  // then 4 node indices per cell in 2D.
+  EXPECT_EQ(kProtocolVersion, 3);
+  EXPECT_EQ(nodes_per_cell(3), 8u);
+  EXPECT_EQ(nodes_per_cell(2), 4u);
+  EXPECT_EQ(nodes_per_cell(1), 0u);
+  Handshake hs;
+  hs.dimension = 2;
+  hs.node_count = 6;
+  hs.cell_count = 2;
+  hs.solver = "ab";
+  hs.cells = {0, 1, 4, 3, 1, 2, 5, 4};  // two quadrilaterals side by side
+  hs.layout_hash = layout_hash(hs.node_count, hs.cells, 4);
+  Header h;
+  h.type = static_cast<std::uint16_t>(MessageType::hello);
+  auto m = encode_handshake(h, hs, true);
+  ASSERT_EQ(m.size(), kHeaderBytes + 64 + 2 + 4 * 8);
+  const unsigned char* p = m.data() + kHeaderBytes;
+  EXPECT_EQ(p[56], 2);
+  EXPECT_EQ(p[57] | p[58] | p[59], 0);
+  EXPECT_EQ(p[60], 2);  // name length
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(p + 64), 2), "ab");
+  EXPECT_EQ(p[66 + 4 * 2], 4);  // the third index of the first cell
+  Handshake r = decode_handshake(p, m.size() - kHeaderBytes, true);
+  EXPECT_EQ(r.dimension, 2u);
+  EXPECT_EQ(r.cells, hs.cells);
+  // The same connectivity read as hexahedra is one cell: another hash.
+  EXPECT_NE(layout_hash(6, hs.cells, 4), layout_hash(6, hs.cells, 8));
+  // A dimension other than 2 or 3 is a malformed handshake.
+  for (const unsigned char bad : {0, 1, 4, 255}) {
+    auto b = m;
+    b[kHeaderBytes + 56] = bad;
+    EXPECT_THROW(decode_handshake(b.data() + kHeaderBytes, b.size() - kHeaderBytes, true),
+                 FormatError)
+        << int(bad);
+  }
+  // A 3D reading of a 2D hello needs twice the connectivity: refused, not misread.
+  auto b = m;
+  b[kHeaderBytes + 56] = 3;
+  EXPECT_THROW(decode_handshake(b.data() + kHeaderBytes, b.size() - kHeaderBytes, true),
+               FormatError);
+}
+
+TEST(Layout, PlaneLayoutIsQuadrilateralsOfFour) {
+  coupling::InterfaceLayout l;
+  l.dimension = 2;
+  l.node_count = 6;
+  l.cells = {0, 1, 4, 3, 1, 2, 5, 4};
+  EXPECT_EQ(l.nodes_per_cell(), 4u);
+  EXPECT_EQ(l.cell_count(), 2u);
+  EXPECT_EQ(l.hash(), layout_hash(6, l.cells, 4));
+  EXPECT_NO_THROW(l.check("structure"));
+  auto m = l;
+  m.cells.resize(6);
+  EXPECT_THROW(m.check("structure"), RunError);  // not a multiple of 4
+  m = l;
+  m.cells.resize(4);  // one quadrilateral: a valid 2D layout, not a 3D one
+  EXPECT_NO_THROW(m.check("structure"));
+  m.dimension = 3;
+  EXPECT_THROW(m.check("structure"), RunError);
+  m = l;
+  m.dimension = 1;
+  EXPECT_THROW(m.check("structure"), RunError);
+}
+
 TEST(Wire, StateAndForcesRoundTripBitForBit) {
   const std::uint32_t n = 100;
   std::vector<double> x(3 * n), v(3 * n), f(3 * n);
@@ -279,6 +345,23 @@ TEST(Settings, DefaultsOverridesAndBadValues) {
   EXPECT_THROW(coupling::read_settings(hb), InputError);
   auto k = CaseFile::parse("end_time = 1.0\n[coupling]\nexchange_every = 0\n", "k.toml");
   EXPECT_THROW(coupling::read_settings(k), InputError);
+}
+
+TEST(Settings, DimensionIsTheCasesTopLevelKey) {
+  EXPECT_EQ(coupling::read_settings(CaseFile::parse("end_time = 1.0\n", "d.toml")).dimension, 3);
+  EXPECT_EQ(coupling::read_settings(CaseFile::parse("dimension = 2\nend_time = 1.0\n", "d.toml"))
+                .dimension,
+            2);
+  for (const char* bad : {"dimension = 1", "dimension = 2.5", "dimension = \"2\""}) {
+    try {
+      coupling::read_settings(CaseFile::parse(std::string(bad) + "\nend_time = 1.0\n", "d.toml"));
+      FAIL() << bad;
+    } catch (const InputError& e) {
+      // One line naming the file, line and key.
+      EXPECT_NE(std::string(e.what()).find("d.toml:1"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("dimension"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(Wire, FirstNonFiniteFindsNaNAndInfinity) {
