@@ -244,7 +244,7 @@ int run(int argc, char** argv) {
     s.set("time_step_s", body.stable_time_step());  // at the start; re-estimated as it bends
 
     // Coupled: handshake with the interface layout (docs/CONVENTIONS.md): the interface nodes
-    // and the interface hexahedra in VTK order; the fluid builds its moving wall cells from them
+    // and the interface hexahedra in VTK order (plane strain: quadrilaterals, VTK_QUAD); the fluid builds its moving wall cells from them
     // (seed section 3.2, Eq. 29-40). own_dt tells the fluid our nominal (sub)step.
     std::unique_ptr<fsi::coupling::StructureEndpoint> ep;
     std::unique_ptr<CouplingForceLog> force_log;
@@ -252,6 +252,7 @@ int run(int argc, char** argv) {
     if (coupled) {
       fsi::coupling::InterfaceLayout layout;
       layout.node_count = static_cast<std::uint32_t>(body.n_interface_nodes());
+      layout.dimension = static_cast<std::uint32_t>(cfg.dimension);  // 2D: quadrilaterals
       layout.cells = body.interface_cells();
       force_log =
           restart ? std::make_unique<CouplingForceLog>(

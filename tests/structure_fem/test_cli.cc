@@ -94,6 +94,27 @@ TEST(StructureFemCli, CantileverSceneWritesSummaryAndFrames) {
   EXPECT_LE(frames, 15);
 }
 
+// The plate of cases/dam_break_elastic_2d alone (issue 17): its first natural frequency against
+// the plane-strain Timoshenko beam, 5.970 Hz per metre (E' = E at nu = 0). Q1 on 2 mm squares
+// locks by +0.7% (README, like 3D 6 x 1 x 40): allowance 2%, from above.
+TEST(StructureFemCli, PlaneDamBreakPlateVibratesAtThePlaneStrainFrequency) {
+  const std::string plate = std::string(FSI_SOURCE_DIR) + "/cases/dam_break_elastic_2d/plate.toml";
+  const std::string out = kOut + "/plate_2d";
+  fs::remove_all(out);
+  const Result r = run(plate + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string s = read(out + "/summary.json");
+  EXPECT_EQ(json_number(s, "dimension"), 2);
+  EXPECT_NE(s.find("per_metre_of_depth"), std::string::npos);
+  EXPECT_NEAR(json_number(s, "mass_kg"), 2500 * 0.012 * 0.080, 1e-12);  // kg per metre
+  EXPECT_NEAR(json_number(s, "reference_frequency_hz"), 5.970, 0.001);
+  const double f = json_number(s, "first_frequency_hz");
+  EXPECT_GE(json_number(s, "frequency_periods"), 3);
+  EXPECT_GT(f, 5.970);
+  EXPECT_LT(f / 5.970, 1.02);
+  EXPECT_LT(json_number(s, "energy_drift"), 1e-3);
+}
+
 TEST(StructureFemCli, StaticAnalysis) {
   const std::string out = kOut + "/static";
   const auto r = run(kCase + " --out " + out +

@@ -133,3 +133,52 @@ TEST(StructureFemFrames, QuadraticCellsAsTheirSubCellsOnSharedNodes) {
   run_cantilever(out, "--set structure.element_order=2 --set structure.geometry.cells=[1,2,3]");
   check_box_frame(read_frame(out + "/frames/structure_000002.h5"), 2, 1, 2, 3);
 }
+
+// Plane strain (dimension = 2): the dam-break plate's section as quadrilaterals in the x-z plane,
+// (p nx + 1)(p nz + 1) points at y = 0, p^2 quadrilaterals per cell, each counter-clockwise seen
+// from -y (positive area in (x, z)), and the XDMF topology a Quadrilateral ParaView draws.
+TEST(StructureFemFrames, PlaneStrainWritesQuadrilateralsInTheXzPlane) {
+  const std::string plate = std::string(FSI_SOURCE_DIR) + "/cases/dam_break_elastic_2d/plate.toml";
+  for (const int p : {1, 2}) {
+    const std::string out =
+        std::string(FSI_BINARY_DIR) + "/test_structure_fem_frames/plane_q" + std::to_string(p);
+    fs::remove_all(out);
+    fs::create_directories(fs::path(out).parent_path());
+    const std::string cmd = kExe + " " + plate + " --out " + out +
+                            " --set end_time=0.002 --set output.interval=0.001" +
+                            " --set structure.element_order=" + std::to_string(p) +
+                            " --set structure.geometry.cells=[3,10] > /dev/null 2> " + out + ".log";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(out + ".log");
+    const std::string xdmf = slurp(out + "/structure.xdmf");
+    EXPECT_NE(xdmf.find("TopologyType=\"Quadrilateral\""), std::string::npos) << xdmf;
+    EXPECT_EQ(xdmf.find("Hexahedron"), std::string::npos);
+    Frame fr;
+    hsize_t n = 0;
+    const std::string h5 = out + "/frames/structure_000001.h5";
+    fr.x = read_set<double>(h5, "/position", H5T_NATIVE_DOUBLE, &fr.points);
+    fr.u = read_set<double>(h5, "/displacement", H5T_NATIVE_DOUBLE, &n);
+    fr.hex = read_set<std::uint32_t>(h5, "/quadrilaterals", H5T_NATIVE_UINT32, &fr.cells);
+    const std::size_t points = std::size_t(p * 3 + 1) * (p * 10 + 1);
+    ASSERT_EQ(fr.points, points);
+    ASSERT_EQ(fr.cells, std::size_t(30 * p * p));
+    ASSERT_EQ(fr.hex.size(), 4 * fr.cells);
+    double umax = 0;
+    for (std::size_t i = 0; i < points; ++i) {
+      EXPECT_EQ(fr.x[3 * i + 1], 0.0);
+      EXPECT_EQ(fr.u[3 * i + 1], 0.0);
+      umax = std::max(umax, std::abs(fr.u[3 * i]));
+    }
+    EXPECT_GT(umax, 1e-4);  // bent: the geometry is the deformed one
+    std::vector<int> used(points, 0);
+    for (std::size_t c = 0; c < fr.cells; ++c) {
+      double area2 = 0;
+      for (int k = 0; k < 4; ++k) {
+        const std::uint32_t a = fr.hex[4 * c + k], b = fr.hex[4 * c + (k + 1) % 4];
+        used.at(a) = 1;
+        area2 += fr.x[3 * a] * fr.x[3 * b + 2] - fr.x[3 * b] * fr.x[3 * a + 2];
+      }
+      EXPECT_GT(area2, 0) << "cell " << c;
+    }
+    for (std::size_t i = 0; i < points; ++i) EXPECT_TRUE(used[i]) << "point " << i;
+  }
+}
