@@ -114,6 +114,25 @@ TEST(CApi, OpensFromTheCommandLineAndReadsTheCase) {
   fsi_structure_close(nullptr);
 }
 
+TEST(CApi, PlaneCaseDeclaresQuadrilateralsOfFour) {
+  // dimension = 2 (PROTOCOL.md version 3): the library reads it from the case; cell_count
+  // quadrilaterals are 4 indices each, checked before anything connects.
+  fsi_structure* s = nullptr;
+  ASSERT_EQ(open(write_case("plane.toml", kCase), &s, {"--set", "dimension=2"}), FSI_OK)
+      << fsi_last_error();
+  EXPECT_EQ(fsi_structure_dimension(s), 2);
+  const std::uint32_t bad[4] = {0, 1, 2, 4};  // index 4 of 4 nodes
+  EXPECT_EQ(fsi_structure_handshake(s, 4, bad, 1), FSI_ERROR_INPUT);
+  EXPECT_NE(std::string(fsi_last_error()).find("node 4"), std::string::npos) << fsi_last_error();
+  const std::uint32_t quad[4] = {0, 1, 2, 3};
+  EXPECT_EQ(fsi_structure_handshake(s, 4, quad, 1), FSI_ERROR_RUN);  // a valid layout, no fluid
+  EXPECT_NE(std::string(fsi_last_error()).find("connect_timeout"), std::string::npos);
+  fsi_structure_close(s);
+  ASSERT_EQ(open(write_case("solid.toml", kCase), &s), FSI_OK) << fsi_last_error();
+  EXPECT_EQ(fsi_structure_dimension(s), 3);
+  fsi_structure_close(s);
+}
+
 TEST(CApi, NoFluidIsARunTimeFailureAfterConnectTimeout) {
   fsi_structure* s = nullptr;
   ASSERT_EQ(open(write_case("alone.toml", kCase), &s), FSI_OK) << fsi_last_error();

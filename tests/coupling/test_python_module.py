@@ -69,8 +69,16 @@ raises(fc.InputError, lambda: s.handshake(8, np.array([[0, 1, 2, 3, 4, 5, 6, 8]]
 raises(fc.InputError, lambda: s.handshake(8, [0, 1, 2]), "8 per cell")
 e = raises(fc.RunError, lambda: s.handshake(8, np.arange(8)), "connect_timeout")
 check(e is not None and e.exit_code == 1, "a run-time failure exits 1")
+check(s.dimension == 3, "dimension 3 by default")
 s.close()
 s.close()  # twice is fine
+
+# A plane scene (dimension = 2, PROTOCOL.md version 3): quadrilaterals of 4 node indices.
+p = fc.Structure(ARGS + ["--set", "dimension=2"], "test_python_module")
+check(p.dimension == 2, "dimension 2 from the case")
+raises(fc.InputError, lambda: p.handshake(4, [0, 1, 2, 3, 0, 1]), "4 per cell")
+raises(fc.RunError, lambda: p.handshake(4, np.array([[0, 1, 2, 3]])), "connect_timeout")
+p.close()
 
 # Array checks of the exchange (on an object whose layout is known, without a fluid).
 t = fc.Structure(ARGS, "test_python_module")
