@@ -164,3 +164,36 @@ TEST(PointFrames, HexahedralMeshFrameCarriesItsCellsAndCellFields) {
   EXPECT_THROW(w.write(0.6, pos, {}, cells), std::exception);
   EXPECT_EQ(w.frames(), 1);
 }
+
+TEST(PointFrames, PlaneMeshFrameIsQuadrilateralsAndItsStateResumesAsOne) {
+  // A plane scene (dimension = 2): two unit squares in the x-z plane at y = 0, VTK_QUAD order.
+  auto dir = (std::filesystem::temp_directory_path() / "fsi_test_frames_quads").string();
+  std::filesystem::remove_all(dir);
+  std::vector<double> pos;
+  for (int z = 0; z < 2; ++z)
+    for (int x = 0; x < 3; ++x) pos.insert(pos.end(), {double(x), 0.0, double(z)});
+  fsi::HexCells cells{{0, 1, 4, 3, 1, 2, 5, 4}, {{"von_mises", 1, {1.0, 2.0}}}, 4};
+  std::string state;
+  {
+    fsi::PointFrameWriter w(dir, "structure", "frames/structure_");
+    w.write(0.5, pos, {}, cells);
+    state = w.state();
+  }
+  std::string x = slurp(dir + "/structure.xdmf");
+  EXPECT_EQ(xml_attr(x, "Topology", "TopologyType"), "Quadrilateral");
+  EXPECT_EQ(data_item(x, x.find("<Topology")), "frames/structure_000000.h5:/quadrilaterals");
+  std::vector<hsize_t> dims;
+  EXPECT_EQ(read_uints(dir + "/frames/structure_000000.h5", "/quadrilaterals", &dims),
+            cells.hexahedra);
+  EXPECT_EQ(dims, (std::vector<hsize_t>{2, 4}));
+  // A restart's writer (checkpoint state) lists the frame as quadrilaterals again.
+  std::filesystem::remove(dir + "/structure.xdmf");
+  fsi::PointFrameWriter r(dir, "structure", "frames/structure_", state);
+  EXPECT_EQ(r.frames(), 1);
+  EXPECT_EQ(r.state(), state);
+  x = slurp(dir + "/structure.xdmf");
+  EXPECT_EQ(xml_attr(x, "Topology", "TopologyType"), "Quadrilateral");
+  // Three points per cell is neither.
+  cells.points_per_cell = 3;
+  EXPECT_THROW(r.write(0.6, pos, {}, cells), std::exception);
+}
