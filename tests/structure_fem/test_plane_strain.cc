@@ -236,3 +236,29 @@ TEST(PlaneStrain, AgreesWithTheThreeDimensionalBodyOfOneCellAcrossAtZeroPoisson)
   EXPECT_NEAR(b2.mass(), b3.mass(), 1e-12);
   EXPECT_NEAR(b2.stable_time_step() / b3.stable_time_step(), 1.0, 0.02);
 }
+
+TEST(PlaneStrain, UndampedEnergyWithinOnePercentOverTenPeriods) {
+  // A large swing (St. Venant-Kirchhoff in its nonlinear range), as the 3D check: the explicit
+  // integrator is symplectic, the balance oscillates and does not drift. Energies per metre.
+  Plate p;
+  p.order = 1;
+  p.nx = 3;
+  p.nz = 20;
+  p.preload = 10.0;  // N/m: a tip swing of ~8% of h
+  p.load_steps = 4;
+  p.end_time = 10.5 / 6.0;
+  auto b = make(p);
+  const double e0 = b.energies().balance();
+  double worst = 0;
+  const double dt = b.stable_time_step();
+  for (long k = 0; b.time() < p.end_time; ++k) {
+    b.advance(dt);
+    if (k % 10 == 0) worst = std::max(worst, std::abs(b.energies().balance() - e0) / e0);
+  }
+  const double tip = std::abs(b.watch_displacements()[0]);
+  std::printf("[ measured  ] plane strain energy: max |E - E0| / E0 = %.2e over 10 periods\n",
+              worst);
+  EXPECT_GT(e0, 0);
+  EXPECT_LT(worst, 0.01);
+  EXPECT_LT(tip, 0.2 * kH);  // bounded motion
+}
