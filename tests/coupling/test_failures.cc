@@ -173,7 +173,8 @@ TEST(Handshake, AnotherProtocolVersionIsRefusedNamingBoth) {
   for (const auto* log : {&p.structure.log, &p.fluid.log}) {
     const std::string t = slurp(*log);
     EXPECT_TRUE(contains(t, "protocol version mismatch")) << t;
-    EXPECT_TRUE(contains(t, "version 2")) << t;
+    // The version this build speaks (3 since the plane scenes of issue 17).
+    EXPECT_TRUE(contains(t, "version " + std::to_string(fsi::wire::kProtocolVersion))) << t;
     EXPECT_TRUE(contains(t, "version 99")) << t;
   }
 }
