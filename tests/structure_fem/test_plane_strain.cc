@@ -13,6 +13,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 
@@ -261,4 +263,48 @@ TEST(PlaneStrain, UndampedEnergyWithinOnePercentOverTenPeriods) {
   EXPECT_GT(e0, 0);
   EXPECT_LT(worst, 0.01);
   EXPECT_LT(tip, 0.2 * kH);  // bounded motion
+}
+
+TEST(PlaneStrain, ReadsAGmshQuadrilateralMeshInTheXzPlane) {
+  // 1 x 4 quadrilaterals written as Gmsh 2.2 in the file's (x, y), read as (x, z): the base line
+  // tagged 1, the top line 2. The same static tip load as the box of the same cells.
+  const std::string path = std::string(FSI_BINARY_DIR) + "/test_structure_fem_plate_2d.msh";
+  const int nz = 4;
+  {
+    std::ofstream m(path);
+    m << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n" << 2 * (nz + 1) << "\n";
+    int id = 1;
+    for (int k = 0; k <= nz; ++k)
+      for (int i = 0; i <= 1; ++i) m << id++ << " " << i * kS << " " << k * kH / nz << " 0\n";
+    auto node = [](int i, int k) { return 1 + i + 2 * k; };
+    m << "$EndNodes\n$Elements\n" << nz + 2 << "\n";
+    int e = 1;
+    for (int k = 0; k < nz; ++k)
+      m << e++ << " 3 2 10 1 " << node(0, k) << " " << node(1, k) << " " << node(1, k + 1) << " "
+        << node(0, k + 1) << "\n";
+    m << e++ << " 1 2 1 2 " << node(0, 0) << " " << node(1, 0) << "\n";
+    m << e++ << " 1 2 2 3 " << node(1, nz) << " " << node(0, nz) << "\n";
+    m << "$EndElements\n";
+  }
+  Plate p;
+  p.order = 1;
+  p.nx = 1;
+  p.nz = nz;
+  p.material = "linear_elastic";
+  p.analysis = "static";
+  p.tip_force = 0.01;
+  auto box = make(p);
+  box.solve_static();
+  std::string text = case_text(p);
+  text.replace(text.find("[structure.geometry]\n"), 21,
+               "[structure.geometry]\ntype = \"mesh\"\nfile = \"" + path + "\"\n# ");
+  text.replace(text.find("cells = ["), 0, "# ");
+  auto file = ElasticBody(CaseFile::parse(
+      text, "plate.toml",
+      {"structure.fixed=[\"1\"]", "structure.wetted=[\"2\"]", "structure.load[0].faces=[\"2\"]"}));
+  file.solve_static();
+  EXPECT_EQ(file.n_cells(), 4u);
+  EXPECT_EQ(file.n_interface_cells(), 1u);
+  EXPECT_NEAR(file.watch_displacements()[0] / box.watch_displacements()[0], 1.0, 1e-9);
+  std::filesystem::remove(path);
 }
