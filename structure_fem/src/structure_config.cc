@@ -149,7 +149,8 @@ StructureConfig read_structure_config(const CaseFile& c) {
     what << "structure: " << n[0] << " x ";
     if (dim == 3) what << n[1] << " x ";
     what << n[2] << " = " << elements << " elements, " << 3 * nodes << " degrees of freedom";
-    // A plane element holds (Gauss points x nodes) 1/4 (Q1) or 1/9 (Q2) of a hexahedron's data.
+    // A plane element: scaled from the measured hexahedra by its element data (Gauss points x
+    // nodes), 1/4 (Q1) or 1/9 (Q2) of a hexahedron's; an estimate, not measured in 2D.
     const double per_element =
         (order == 2 ? kBytesPerQ2Element : kBytesPerQ1Element) / (dim == 3     ? 1.0
                                                                   : order == 2 ? 9.0
