@@ -244,8 +244,9 @@ int run(int argc, char** argv) {
     s.set("time_step_s", body.stable_time_step());  // at the start; re-estimated as it bends
 
     // Coupled: handshake with the interface layout (docs/CONVENTIONS.md): the interface nodes
-    // and the interface hexahedra in VTK order (plane strain: quadrilaterals, VTK_QUAD); the fluid builds its moving wall cells from them
-    // (seed section 3.2, Eq. 29-40). own_dt tells the fluid our nominal (sub)step.
+    // and the interface hexahedra in VTK order (plane strain: quadrilaterals, VTK_QUAD); the fluid
+    // builds its moving wall cells from them (seed section 3.2, Eq. 29-40). own_dt tells the fluid
+    // our nominal (sub)step.
     std::unique_ptr<fsi::coupling::StructureEndpoint> ep;
     std::unique_ptr<CouplingForceLog> force_log;
     fsi::coupling::PeerInfo peer;
