@@ -110,7 +110,8 @@ TEST(BadInput, AStructureTooFineIsRefusedBeforeItsVoxels) {
                     dir + "/structure.log");
   EXPECT_EQ(wait(s, 20), 2) << slurp(s.log);
   const std::string log = slurp(s.log);
-  EXPECT_TRUE(contains(log, "structure_rigid: error: --set coarsen=0.001: structure: about ")) << log;
+  EXPECT_TRUE(contains(log, "structure_rigid: error: --set coarsen=0.001: structure: about "))
+      << log;
   EXPECT_TRUE(contains(log, "voxels of 2e-05 m")) << log;
   EXPECT_TRUE(contains(log, "GB, above the limit of")) << log;
   EXPECT_TRUE(contains(log, "raise coarsen or the limit")) << log;
