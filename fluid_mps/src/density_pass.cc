@@ -33,7 +33,6 @@
 
 namespace mps {
 
-using detail::kDim;
 using detail::wall_point;
 
 void Solver::density_pass(double dt) {
@@ -49,6 +48,8 @@ template <bool kCorrect, bool kField>
 void Solver::density_pass_impl(double dt) {
   const std::size_t n = p_.size(), nl = spacing_.size();
   const double k = prm_.radius_factor;
+  const Dimension dim = prm_.dimension;
+  const double d_eq6 = dim.real();  // d of Eq. 6-7
   const bool normal_terms = prm_.wall_normal_terms;
   const double c2 = prm_.sound_speed * prm_.sound_speed, c2rho = c2 * prm_.density;
   const bool continuity = prm_.density_model == SolverParams::DensityModel::Continuity;
@@ -125,7 +126,7 @@ void Solver::density_pass_impl(double dt) {
     }
     // Eq. 29-33: the wall's share of n_i.
     double nw = 0.0;
-    const double inv_vi = 1.0 / (li * li * li);
+    const double inv_vi = 1.0 / dim.volume(li);
     [[maybe_unused]] const unsigned keep = kField && normal_terms ? wall_axes_of(i, rei2) : 7u;
     for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
       const std::int32_t pt = fw_.idx[q];
@@ -163,12 +164,12 @@ void Solver::density_pass_impl(double dt) {
     p_.surface[i] = surf ? 1 : 0;
     double pi;
     if constexpr (kField) {
-      const double gc = consistency ? kDim / n0 : 1.0 / shift_norm_;
+      const double gc = consistency ? d_eq6 / n0 : 1.0 / shift_norm_;
       grad_c_[3 * i] = gc * cx, grad_c_[3 * i + 1] = gc * cy, grad_c_[3 * i + 2] = gc * cz;
       double rho = rhoi;
       if (continuity) {
-        const double divu = kDim / n0 * div;
-        const double lapr = 2.0 * kDim / (lambda0_[lev] * n0) * lap;
+        const double divu = d_eq6 / n0 * div;
+        const double lapr = 2.0 * d_eq6 / (lambda0_[lev] * n0) * lap;
         rho += dt * (-rhoi * divu + delta * prm_.sound_speed * li * lapr);
       }
       rho_next_[i] = rho;  // written back after the pass: the neighbours read rho_j^n
@@ -183,11 +184,12 @@ void Solver::density_pass_impl(double dt) {
     p_.p[i] = pi;
     if constexpr (kCorrect) {
       double* ci = &corr_[6 * i];
-      const double coef = kDim / n0;
+      const double coef = d_eq6 / n0;
       // Inverse of the symmetric M by cofactors; C = I where the neighbourhood is incomplete
-      // (a surface particle) or M is near singular.
-      const double a = coef * m[0], b = coef * m[1], c = coef * m[2], d = coef * m[3],
-                   e = coef * m[4], f = coef * m[5];
+      // (a surface particle) or M is near singular. In 2D every r_ij has y = 0, so M_yy = 0:
+      // M_yy = 1 makes the cofactors those of the x-z block, C_yy = 1, and det that block's.
+      const double a = coef * m[0], b = dim.plane() ? 1.0 : coef * m[1], c = coef * m[2],
+                   d = coef * m[3], e = coef * m[4], f = coef * m[5];
       const double c00 = b * c - f * f, c11 = a * c - e * e, c22 = a * b - d * d;
       const double c01 = e * f - d * c, c02 = d * f - b * e, c12 = d * e - a * f;
       const double det = a * c00 + d * c01 + e * c02;

@@ -28,7 +28,7 @@ void GhostCells::add(double cx, double cy, double cz, double vol, std::int32_t w
   y.push_back(cy);
   z.push_back(cz);
   volume.push_back(vol);
-  l.push_back(std::cbrt(vol));
+  l.push_back(dim.size_of(vol));
   vx.push_back(0.0);
   vy.push_back(0.0);
   vz.push_back(0.0);

@@ -86,7 +86,7 @@ void HexBody::fill_cells(GhostCells& cells, std::size_t first, std::int32_t wall
     cells.x[c] = cx[0], cells.y[c] = cx[1], cells.z[c] = cx[2];
     cells.vx[c] = cv[0], cells.vy[c] = cv[1], cells.vz[c] = cv[2];
     cells.volume[c] = vol;
-    cells.l[c] = std::cbrt(vol);
+    cells.l[c] = cells.dim.size_of(vol);
     cells.wall[c] = wall;
     const bool has = !normals_.empty();
     cells.nx[c] = has ? normals_[3 * h] : 0.0;

@@ -50,6 +50,10 @@ ghost-cell walls. Runs the scene in CASE.toml until end_time and writes into DIR
   timeseries.csv                          t, dt, energy, wall forces, the scene's figures
   summary.json                            wall time, steps, pair evaluations/s, the figures
   case.resolved.toml                      the case with all --set overrides applied
+dimension = 2 (a plane scene in the x-z plane, z up, every y = 0): masses, volumes, energies
+and the Eq. 41 wall forces (timeseries.csv force_*, kinetic_energy; summary.json walls,
+water_weight_N) are per metre of depth (N/m, m^2, kg/m, J/m); summary.json says so in
+"dimension" and "per_unit_depth".
 Coupled (a [structure] section, or --endpoint): binds the endpoint, takes the structure's
 interface hexahedra as a moving wall ("structure"; [fluid] interface_condition = "no_slip"
 (default) or "slip"), exchanges every [coupling] exchange_every steps (interface/PROTOCOL.md).
@@ -128,6 +132,12 @@ int run(int argc, char** argv) {
 
   // ---- coupling: a [structure] section (or an explicit endpoint) makes the run coupled ----
   const bool coupled = cf.has("structure") || cl.opts.count("--endpoint");
+  // The wire protocol's 2D form (quadrilateral interface cells, the dimension in the handshake)
+  // is interface/PROTOCOL.md v3 (issue 17); until fluid_mps speaks it, a plane scene runs alone.
+  const bool plane = s.params().dimension.plane();
+  cf.require(!(plane && coupled), "dimension",
+             "a coupled structure ([structure] or --endpoint) needs the 2D wire "
+             "protocol (interface/PROTOCOL.md v3); run the 2D fluid alone or the scene in 3D");
   fsi::coupling::Settings settings;
   if (coupled)
     settings = fsi::coupling::read_settings(
@@ -338,6 +348,14 @@ int run(int argc, char** argv) {
                 checkpoint_bytes / static_cast<double>(s.particles().size()));
     summary.set("steps", static_cast<std::int64_t>(s.steps()));
     summary.set("t_end", s.time());
+    // 2D: every extensive figure is per metre of depth (the same keys as in 3D).
+    summary.set("dimension", static_cast<std::int64_t>(s.params().dimension.d));
+    if (plane)
+      summary.set("per_unit_depth",
+                  std::string("dimension = 2 (x-z plane): forces (walls force_avg_N, "
+                              "rho_g_volume_N, water_weight_N, wall_faces_force_avg_N, "
+                              "timeseries force_*) in N per metre of depth, volumes (volume_m3) "
+                              "in m^2, energies (timeseries kinetic_energy) in J/m"));
     summary.set("n_particles", static_cast<std::int64_t>(s.particles().size()));
     std::vector<double> per_level(s.spacings().size(), 0.0), n0, lam;
     for (auto lv : s.particles().level) per_level[lv] += 1;

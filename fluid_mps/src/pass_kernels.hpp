@@ -11,8 +11,6 @@
 
 namespace mps::detail {
 
-constexpr double kDim = 3.0;  // d in Eq. 6-7
-
 // Sub-cell order for a ghost cell of size lc seen by a particle of spacing li (Eq. 31-32).
 inline int wall_split_order(const SolverParams& prm, double li, double lc) {
   if (!prm.adaptive_split) return lc > li * (1.0 + 1e-9) ? 2 : 1;

@@ -13,6 +13,30 @@ namespace mps {
 namespace {
 Vec3 vec3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
 
+// What a vector of the case file is, for a plane (2D) scene in the x-z plane.
+enum class VecKind {
+  Point,     // a position or box corner: [x, z], or [x, y, z] with y ignored (set to 0), so a
+             // 3D case file runs as its x-z section with --set dimension=2
+  Direction  // a velocity, amplitude or gravity: [x, z], or [x, y, z] with y = 0 (anything else
+             // would push the water out of the plane: refused)
+};
+
+// A vector key: 3 numbers in 3D (the messages of CaseFile::get_vector); in 2D 2 numbers [x, z]
+// or 3 as VecKind says. The result has 3 components, y = 0 in 2D.
+Vec3 read_vec(const fsi::CaseFile& cf, Dimension dim, const std::string& key, VecKind kind,
+              const std::vector<double>* fallback = nullptr) {
+  if (!dim.plane())
+    return vec3(fallback ? cf.get_vector(key, 3, *fallback) : cf.get_vector(key, 3));
+  const auto v = fallback ? cf.get_doubles(key, *fallback) : cf.get_doubles(key);
+  cf.require(v.size() == 2 || v.size() == 3, key,
+             "expected 2 numbers [x, z] or 3 [x, y, z] (dimension = 2: the x-z plane)");
+  if (v.size() == 2) return {v[0], 0.0, v[1]};
+  cf.require(kind == VecKind::Point || v[1] == 0.0, key,
+             "its y component must be 0 in dimension = 2 (the scene is the x-z plane; give "
+             "[x, z])");
+  return {v[0], 0.0, v[2]};
+}
+
 std::string fmt3(double a, double b, double c) {
   std::ostringstream s;
   s << "(" << a << ", " << b << ", " << c << ")";
@@ -44,47 +68,62 @@ constexpr double kRadiusFactorMeasured = kDefaultRadiusFactor;
 // Reads a static wall's shape. `cell` is its ghost-cell size: the shape's cell count is estimated
 // from the geometry before anything is voxelised (`*cells_estimate`), and a tank's inner box is
 // returned for the placement checks (`*tank`, when the shape is a tank).
-std::unique_ptr<Shape> read_shape(const fsi::CaseFile& cf, const std::string& w,
+std::unique_ptr<Shape> read_shape(const fsi::CaseFile& cf, Dimension dim, const std::string& w,
                                   const std::string& shape, double cell, double default_thickness,
                                   double* cells_estimate, Scene::Tank* tank) {
+  // 2D: the shape's section in the x-z plane (shapes.hpp); its y extents are ignored.
+  const auto active = [&](int a) { return !(dim.plane() && a == 1); };
   if (shape == "box" || shape == "tank") {
-    const auto lo = cf.get_vector(w + ".min", 3), hi = cf.get_vector(w + ".max", 3);
+    const Vec3 lo = read_vec(cf, dim, w + ".min", VecKind::Point),
+               hi = read_vec(cf, dim, w + ".max", VecKind::Point);
     for (int a = 0; a < 3; ++a)
-      cf.require(hi[a] > lo[a], w + ".max", "must exceed " + w + ".min on every axis");
+      if (active(a))
+        cf.require(hi[a] > lo[a], w + ".max", "must exceed " + w + ".min on every axis");
     const Vec3 size{hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
     if (shape == "box") {
       // fill_box: round(size / cell) cells per edge, at least one.
       *cells_estimate = 1.0;
-      for (int a = 0; a < 3; ++a) *cells_estimate *= std::max(1.0, std::round(size[a] / cell));
-      return std::make_unique<BoxShape>(vec3(lo), size);
+      for (int a = 0; a < 3; ++a)
+        if (active(a)) *cells_estimate *= std::max(1.0, std::round(size[a] / cell));
+      return std::make_unique<BoxShape>(lo, size, dim);
     }
     const double t = cf.get_positive(w + ".thickness", default_thickness);
     // Cells larger than the water box cannot resolve its walls (a tank of a few cells).
     for (int a = 0; a < 3; ++a)
-      if (cell > size[a] * (1 + 1e-9))
+      if (active(a) && cell > size[a] * (1 + 1e-9))
         throw fsi::InputError(cf.where(w + ".cell_size") + ": " + w +
                               ".cell_size = " + fmt_num(cell) + " m" + coarsened(cf) +
                               ": larger than the tank's inner size " +
                               fmt3(size[0], size[1], size[2]) + " m; use cells of at most " +
-                              fmt_num(std::min({size[0], size[1], size[2]})) + " m");
-    // TankShape::voxelise: the floor and four side walls, ceil(t / cell) layers thick.
+                              fmt_num(dim.plane() ? std::min(size[0], size[2])
+                                                  : std::min({size[0], size[1], size[2]})) +
+                              " m");
+    // TankShape::voxelise: the floor and four side walls (2D: two), ceil(t / cell) layers thick.
     const double T = std::max(1.0, std::ceil(t / cell - 1e-9)) * cell;
-    const double shell = (size[0] + 2 * T) * (size[1] + 2 * T) * T +
-                         2 * T * (size[1] + 2 * T) * size[2] + 2 * size[0] * T * size[2];
-    *cells_estimate = shell / (cell * cell * cell);
-    if (tank) *tank = {w, vec3(lo), vec3(hi)};
-    return std::make_unique<TankShape>(vec3(lo), size, t);
+    const double shell = dim.plane()
+                             ? (size[0] + 2 * T) * T + 2 * T * size[2]
+                             : (size[0] + 2 * T) * (size[1] + 2 * T) * T +
+                                   2 * T * (size[1] + 2 * T) * size[2] + 2 * size[0] * T * size[2];
+    *cells_estimate = shell / dim.volume(cell);
+    if (tank) *tank = {w, lo, hi};
+    return std::make_unique<TankShape>(lo, size, t, dim);
   }
   if (shape == "cylinder") {
-    const auto base = cf.get_vector(w + ".base", 3);
+    const Vec3 base = read_vec(cf, dim, w + ".base", VecKind::Point);
     const std::string ax = cf.get_string(w + ".axis", "y");
     cf.require(ax == "x" || ax == "y" || ax == "z", w + ".axis", "must be \"x\", \"y\" or \"z\"");
-    const double r = cf.get_positive(w + ".radius"), len = cf.get_positive(w + ".length");
+    cf.require(!dim.plane() || ax == "y", w + ".axis",
+               "must be \"y\" in dimension = 2 (the cylinder's section is a circle in the x-z "
+               "plane)");
+    // 2D: the length (along y) is not used; it may be given, as in the 3D file.
+    const double r = cf.get_positive(w + ".radius"), len = dim.plane()
+                                                               ? cf.get_positive(w + ".length", 1.0)
+                                                               : cf.get_positive(w + ".length");
     // CylinderShape::voxelise: a square of (2 ceil(r / cell) + 2)^2 columns, round(len / cell)
     // cells long (an upper bound: the corners outside the circle are dropped).
     const double side = 2.0 * (std::ceil(r / cell) + 1.0);
-    *cells_estimate = side * side * std::max(1.0, std::round(len / cell));
-    return std::make_unique<CylinderShape>(vec3(base), ax[0] - 'x', r, len);
+    *cells_estimate = side * side * (dim.plane() ? 1.0 : std::max(1.0, std::round(len / cell)));
+    return std::make_unique<CylinderShape>(base, ax[0] - 'x', r, len, dim);
   }
   cf.require(false, w + ".shape", "unknown shape (choose \"box\", \"tank\" or \"cylinder\")");
   return nullptr;
@@ -167,8 +206,15 @@ Scene build_scene(const fsi::CaseFile& cf) {
   const double co = sc.coarsen;
 
   SolverParams prm;
-  const auto g = cf.get_vector("gravity", 3, {0.0, 0.0, -9.8});
-  prm.gravity = vec3(g);
+  // The scene's dimension (dimension.hpp): 3, or 2 for the x-z plane, z up.
+  const long dimension = cf.get_int("dimension", 3);
+  cf.require(dimension == 2 || dimension == 3, "dimension",
+             "must be 2 (a plane scene in the x-z plane, z up) or 3");
+  const Dimension dim{static_cast<int>(dimension)};
+  prm.dimension = dim;
+  const auto active = [&](int a) { return !(dim.plane() && a == 1); };  // 2D: x and z
+  const std::vector<double> g_default{0.0, 0.0, -9.8};
+  prm.gravity = read_vec(cf, dim, "gravity", VecKind::Direction, &g_default);
   prm.gravity_ramp_time = cf.get_double("fluid.gravity_ramp_time", 0.0);
   cf.require(prm.gravity_ramp_time >= 0.0, "fluid.gravity_ramp_time", "must be >= 0");
   prm.settle_time = cf.get_double("fluid.settle_time", 0.0);
@@ -251,9 +297,11 @@ Scene build_scene(const fsi::CaseFile& cf) {
   for (std::size_t r = 0; r < nreg; ++r) {
     const std::string k = "fluid.region[" + std::to_string(r) + "]";
     const double l = co * cf.get_positive(k + ".spacing");
-    const auto lo = cf.get_vector(k + ".min", 3), hi = cf.get_vector(k + ".max", 3);
+    const Vec3 lo = read_vec(cf, dim, k + ".min", VecKind::Point),
+               hi = read_vec(cf, dim, k + ".max", VecKind::Point);
     double n = 1.0;
-    for (int a = 0; a < 3; ++a) n *= std::max(0.0, std::floor((hi[a] - lo[a]) / l + 1e-6));
+    for (int a = 0; a < 3; ++a)
+      if (active(a)) n *= std::max(0.0, std::floor((hi[a] - lo[a]) / l + 1e-6));
     n_particles += n;
     if (n > n_region_max) n_region_max = n, region_max_key = k + ".spacing";
   }
@@ -278,6 +326,7 @@ Scene build_scene(const fsi::CaseFile& cf) {
   std::vector<std::unique_ptr<Shape>> shapes;  // static walls only, for the overlap check
   std::vector<std::string> shape_keys;
   GhostCells cells;
+  cells.dim = dim;
   struct MovingBox {
     std::string key, name;
     bool no_slip;
@@ -310,33 +359,38 @@ Scene build_scene(const fsi::CaseFile& cf) {
           "that");
     if (motion != "none") {
       cf.require(shape == "box", w + ".shape", "a moving wall must be a \"box\"");
-      const auto lo = cf.get_vector(w + ".min", 3), hi = cf.get_vector(w + ".max", 3);
+      Vec3 lo = read_vec(cf, dim, w + ".min", VecKind::Point),
+           hi = read_vec(cf, dim, w + ".max", VecKind::Point);
       for (int a = 0; a < 3; ++a)
-        cf.require(hi[a] > lo[a], w + ".max", "must exceed " + w + ".min on every axis");
-      MovingBox mb{
-          w,    name, cond == "no_slip", vec3(lo), {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]},
-          cell, {}};
+        if (active(a))
+          cf.require(hi[a] > lo[a], w + ".max", "must exceed " + w + ".min on every axis");
+      // 2D: the box's hexahedra span one metre of depth about y = 0, so that a hexahedron's
+      // volume is its section's area (per metre of depth) and its centroid lies at y = 0.
+      if (dim.plane()) lo[1] = -0.5, hi[1] = 0.5;
+      MovingBox mb{w,    name, cond == "no_slip", lo, {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]},
+                   cell, {}};
       mb.motion.kind = motion;
       if (motion == "translate") {
-        mb.motion.velocity = vec3(cf.get_vector(w + ".velocity", 3));
+        mb.motion.velocity = read_vec(cf, dim, w + ".velocity", VecKind::Direction);
       } else {
-        mb.motion.amplitude = vec3(cf.get_vector(w + ".amplitude", 3));
+        mb.motion.amplitude = read_vec(cf, dim, w + ".amplitude", VecKind::Direction);
         mb.motion.frequency = cf.get_positive(w + ".frequency");
       }
       double est = 1.0;
-      for (int a = 0; a < 3; ++a) est *= std::max(1.0, std::round(mb.size[a] / cell));
+      for (int a = 0; a < 3; ++a)
+        if (active(a)) est *= std::max(1.0, std::round(mb.size[a] / cell));
       n_cells += est;
       if (est > n_wall_max) n_wall_max = est, wall_max_key = w + ".cell_size";
       size_check();
       moving.push_back(mb);
       // Checked against the fluid at its initial position like a static wall.
-      shapes.push_back(std::make_unique<BoxShape>(mb.lo, mb.size));
+      shapes.push_back(std::make_unique<BoxShape>(mb.lo, mb.size, dim));
       shape_keys.push_back(w);
       continue;
     }
     double est = 0.0;
     Scene::Tank tank;
-    auto s = read_shape(cf, w, shape, cell, thick, &est, &tank);
+    auto s = read_shape(cf, dim, w, shape, cell, thick, &est, &tank);
     n_cells += est;
     if (est > n_wall_max) n_wall_max = est, wall_max_key = w + ".cell_size";
     size_check();
@@ -361,30 +415,36 @@ Scene build_scene(const fsi::CaseFile& cf) {
   for (std::size_t r = 0; r < nreg; ++r) {
     const std::string k = "fluid.region[" + std::to_string(r) + "]";
     const double l = co * cf.get_positive(k + ".spacing");
-    const auto lo = cf.get_vector(k + ".min", 3), hi = cf.get_vector(k + ".max", 3);
+    const Vec3 lo = read_vec(cf, dim, k + ".min", VecKind::Point),
+               hi = read_vec(cf, dim, k + ".max", VecKind::Point);
     for (int a = 0; a < 3; ++a)
-      cf.require(hi[a] > lo[a], k + ".max", "must exceed " + k + ".min on every axis");
-    const auto vel = cf.get_vector(k + ".velocity", 3, {0, 0, 0});
+      if (active(a))
+        cf.require(hi[a] > lo[a], k + ".max", "must exceed " + k + ".min on every axis");
+    const std::vector<double> v_default{0, 0, 0};
+    const Vec3 vel = read_vec(cf, dim, k + ".velocity", VecKind::Direction, &v_default);
     const bool carve = cf.get_bool(k + ".carve_walls", false);
     int n[3];
     for (int a = 0; a < 3; ++a) {
       n[a] = static_cast<int>(std::floor((hi[a] - lo[a]) / l + 1e-6));
       // A region thinner than one spacing has no particles: an empty region is an error below.
     }
+    if (dim.plane()) n[1] = 1;  // the square lattice of the x-z plane, at y = 0
     std::size_t added = 0;
     const double half = 0.5 * l, eps = 1e-9;
     for (int kz = 0; kz < n[2]; ++kz)
       for (int ky = 0; ky < n[1]; ++ky)
         for (int kx = 0; kx < n[0]; ++kx) {
           // The lattice is centred in the box: any remainder is split between both sides.
-          const Vec3 p{lo[0] + 0.5 * (hi[0] - lo[0] - n[0] * l) + (kx + 0.5) * l,
-                       lo[1] + 0.5 * (hi[1] - lo[1] - n[1] * l) + (ky + 0.5) * l,
-                       lo[2] + 0.5 * (hi[2] - lo[2] - n[2] * l) + (kz + 0.5) * l};
+          const Vec3 p{
+              lo[0] + 0.5 * (hi[0] - lo[0] - n[0] * l) + (kx + 0.5) * l,
+              dim.plane() ? 0.0 : lo[1] + 0.5 * (hi[1] - lo[1] - n[1] * l) + (ky + 0.5) * l,
+              lo[2] + 0.5 * (hi[2] - lo[2] - n[2] * l) + (kz + 0.5) * l};
           bool taken = false;
           for (const auto& b : placed) {
             bool ov = true;
             for (int a = 0; a < 3; ++a)
-              if (p[a] + half <= b.lo[a] + eps || p[a] - half >= b.hi[a] - eps) ov = false;
+              if (active(a) && (p[a] + half <= b.lo[a] + eps || p[a] - half >= b.hi[a] - eps))
+                ov = false;
             if (ov) taken = true;
           }
           if (taken) continue;
@@ -424,7 +484,7 @@ Scene build_scene(const fsi::CaseFile& cf) {
       throw fsi::InputError(cf.where(k + ".min") + ": " + k +
                             ": the region holds no particles (empty, thinner than one spacing of " +
                             std::to_string(l) + " m, or covered by earlier regions / walls)");
-    placed.push_back({vec3(lo), vec3(hi)});
+    placed.push_back({lo, hi});
   }
 
   // Domain: particles leaving it stop the run. Default: the walls' and fluid's extent plus a
@@ -438,10 +498,13 @@ Scene build_scene(const fsi::CaseFile& cf) {
     lo_all[2] = std::min(lo_all[2], cells.z[c] - h),
     hi_all[2] = std::max(hi_all[2], cells.z[c] + h);
   }
-  const auto dlo = cf.get_vector("fluid.domain_min", 3, {lo_all[0], lo_all[1], lo_all[2]});
-  const auto dhi = cf.get_vector("fluid.domain_max", 3, {hi_all[0], hi_all[1], hi_all[2] + 10.0});
-  prm.domain_lo = vec3(dlo);
-  prm.domain_hi = vec3(dhi);
+  const std::vector<double> dlo_default{lo_all[0], lo_all[1], lo_all[2]},
+      dhi_default{hi_all[0], hi_all[1], hi_all[2] + 10.0};
+  Vec3 dlo = read_vec(cf, dim, "fluid.domain_min", VecKind::Point, &dlo_default);
+  Vec3 dhi = read_vec(cf, dim, "fluid.domain_max", VecKind::Point, &dhi_default);
+  if (dim.plane()) dlo[1] = dhi[1] = 0.0;  // every particle stays at y = 0
+  prm.domain_lo = dlo;
+  prm.domain_hi = dhi;
   // An explicit domain that leaves particles out would stop the run at its first step.
   for (std::size_t i = 0; i < parts.size(); ++i)
     for (int a = 0; a < 3; ++a) {
@@ -462,6 +525,7 @@ Scene build_scene(const fsi::CaseFile& cf) {
   for (auto& mb : moving) {
     std::array<int, 3> n;
     for (int a = 0; a < 3; ++a) n[a] = std::max(1, (int)std::lround(mb.size[a] / mb.cell));
+    if (dim.plane()) n[1] = 1;  // one hexahedron through the unit depth
     std::vector<double> nodes;
     std::vector<std::uint32_t> hexes;
     box_hexahedra(mb.lo, mb.size, n, nodes, hexes);
@@ -472,7 +536,7 @@ Scene build_scene(const fsi::CaseFile& cf) {
       Vec3 c{0, 0, 0};
       for (int q = 0; q < 8; ++q)
         for (int a = 0; a < 3; ++a) c[a] += 0.125 * nodes[3 * hexes[h + q] + a];
-      const auto nrm = box_face_normal(mb.lo, hi, c);
+      const auto nrm = box_face_normal(mb.lo, hi, c, dim);
       normals.insert(normals.end(), nrm.begin(), nrm.end());
     }
     mb.motion.x0 = nodes;

@@ -13,7 +13,6 @@
 
 namespace mps {
 
-using detail::kDim;
 using detail::wall_point;
 using detail::wall_split_order;
 
@@ -38,9 +37,25 @@ Solver::Solver(const SolverParams& params, Particles particles, std::vector<Wall
   const std::size_t nl = spacing_.size();
   l_min_ = spacing_.front();
   skin_ = prm_.skin_fraction * l_min_;
-  // n0 and lambda0 per level, each from a full lattice of that level's spacing (Eq. 5, 8).
+  const Dimension dim = prm_.dimension;
+  if (dim.d != 2 && dim.d != 3) throw std::invalid_argument("dimension must be 2 or 3");
+  if (cells_.dim.d != dim.d)
+    throw std::invalid_argument("the static ghost cells were made for another dimension");
+  wpts_.dim = dim;
+  if (dim.plane()) {
+    // The x-z plane: a particle off y = 0 would see its neighbours through a y offset that the
+    // 2D normalisation (n0 of the square lattice) does not know.
+    for (std::size_t i = 0; i < p_.size(); ++i)
+      if (p_.y[i] != 0.0 || p_.vy[i] != 0.0)
+        throw std::invalid_argument("dimension 2: particle off the x-z plane (y or v_y not 0)");
+    for (std::size_t c = 0; c < cells_.size(); ++c)
+      if (cells_.y[c] != 0.0) throw std::invalid_argument("dimension 2: ghost cell off y = 0");
+    if (prm_.gravity[1] != 0.0) throw std::invalid_argument("dimension 2: gravity has a y part");
+  }
+  // n0 and lambda0 per level, each from a full lattice of that level's spacing (Eq. 5, 8; the
+  // square lattice in 2D).
   for (double l : spacing_) {
-    const auto lc = lattice_constants(l, prm_.radius_factor);
+    const auto lc = lattice_constants(l, prm_.radius_factor, dim);
     n0_.push_back(lc.n0);
     lambda0_.push_back(lc.lambda0);
   }
@@ -51,12 +66,12 @@ Solver::Solver(const SolverParams& params, Particles particles, std::vector<Wall
   for (std::size_t a = 0; a < nl; ++a)
     for (std::size_t b = 0; b < nl; ++b) {
       const double li = spacing_[a], lj = spacing_[b];
-      vol_ratio_[a * nl + b] = std::pow(lj / li, 3);
+      vol_ratio_[a * nl + b] = std::pow(lj / li, dim.d);  // V_j / V_i (2D: areas)
       int m = 1;
       if (lj > li) m = prm_.adaptive_split ? std::max(1, (int)std::ceil(lj / li - 0.2)) : 2;
       split_m_[a * nl + b] = m;
       if (m > 1) {
-        const auto vs = VirtualSplit::make(m, prm_.split_offset_scale);
+        const auto vs = VirtualSplit::make(m, prm_.split_offset_scale, dim);  // 2D: m x m
         for (const auto& o : vs.off)
           split_off_[a * nl + b].push_back({o[0] * lj, o[1] * lj, o[2] * lj});
       }
@@ -65,14 +80,14 @@ Solver::Solver(const SolverParams& params, Particles particles, std::vector<Wall
     if (cells_.wall[c] < 0 || static_cast<std::size_t>(cells_.wall[c]) >= walls_.size())
       throw std::invalid_argument("ghost cell with an unknown wall id");
   n_wall_.assign(p_.size(), 0.0);
-  // m0 of particle shifting's smooth weight (1 - r / r_e)^2 on the lattice; r / r_e depends
-  // on k alone, so one value serves every level.
+  // m0 of particle shifting's smooth weight (1 - r / r_e)^2 on the lattice (2D: the square
+  // lattice); r / r_e depends on k alone, so one value serves every level.
   {
     const double k = prm_.radius_factor;
-    const int m = static_cast<int>(std::ceil(k)) + 1;
+    const int m = static_cast<int>(std::ceil(k)) + 1, mb = dim.y_reach(m);
     double m0 = 0.0;
     for (int a = -m; a <= m; ++a)
-      for (int b = -m; b <= m; ++b)
+      for (int b = -mb; b <= mb; ++b)
         for (int c = -m; c <= m; ++c) {
           const double q = std::sqrt(double(a * a + b * b + c * c)) / k;
           if ((a || b || c) && q < 1.0) m0 += (1.0 - q) * (1.0 - q);
@@ -158,9 +173,11 @@ std::size_t Solver::first_moving_cell() const {
 
 void Solver::add_view_points(std::size_t level, std::size_t c0, std::size_t c1, bool moving) {
   // Cells c0 .. c1 - 1 as the particles of `level` see them: the cell itself (l_c <= l_i,
-  // Eq. 30) or its m^3 sub-cells (l_c > l_i, Eq. 31-32) as points of their own. Moving points
-  // keep their fractions of the cell so that refresh_moving_points can follow the cell.
+  // Eq. 30) or its m^3 sub-cells (l_c > l_i, Eq. 31-32; 2D: m x m sub-squares in x-z) as points
+  // of their own. Moving points keep their fractions of the cell so that refresh_moving_points
+  // can follow the cell.
   const double li = spacing_[level];
+  const Dimension dim = prm_.dimension;
   const auto add_point = [&](std::size_t c, double fx, double fy, double fz, double vf) {
     if (moving) wfx_.push_back(fx), wfy_.push_back(fy), wfz_.push_back(fz), wvf_.push_back(vf);
     wpts_.add(cells_.x[c] + fx * cells_.l[c], cells_.y[c] + fy * cells_.l[c],
@@ -173,11 +190,12 @@ void Solver::add_view_points(std::size_t level, std::size_t c0, std::size_t c1, 
       add_point(c, 0.0, 0.0, 0.0, 1.0);
       continue;
     }
-    const double s = prm_.split_offset_scale, vf = 1.0 / (m * m * m);
+    const double s = prm_.split_offset_scale, vf = 1.0 / dim.split_points(m);
+    const int mb = dim.plane() ? 1 : m;  // 2D: one row along y, at offset 0
     for (int a = 0; a < m; ++a)
-      for (int b = 0; b < m; ++b)
+      for (int b = 0; b < mb; ++b)
         for (int d = 0; d < m; ++d)
-          add_point(c, ((a + 0.5) / m - 0.5) * s, ((b + 0.5) / m - 0.5) * s,
+          add_point(c, ((a + 0.5) / m - 0.5) * s, dim.plane() ? 0.0 : ((b + 0.5) / m - 0.5) * s,
                     ((d + 0.5) / m - 0.5) * s, vf);
   }
 }
@@ -196,8 +214,7 @@ void Solver::build_static_views() {
   std::size_t count = 0;
   for (std::size_t L = 0; L < nl; ++L)
     for (std::size_t c = 0; c < static_cells_; ++c) {
-      const std::size_t m = wall_split_order(prm_, spacing_[L], cells_.l[c]);
-      count += m * m * m;
+      count += prm_.dimension.split_points(wall_split_order(prm_, spacing_[L], cells_.l[c]));
     }
   wpts_.reserve(count);
   wparent_.reserve(count);
@@ -422,6 +439,8 @@ void Solver::viscosity_pass(std::vector<double>& ax, std::vector<double>& ay,
                             std::vector<double>& az) {
   const std::size_t n = p_.size(), nl = spacing_.size();
   const double k = prm_.radius_factor, nu = prm_.viscosity, rho = prm_.density;
+  const Dimension dim = prm_.dimension;
+  const double d = dim.real();  // Eq. 7
   const Vec3 g = gravity_now();
   const int nt = omp_get_max_threads();
 #pragma omp parallel num_threads(nt)
@@ -458,13 +477,13 @@ void Solver::viscosity_pass(std::vector<double>& ax, std::vector<double>& ay,
         sy += (p_.vy[j] - vi) * wsum;
         sz += (p_.vz[j] - wi) * wsum;
       }
-      const double coef = 2.0 * kDim / (lambda0_[lev] * n0_[lev]);
+      const double coef = 2.0 * d / (lambda0_[lev] * n0_[lev]);
       // The artificial part acts between fluid particles only (no extra wall friction).
       const double art_i = prm_.artificial_viscosity * prm_.sound_speed * li * coef;
       const double sfx = sx, sfy = sy, sfz = sz;
       double wx = 0, wy = 0, wz = 0;
       // Walls (Eq. 35, 37): slip walls take v_c = v_i and add nothing; no-slip walls v_c = v_wall.
-      const double inv_vi = 1.0 / (li * li * li), mi = rho * li * li * li;
+      const double inv_vi = 1.0 / dim.volume(li), mi = dim.mass(rho, li);
       for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
         const std::int32_t pt = fw_.idx[q], c = wparent_[pt];
         if (!walls_[cells_.wall[c]].no_slip) continue;
@@ -491,6 +510,8 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
                            std::vector<double>& gz) {
   const std::size_t n = p_.size(), nl = spacing_.size();
   const double k = prm_.radius_factor, rho = prm_.density;
+  const Dimension dim = prm_.dimension;
+  const double d = dim.real();  // Eq. 6
   const Vec3 g = gravity_now();
   const int nt = omp_get_max_threads();
   const auto mode = prm_.wall_pressure;
@@ -583,8 +604,8 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
         sx += qx + pi * cbx, sy += qy + pi * cby, sz += qz + pi * cbz;
       }
       // Walls (Eq. 34, 36): P_c = P_i, sub-cells hydrostatically corrected; reaction Eq. 41.
-      const double inv_vi = 1.0 / (li * li * li), mi = rho * li * li * li;
-      const double coef = kDim / n0_[lev];
+      const double inv_vi = 1.0 / dim.volume(li), mi = dim.mass(rho, li);
+      const double coef = d / n0_[lev];
       const unsigned keep = normal_terms ? wall_axes_of(i, rei2) : 7u;
       for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
         const std::int32_t pt = fw_.idx[q], c = wparent_[pt];
@@ -787,14 +808,14 @@ Vec3 Solver::gravity_now() const {
 double Solver::kinetic_energy() const {
   double e = 0.0;
   for (std::size_t i = 0; i < p_.size(); ++i)
-    e += 0.5 * prm_.density * p_.l[i] * p_.l[i] * p_.l[i] *
+    e += prm_.dimension.mass(0.5 * prm_.density, p_.l[i]) *
          (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
   return e;
 }
 
 double Solver::total_mass() const {
   double m = 0.0;
-  for (std::size_t i = 0; i < p_.size(); ++i) m += prm_.density * p_.l[i] * p_.l[i] * p_.l[i];
+  for (std::size_t i = 0; i < p_.size(); ++i) m += prm_.dimension.mass(prm_.density, p_.l[i]);
   return m;
 }
 

@@ -69,7 +69,7 @@ std::size_t Solver::wall_collision_pass(double dt) {
       ++hits;
       // The reaction, minus the particle's momentum change per unit time, shared by the same
       // weights as above (the particle is moved only after this loop).
-      const double f = rho * li * li * li * dv / (dt * ws);
+      const double f = prm_.dimension.mass(rho, li) * dv / (dt * ws);
       for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
         const std::int32_t pt = fw_.idx[q], c = wparent_[pt];
         if (static_cast<std::size_t>(c) >= last) continue;

@@ -4,6 +4,8 @@ fsi_add_gtest(test_fluid_kernel SOURCES test_kernel.cc LIBS fluid_mps_core LABEL
 fsi_add_gtest(test_fluid_neighbors SOURCES test_neighbor_list.cc LIBS fluid_mps_core LABELS unit)
 fsi_add_gtest(test_fluid_wall_density SOURCES test_wall_density.cc LIBS fluid_mps_core LABELS unit)
 fsi_add_gtest(test_fluid_hex_body SOURCES test_hex_body.cc LIBS fluid_mps_core LABELS unit)
+# Plane (2D) scenes, dimension = 2: n0 / lambda0, the m x m split, ghost cells (seconds).
+fsi_add_gtest(test_fluid_plane SOURCES test_plane.cc LIBS fluid_mps_core LABELS unit)
 # The executable's input checking and failure paths (seconds).
 fsi_add_gtest(test_fluid_cli SOURCES test_fluid_cli.cc LIBS fluid_mps_core LABELS integration)
 add_dependencies(test_fluid_cli fluid_mps)

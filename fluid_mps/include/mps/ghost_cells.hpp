@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "mps/dimension.hpp"
+
 namespace mps {
 
 /// Per-wall properties chosen in the case file.
@@ -21,9 +23,12 @@ struct WallInfo {
 };
 
 struct GhostCells {
+  /// The scene's dimension: in 2D every cell lies at y = 0, V_c is its area (per metre of
+  /// depth) and l_c = V_c^(1/2).
+  Dimension dim;
   std::vector<double> x, y, z;     // integration point x_c (cell centre / hexahedron centroid)
-  std::vector<double> l;           // size l_c = V_c^(1/3), chooses Eq. 30 or Eq. 31-32
-  std::vector<double> volume;      // V_c
+  std::vector<double> l;           // size l_c = V_c^(1/3) (2D: V_c^(1/2)), chooses Eq. 30 or 31-32
+  std::vector<double> volume;      // V_c (2D: the cell's area, m^3 per metre of depth)
   std::vector<double> vx, vy, vz;  // wall velocity at the cell
   std::vector<std::int32_t> wall;  // index into the solver's WallInfo list
   /// Unit normal of the wetted surface nearest to the cell, pointing into the fluid; (0, 0, 0)

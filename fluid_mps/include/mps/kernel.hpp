@@ -8,6 +8,8 @@
 #include <cmath>
 #include <vector>
 
+#include "mps/dimension.hpp"
+
 namespace mps {
 
 /// Effective-radius factor k of Eq. 12 (r_e,i = k l_i); the seed uses 2.9.
@@ -31,22 +33,26 @@ inline double kernel_weight(double r, double re, double r_floor = 0.0) {
 /// n/n0 - 1 = -0.2 % with l/4 against -2.7 % with l/8. We use the sub-cube centres and generalise
 /// the 8-way split to m^3 sub-cubes with m = ceil(l_j / l_i) (m = 2 for ratios up to 2:1, so the
 /// seed's 8-way split, and m = 3 for 3:1, which brings a 3:1 wall from -3.1 % to within 1 %).
+/// In 2D (Dimension::plane) the split is m x m sub-squares in the x-z plane (y offsets 0), each
+/// 1 / m^2 of the coarse particle's area: the same sub-cell centres, +/- l/4 for m = 2.
 struct VirtualSplit {
   int m = 2;                               // sub-cubes per axis
   std::vector<std::array<double, 3>> off;  // offsets in units of the coarse spacing
-  double volume_fraction = 0.125;          // V_vir / V_j = 1 / m^3
+  double volume_fraction = 0.125;          // V_vir / V_j = 1 / m^3 (2D: 1 / m^2)
 
-  /// Split into m^3 sub-cubes; `offset_scale` = 1 gives the sub-cube centres (for m = 2: +/- 1/4).
-  /// The seed's literal +/- l/8 is m = 2 with offset_scale = 0.5 (kept for the comparison test).
-  static VirtualSplit make(int m, double offset_scale = 1.0) {
+  /// Split into m^3 sub-cubes (2D: m^2 sub-squares); `offset_scale` = 1 gives the sub-cube
+  /// centres (for m = 2: +/- 1/4). The seed's literal +/- l/8 is m = 2 with offset_scale = 0.5
+  /// (kept for the comparison test).
+  static VirtualSplit make(int m, double offset_scale = 1.0, Dimension dim = {}) {
     VirtualSplit s;
     s.m = m;
-    s.volume_fraction = 1.0 / (m * m * m);
+    s.volume_fraction = 1.0 / dim.split_points(m);
+    const int mb = dim.plane() ? 1 : m;  // 2D: one "layer" along y, at offset 0
     for (int a = 0; a < m; ++a)
-      for (int b = 0; b < m; ++b)
+      for (int b = 0; b < mb; ++b)
         for (int c = 0; c < m; ++c) {
           auto o = [&](int q) { return offset_scale * ((q + 0.5) / m - 0.5); };
-          s.off.push_back({o(a), o(b), o(c)});
+          s.off.push_back({o(a), dim.plane() ? 0.0 : o(b), o(c)});
         }
     return s;
   }
@@ -61,11 +67,13 @@ inline int split_order(double li, double lj) {
 /// n0 and lambda0 (Eq. 5 and 8) of a particle in a full cubic lattice of spacing l with
 /// r_e = k l: the constant particle number density and the Laplacian parameter. n0 does not
 /// depend on l; lambda0 scales with l^2 (it has units of length squared), so every resolution
-/// level gets its own lambda0 (GUIDE section 2).
+/// level gets its own lambda0 (GUIDE section 2). In 2D the lattice is the square lattice of the
+/// x-z plane (for k = 2.9: n0 = 16.08 against 43.95 in 3D).
 struct LatticeConstants {
   double n0 = 0.0;
   double lambda0 = 0.0;
 };
-LatticeConstants lattice_constants(double spacing, double k = kDefaultRadiusFactor);
+LatticeConstants lattice_constants(double spacing, double k = kDefaultRadiusFactor,
+                                   Dimension dim = {});
 
 }  // namespace mps

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "mps/dimension.hpp"
 #include "mps/ghost_cells.hpp"
 #include "mps/hex_body.hpp"
 #include "mps/kernel.hpp"
@@ -35,6 +36,9 @@ namespace mps {
 using Vec3 = std::array<double, 3>;
 
 struct SolverParams {
+  /// 3, or 2 for a plane scene in the x-z plane (dimension.hpp): every particle and cell at
+  /// y = 0, volumes, masses and Eq. 41 forces per metre of depth.
+  Dimension dimension;
   double density = 1000.0;                      // rho (kg/m^3)
   double viscosity = 1.0e-6;                    // kinematic nu (m^2/s)
   double sound_speed = 20.0;                    // numerical c of Eq. 10 (m/s)
