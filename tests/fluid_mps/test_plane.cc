@@ -302,3 +302,38 @@ TEST(Plane, HydrostaticLatticeInATankIsAnEquilibrium) {
   // The mass is per metre of depth: rho l^2 per particle.
   EXPECT_NEAR(s.total_mass(), rho * W * H, 1e-9 * rho * W * H);
 }
+
+TEST(Plane, MovingBoxOfUnitDepthHexahedraActsAsItsStaticSection) {
+  // A 2D moving wall is a body of hexahedra one metre deep about y = 0 (scene.cc): each
+  // hexahedron's volume is its section's area and its centroid lies in the plane, so the body's
+  // cells are the static 2D box's cells, and the particles see the same wall (Eq. 29-33).
+  const double l = 0.01;
+  const Vec3 lo{0.1, 0.0, 0.12}, size{0.06, 0.0, 0.04};
+  Particles p;
+  add_square(p, l, 0, 0.3, 0, 0.11);
+  GhostCells still = plane_cells();
+  BoxShape(lo, size, kPlane).voxelise(l, 1, still);
+  Solver a(plane_params(), p, {WallInfo{"floor", false, false}, WallInfo{"box", false, false}},
+           still);
+  std::vector<double> nodes;
+  std::vector<std::uint32_t> hexes;
+  box_hexahedra({lo[0], -0.5, lo[2]}, {size[0], 1.0, size[2]}, {6, 1, 4}, nodes, hexes);
+  Solver b(plane_params(), p, {WallInfo{"floor", false, false}}, plane_cells());
+  b.add_hex_body("box", false, nodes, hexes);
+  a.compute_number_density();
+  b.compute_number_density();
+  ASSERT_EQ(a.cells().size(), b.cells().size());
+  for (std::size_t c = 0; c < b.cells().size(); ++c) {
+    EXPECT_EQ(b.cells().y[c], 0.0);
+    EXPECT_NEAR(b.cells().volume[c], l * l, 1e-15);
+    EXPECT_NEAR(b.cells().l[c], l, 1e-12);
+  }
+  int near = 0;
+  for (std::size_t i = 0; i < a.particles().size(); ++i) {
+    const auto& qa = a.particles();
+    const std::size_t j = mps_test::nearest(b.particles(), qa.x[i], 0, qa.z[i]);
+    EXPECT_NEAR(b.particles().n[j], qa.n[i], 1e-12 * qa.n[i]);
+    near += a.wall_number_density()[i] > 0;
+  }
+  EXPECT_GE(near, 6);  // the top layer under the box (6 particles under it, more beside) sees it
+}
