@@ -7,12 +7,16 @@
 //  - 2D ghost cells (Eq. 29-36): a wall of cells, of the particles' size or split into
 //    sub-squares (Eq. 31-32), gives the number density and the pressure-gradient wall terms that
 //    explicit wall particles carrying the hydrostatic field would;
-//  - the ideal 2D hydrostatic lattice in a voxelised tank is an equilibrium (Eq. 6, 34, 36).
+//  - the ideal 2D hydrostatic lattice in a voxelised tank is an equilibrium (Eq. 6, 34, 36);
+//  - the enhanced scheme's operators in 2D: the corrected gradient (its 2 x 2 corrective
+//    matrix) recovers a linear field on a jittered square lattice, the continuity density's
+//    divergence (d = 2 in Eq. 6's form) is exact for a linear velocity field on the lattice.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 #include "lattice_helpers.hpp"
 #include "mps/kernel.hpp"
@@ -336,4 +340,64 @@ TEST(Plane, MovingBoxOfUnitDepthHexahedraActsAsItsStaticSection) {
     near += a.wall_number_density()[i] > 0;
   }
   EXPECT_GE(near, 6);  // the top layer under the box (6 particles under it, more beside) sees it
+}
+
+TEST(Plane, CorrectedGradientRecoversALinearFieldOnAJitteredSquareLattice) {
+  // fluid.pressure_gradient = "corrected" in 2D: M_i has no y row (every r_ij lies in x-z), so
+  // the solver inverts its x-z block (M_yy = 1). On a square lattice jittered by +-0.2 l the
+  // corrected gradient of P = G.(x - x_i) is G at every interior particle; Eq. 6 is not.
+  const double l = 0.01, G[2] = {1500.0, -2500.0};
+  const int n = 24;
+  for (bool corrected : {false, true}) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-0.2 * l, 0.2 * l);
+    Particles p;
+    for (int a = 0; a < n; ++a)
+      for (int c = 0; c < n; ++c) p.add(a * l + u(rng), 0.0, c * l + u(rng), l);
+    SolverParams prm = plane_params();
+    prm.gradient_correction = corrected;
+    prm.clamp_negative_pressure = false;
+    Solver s(prm, p, {}, plane_cells());
+    s.compute_number_density();
+    auto& q = s.particles();
+    const double lo = 3.5 * l, hi = (n - 1) * l - 3.5 * l;
+    double worst = 0, mean = 0;
+    int count = 0;
+    std::vector<double> gx, gy, gz;
+    for (std::size_t i = 0; i < q.size(); i += 7) {
+      if (q.x[i] < lo || q.x[i] > hi || q.z[i] < lo || q.z[i] > hi || q.surface[i]) continue;
+      for (std::size_t j = 0; j < q.size(); ++j)
+        q.p[j] = G[0] * (q.x[j] - q.x[i]) + G[1] * (q.z[j] - q.z[i]);
+      s.pressure_gradient_pass(gx, gy, gz);
+      EXPECT_EQ(gy[i], 0.0);
+      const double e = std::hypot(gx[i] - G[0], gz[i] - G[1]) / std::hypot(G[0], G[1]);
+      worst = std::max(worst, e), mean += e, ++count;
+    }
+    ASSERT_GT(count, 10);
+    mean /= count;
+    std::printf("2D linear field, jitter 0.2 l, %s: mean %.2e worst %.2e (%d particles)\n",
+                corrected ? "corrected" : "Eq. 6", mean, worst, count);
+    if (corrected)
+      EXPECT_LT(worst, 1e-9);  // C_i M_i G = G
+    else
+      EXPECT_GT(mean, 0.02);  // only exact on the lattice
+  }
+}
+
+TEST(Plane, ContinuityDivergenceIsExactForALinearFlowOnTheSquareLattice) {
+  // fluid.density_model = "continuity": D rho / Dt = -rho <div u>, <div u>_i = (d / n0)
+  // sum (u_j - u_i).r_ij w / r^2. For u = (a x, 0, b z) on the square lattice the sum gives
+  // (a + b) n0 / d, so d = 2 (not 3) makes it a + b.
+  const double l = 0.01, a = 3.0, b = -1.0, dt = 1e-6, rho0 = 1000.0;
+  Particles p;
+  add_square(p, l, 0, 0.3, 0, 0.3);
+  for (std::size_t i = 0; i < p.size(); ++i) p.vx[i] = a * p.x[i], p.vz[i] = b * p.z[i];
+  SolverParams prm = plane_params();
+  prm.density_model = SolverParams::DensityModel::Continuity;
+  Solver s(prm, p, {}, plane_cells());
+  s.compute_number_density(dt);
+  const auto& q = s.particles();
+  const std::size_t i = mps_test::nearest(q, 0.155, 0, 0.155);
+  const double div = (rho0 - q.rho[i]) / (dt * rho0);
+  EXPECT_NEAR(div, a + b, 1e-9 * std::fabs(a + b)) << div;
 }
