@@ -104,6 +104,27 @@ TEST(PlaneDamBreak, FrontAgainstTheExperiment) {
   EXPECT_EQ(ts.rfind("t,dt,step,kinetic_energy,front_x,t_scaled,front_scaled,force_tank_x", 0), 0u);
 }
 
+TEST(PlaneDamBreak, EnhancedSchemeRestartsBitForBit) {
+  // The enhanced scheme in 2D through a checkpoint: 0.02 s, then --restart to 0.04 s, against the
+  // uninterrupted 0.04 s (the lists' build positions and the continuity density are in the
+  // checkpoint; docs/running.md). About 2 s of CPU.
+  const std::string c = kSrc + "/cases/dam_break_2d/dam_break.toml";
+  const std::string keys = " --set output.checkpoint_interval=0.01 --set fluid.scheme=enhanced";
+  const std::string full = kBin + "/fluid_test_plane_ckpt_full",
+                    part = kBin + "/fluid_test_plane_ckpt_part";
+  ASSERT_EQ(mps_test::run_fluid(c + " --out " + full + keys + " --set end_time=0.04", "ck_full").rc,
+            0);
+  ASSERT_EQ(mps_test::run_fluid(c + " --out " + part + keys + " --set end_time=0.02", "ck_part").rc,
+            0);
+  const auto r = mps_test::run_fluid(
+      c + " --out " + part + " --restart " + part + keys + " --set end_time=0.04", "ck_restart");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const std::string a = mps_test::read_text(full + "/timeseries.csv"),
+                    b = mps_test::read_text(part + "/timeseries.csv");
+  EXPECT_GT(a.size(), 1000u);
+  EXPECT_EQ(a, b);
+}
+
 TEST(PlaneInput, ThreeDCaseFileRunsAsItsSection) {
   // --set dimension=2 on the 3D dam break: box corners' y ignored, the 20 x 40 column in x-z.
   const std::string out = kBin + "/fluid_test_plane_section";
