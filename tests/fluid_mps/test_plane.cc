@@ -401,3 +401,46 @@ TEST(Plane, ContinuityDivergenceIsExactForALinearFlowOnTheSquareLattice) {
   const double div = (rho0 - q.rho[i]) / (dt * rho0);
   EXPECT_NEAR(div, a + b, 1e-9 * std::fabs(a + b)) << div;
 }
+
+TEST(Plane, NeighbourGridsOfThePlaneGiveTheBruteForcePairs) {
+  // 2D neighbour grids: the bucket grid over points at y = 0 has a single row of buckets along
+  // y, so each search visits the plane's buckets only. The solver's fluid and wall candidate
+  // lists of a random three-level cloud over a 2D floor equal an O(n^2) search's.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 0.3), pick(0.0, 3.0);
+  const double spacings[3] = {0.005, 0.0075, 0.015};
+  Particles p;
+  for (int i = 0; i < 2000; ++i)
+    p.add(u(rng), 0.0, 0.005 + u(rng), spacings[std::min(2, static_cast<int>(pick(rng)))]);
+  GhostCells c = plane_cells();
+  BoxShape({-0.05, 0.0, -0.045}, {0.4, 0.0, 0.045}, kPlane).voxelise(0.015, 0, c);
+  Solver s(plane_params(), p, {WallInfo{"floor", false, false}}, c);
+  s.build_lists();
+  const auto& q = s.particles();
+  const double k = 2.9, skin = 0.15 * 0.005;
+  NeighborList bf;
+  brute_force_candidates(q.x.data(), q.y.data(), q.z.data(), q.l.data(), q.size(), q.x.data(),
+                         q.y.data(), q.z.data(), q.l.data(), q.size(), k, skin, true, bf);
+  const auto sorted = [](const NeighborList& nl, std::size_t i) {
+    std::vector<std::int32_t> r(nl.idx.begin() + nl.start[i], nl.idx.begin() + nl.start[i + 1]);
+    std::sort(r.begin(), r.end());
+    return r;
+  };
+  ASSERT_EQ(s.fluid_list().pairs(), bf.pairs());
+  for (std::size_t i = 0; i < q.size(); ++i) ASSERT_EQ(sorted(s.fluid_list(), i), sorted(bf, i));
+  // Wall list: each particle against the wall points of its own level (split per level).
+  const auto& w = s.wall_view_points();
+  std::size_t wall_pairs = 0;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    std::vector<std::int32_t> expect;
+    for (std::size_t pt = 0; pt < w.size(); ++pt) {
+      if (s.wall_point_level(pt) != q.level[i]) continue;
+      const double dx = w.x[pt] - q.x[i], dz = w.z[pt] - q.z[i];
+      const double rc = k * std::max(q.l[i], w.l[pt]) + skin;
+      if (dx * dx + dz * dz < rc * rc) expect.push_back(static_cast<std::int32_t>(pt));
+    }
+    ASSERT_EQ(sorted(s.wall_list(), i), expect) << "particle " << i;
+    wall_pairs += expect.size();
+  }
+  EXPECT_GT(wall_pairs, 100u);  // the floor is seen (668 pairs)
+}
