@@ -444,3 +444,24 @@ TEST(Plane, NeighbourGridsOfThePlaneGiveTheBruteForcePairs) {
   }
   EXPECT_GT(wall_pairs, 100u);  // the floor is seen (668 pairs)
 }
+
+TEST(Plane, CylinderIsACircleOfSquareCellsInThePlane) {
+  // A 2D cylinder (axis y): one layer of square cells inside the circle, each its area, with
+  // radial normals in x-z; the staircase's area is pi r^2 within the cells along the rim.
+  const double r = 0.05, cell = 0.005;
+  GhostCells c = plane_cells();
+  const CylinderShape cyl({0.2, 0.0, 0.1}, 1, r, 1.0, kPlane);
+  cyl.voxelise(cell, 0, c);
+  double area = 0;
+  for (std::size_t q = 0; q < c.size(); ++q) {
+    EXPECT_EQ(c.y[q], 0.0);
+    EXPECT_EQ(c.ny[q], 0.0);
+    EXPECT_NEAR(std::hypot(c.nx[q], c.nz[q]), 1.0, 1e-12);
+    EXPECT_NEAR(c.l[q], cell, 1e-15);
+    area += c.volume[q];
+  }
+  EXPECT_NEAR(area, M_PI * r * r, 2 * M_PI * r * cell);  // at most one rim cell per rim length
+  EXPECT_TRUE(cyl.overlaps_cube({0.2, 0.0, 0.1}, 0.5 * cell));
+  EXPECT_TRUE(cyl.overlaps_cube({0.2 + r, 0.0, 0.1}, 0.5 * cell));
+  EXPECT_FALSE(cyl.overlaps_cube({0.2 + r + cell, 0.0, 0.1}, 0.5 * cell));
+}
