@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 
 #include "run_helpers.hpp"
@@ -45,10 +46,13 @@ Tank run_tank(const std::string& file, const std::string& sets, const std::strin
 // Bounds of the hydrostatic tank, and why:
 //  - bottom layer within 5 % of rho g H: the seed's explicit scheme settles its tanks a few %
 //    off hydrostatic (the 3D tanks -1.7 ... -6.5 %, fluid_mps/README.md "Known limits" item 3),
-//    and the bottom still swings by 2-3 % over the last second (the 2D tank at 20 mm: +2.3 % at
-//    1 s, -3.6 % at 1.8 s). A wrong 2D normalisation is far outside it: n0 of the cubic lattice
-//    (43.9 against 16.1) makes every particle a surface particle (P = 0, -100 %), 3D volume
-//    ratios (l_j / l_i)^3 put the multi-resolution interfaces 50 % off n0.
+//    and the bottom still swings by a few % after the damping ends at 1 s (the 2D tank at 20 mm:
+//    +2.3 % at 1 s, -3.6 % at 1.8 s; the three-level one at coarsen 2: +4.6 % at 1.2 s, -0.9 % at
+//    1.8 s; the figure is the 1.8-2 s mean). A wrong 2D normalisation is far outside it: n0 of the
+//    cubic lattice (43.9 against 16.1) makes every particle a surface particle (P = 0, -100 %), 3D
+//    volume ratios (l_j / l_i)^3 would double the weight of every coarser neighbour at the
+//    multi-resolution interfaces (a pressure jump of c^2 rho dn / n0, 0.64 rho g H per 1 % of n at
+//    c = 25 m/s).
 //  - the floor carries rho g H per metre of depth and of width within 3 %: its share is the weight
 //    less what the hydrostatic wall pressure hangs on the side walls, 0.244 rho g l per unit of
 //    wall area each on the lattice (fluid_mps/README.md, "wall pressure"): 2 x 0.244 l / W = 2 %
@@ -112,6 +116,10 @@ TEST(PlaneDamBreak, EnhancedSchemeRestartsBitForBit) {
   const std::string keys = " --set output.checkpoint_interval=0.01 --set fluid.scheme=enhanced";
   const std::string full = kBin + "/fluid_test_plane_ckpt_full",
                     part = kBin + "/fluid_test_plane_ckpt_part";
+  // Fresh folders: a restart takes the newest checkpoint of its folder, and an earlier run of this
+  // test leaves later ones behind.
+  std::filesystem::remove_all(full);
+  std::filesystem::remove_all(part);
   ASSERT_EQ(mps_test::run_fluid(c + " --out " + full + keys + " --set end_time=0.04", "ck_full").rc,
             0);
   ASSERT_EQ(mps_test::run_fluid(c + " --out " + part + keys + " --set end_time=0.02", "ck_part").rc,
