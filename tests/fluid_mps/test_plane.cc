@@ -20,6 +20,7 @@
 
 #include "lattice_helpers.hpp"
 #include "mps/kernel.hpp"
+#include "mps/plane_body.hpp"
 #include "mps/shapes.hpp"
 #include "mps/solver.hpp"
 
@@ -464,4 +465,65 @@ TEST(Plane, CylinderIsACircleOfSquareCellsInThePlane) {
   EXPECT_TRUE(cyl.overlaps_cube({0.2, 0.0, 0.1}, 0.5 * cell));
   EXPECT_TRUE(cyl.overlaps_cube({0.2 + r, 0.0, 0.1}, 0.5 * cell));
   EXPECT_FALSE(cyl.overlaps_cube({0.2 + r + cell, 0.0, 0.1}, 0.5 * cell));
+}
+
+TEST(Plane, QuadrilateralBodyIsExtrudedToUnitDepthHexahedraAndItsForcesFolded) {
+  // A 2D structure's interface (quadrilaterals in x-z, plane_body.hpp) as the solver's moving
+  // wall: the same cells and number densities as the static 2D box, whichever way the quads
+  // turn, and the folded node forces sum to the body's Eq. 41 force, all in the plane.
+  const double l = 0.01;
+  const Vec3 lo{0.1, 0.0, 0.12};
+  std::vector<double> nodes;
+  std::vector<std::uint32_t> quads, reversed;
+  for (int k = 0; k <= 4; ++k)
+    for (int i = 0; i <= 6; ++i) nodes.insert(nodes.end(), {lo[0] + i * l, 0.0, lo[2] + k * l});
+  for (std::uint32_t k = 0; k < 4; ++k)
+    for (std::uint32_t i = 0; i < 6; ++i) {
+      const std::uint32_t a = k * 7 + i;
+      quads.insert(quads.end(), {a, a + 1, a + 8, a + 7});
+      reversed.insert(reversed.end(), {a, a + 7, a + 8, a + 1});
+    }
+  Particles p;
+  add_square(p, l, 0, 0.3, 0, 0.11);
+  GhostCells still = plane_cells();
+  BoxShape(lo, {0.06, 0.0, 0.04}, kPlane).voxelise(l, 1, still);
+  Solver a(plane_params(), p, {WallInfo{"floor", false, false}, WallInfo{"box", false, false}},
+           still);
+  a.compute_number_density();
+  for (const auto* q : {&quads, &reversed}) {
+    const auto e = extrude_quads(nodes, *q);
+    ASSERT_EQ(e.nodes.size(), 2 * nodes.size());
+    SolverParams prm = plane_params();
+    prm.gravity = {0, 0, -9.8};
+    Solver b(prm, p, {WallInfo{"floor", false, false}}, plane_cells());
+    const int body = b.add_hex_body("box", false, e.nodes, e.hexes);  // throws if inverted
+    b.set_body_state(body, extrude_node_values(nodes, true),
+                     extrude_node_values(std::vector<double>(nodes.size(), 0.0), false));
+    b.compute_number_density();
+    for (std::size_t c = 0; c < b.cells().size(); ++c) {
+      EXPECT_EQ(b.cells().y[c], 0.0);
+      EXPECT_NEAR(b.cells().volume[c], l * l, 1e-15);
+    }
+    for (std::size_t i = 0; i < a.particles().size(); ++i) {
+      const auto& qa = a.particles();
+      const std::size_t j = mps_test::nearest(b.particles(), qa.x[i], 0, qa.z[i]);
+      EXPECT_NEAR(b.particles().n[j], qa.n[i], 1e-12 * qa.n[i]);
+    }
+    auto& qb = b.particles();
+    for (std::size_t i = 0; i < qb.size(); ++i) qb.p[i] = 9800.0 * (0.2 - qb.z[i]);
+    std::vector<double> gx, gy, gz;
+    b.pressure_gradient_pass(gx, gy, gz);
+    const auto folded = fold_node_forces(b.body_node_forces(body));
+    ASSERT_EQ(folded.size(), nodes.size());
+    double fx = 0, fz = 0;
+    for (std::size_t q = 0; q < folded.size(); q += 3) {
+      EXPECT_EQ(folded[q + 1], 0.0);
+      fx += folded[q], fz += folded[q + 2];
+    }
+    const Vec3 total = b.body_force(body);
+    EXPECT_GT(total[2], 1.0);  // the water pushes the box up from below (N/m)
+    EXPECT_NEAR(fx, total[0], 1e-9 * total[2]);
+    EXPECT_NEAR(fz, total[2], 1e-9 * total[2]);
+  }
+  EXPECT_THROW(extrude_quads({0.0, 0.1, 0.0}, {}), std::invalid_argument);  // off the plane
 }
