@@ -278,8 +278,8 @@ class Solver {
   GhostCells cells_;
   std::vector<Body> bodies_;
   std::vector<double> spacing_, n0_, lambda0_;  // per level
-  std::vector<double> vol_ratio_;               // (l_j / l_i)^3 per level pair (Eq. 13, 15)
-  std::vector<int> split_m_;                    // virtual split order per level pair
+  std::vector<double> vol_ratio_;  // V_j / V_i = (l_j / l_i)^d per level pair (Eq. 13, 15)
+  std::vector<int> split_m_;       // virtual split order per level pair
   std::vector<std::vector<std::array<double, 3>>> split_off_;  // absolute offsets per pair
   double l_min_ = 0.0, skin_ = 0.0;
   NeighborList ff_, fw_;  // fw_ indexes wpts_
