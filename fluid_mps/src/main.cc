@@ -53,7 +53,7 @@ ghost-cell walls. Runs the scene in CASE.toml until end_time and writes into DIR
 dimension = 2 (a plane scene in the x-z plane, z up, every y = 0): masses, volumes, energies
 and the Eq. 41 wall forces (timeseries.csv force_*, kinetic_energy; summary.json walls,
 water_weight_N) are per metre of depth (N/m, m^2, kg/m, J/m); summary.json says so in
-"dimension" and "per_unit_depth".
+"dimension" and "per_metre_of_depth".
 Coupled (a [structure] section, or --endpoint): binds the endpoint, takes the structure's
 interface hexahedra as a moving wall ("structure"; [fluid] interface_condition = "no_slip"
 (default) or "slip"), exchanges every [coupling] exchange_every steps (interface/PROTOCOL.md).
@@ -351,7 +351,7 @@ int run(int argc, char** argv) {
     // 2D: every extensive figure is per metre of depth (the same keys as in 3D).
     summary.set("dimension", static_cast<std::int64_t>(s.params().dimension.d));
     if (plane)
-      summary.set("per_unit_depth",
+      summary.set("per_metre_of_depth",
                   std::string("dimension = 2 (x-z plane): forces (walls force_avg_N, "
                               "rho_g_volume_N, water_weight_N, wall_faces_force_avg_N, "
                               "timeseries force_*) in N per metre of depth, volumes (volume_m3) "
