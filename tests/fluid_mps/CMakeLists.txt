@@ -9,9 +9,10 @@ fsi_add_gtest(test_fluid_plane SOURCES test_plane.cc LIBS fluid_mps_core LABELS 
 # The executable's input checking and failure paths (seconds).
 fsi_add_gtest(test_fluid_cli SOURCES test_fluid_cli.cc LIBS fluid_mps_core LABELS integration)
 add_dependencies(test_fluid_cli fluid_mps)
-# Reduced hydrostatic tanks, 1 s of simulated time each (about a minute in all on 2 cores).
+# Reduced hydrostatic tanks, 1-2 s of simulated time each (390 s of one core in all, measured on
+# a quiet machine; 1,419 s at load 8 on 2 cores, hence the timeout: it guards a hang, not speed).
 fsi_add_gtest(test_fluid_hydrostatic SOURCES test_fluid_hydrostatic.cc LIBS fluid_mps_core
-  LABELS integration TIMEOUT 600)
+  LABELS integration TIMEOUT 1800)
 add_dependencies(test_fluid_hydrostatic fluid_mps)
 fsi_add_gtest(test_fluid_wall_acceleration SOURCES test_wall_acceleration.cc LIBS fluid_mps_core
   LABELS unit)
