@@ -110,7 +110,8 @@ TEST(BadInput, AStructureTooFineIsRefusedBeforeItsVoxels) {
                     dir + "/structure.log");
   EXPECT_EQ(wait(s, 20), 2) << slurp(s.log);
   const std::string log = slurp(s.log);
-  EXPECT_TRUE(contains(log, "structure_rigid: error: --set coarsen=0.001: structure: about ")) << log;
+  EXPECT_TRUE(contains(log, "structure_rigid: error: --set coarsen=0.001: structure: about "))
+      << log;
   EXPECT_TRUE(contains(log, "voxels of 2e-05 m")) << log;
   EXPECT_TRUE(contains(log, "GB, above the limit of")) << log;
   EXPECT_TRUE(contains(log, "raise coarsen or the limit")) << log;
@@ -173,7 +174,8 @@ TEST(Handshake, AnotherProtocolVersionIsRefusedNamingBoth) {
   for (const auto* log : {&p.structure.log, &p.fluid.log}) {
     const std::string t = slurp(*log);
     EXPECT_TRUE(contains(t, "protocol version mismatch")) << t;
-    EXPECT_TRUE(contains(t, "version 2")) << t;
+    // The version this build speaks (3 since the plane scenes of issue 17).
+    EXPECT_TRUE(contains(t, "version " + std::to_string(fsi::wire::kProtocolVersion))) << t;
     EXPECT_TRUE(contains(t, "version 99")) << t;
   }
 }
