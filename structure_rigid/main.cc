@@ -16,6 +16,7 @@
 #include "fsi/cli.hpp"
 #include "fsi/coupling/settings.hpp"
 #include "fsi/coupling/structure_endpoint.hpp"
+#include "fsi/dimension.hpp"
 #include "fsi/error.hpp"
 #include "fsi/output.hpp"
 #include "fsi/point_frames.hpp"
@@ -86,7 +87,9 @@ int body(int argc, char** argv) {
   // ---- case file ----
   CaseFile c = CaseFile::load(cl.case_path, cl.overrides);
   const double coarsen = c.get_positive("coarsen", 1.0);
-  const auto g = c.get_vector("gravity", 3, {0.0, 0.0, -9.8});
+  const int dimension = read_dimension(c);
+  const std::vector<double> g_default{0.0, 0.0, -9.8};
+  const auto g = read_plane_vector(c, dimension, "gravity", PlaneVector::direction, &g_default);
   const Eigen::Vector3d gravity(g[0], g[1], g[2]);
   const std::string solver = c.get_string("structure.solver");
   c.require(solver == "rigid", "structure.solver", "structure_rigid runs solver = \"rigid\" only");
@@ -97,7 +100,7 @@ int body(int argc, char** argv) {
   if (nshapes == 0)
     throw InputError(c.path() + ": [structure] needs at least one [[structure.shape]]");
   std::vector<std::unique_ptr<rigid::Shape>> shapes;
-  for (std::size_t i = 0; i < nshapes; ++i) shapes.push_back(rigid::read_shape(c, i));
+  for (std::size_t i = 0; i < nshapes; ++i) shapes.push_back(rigid::read_shape(c, i, dimension));
   const auto endpoint = cl.opts.count("--endpoint") ? cl.opts.at("--endpoint") : std::string();
   const coupling::Settings settings = coupling::read_settings(c, endpoint);
   // dimension = 2: a plane scene in the x-z plane; the body is the shapes' section by y = 0,
@@ -330,7 +333,7 @@ int body(int argc, char** argv) {
     s.set("dimension", static_cast<std::int64_t>(settings.dimension));
     s.set("mass_kg", mass.mass);
     if (plane)
-      s.set("per_metre_of_depth",
+      s.set(kPerDepthKey,
             std::string("plane scene in the x-z plane: volume_m3, mass_kg, the fluid forces "
                         "(timeseries.csv Fx Fz, max_fluid_force_N) and the moment Ty are per "
                         "metre of depth along y"));

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "fsi/case_file.hpp"
+#include "fsi/dimension.hpp"
 #include "fsi/error.hpp"
 #include "voxel_body.hpp"
 
@@ -169,7 +170,18 @@ std::unique_ptr<Motion> read_motion(const CaseFile& c, const VoxelBody& body,
                                     Eigen::Vector3d* point_out) {
   const std::string kind = c.get_string("structure.motion", "free");
   const bool pivot = c.has("structure.pivot");
-  const Eigen::Vector3d point = pivot ? vec3(c.get_vector("structure.pivot", 3)) : body.centroid();
+  // Points and directions of a plane body by the one 2D rule (fsi/dimension.hpp).
+  const int dim = body.layout.dimension == 2 ? 2 : 3;
+  const std::vector<double> zero{0, 0, 0};
+  auto vector_of = [&](const std::string& key, PlaneVector vk, const std::vector<double>* def) {
+    const auto v = read_plane_vector(c, dim, key, vk, def);
+    return Eigen::Vector3d(v[0], v[1], v[2]);
+  };
+  auto direction = [&](const std::string& key) {
+    return vector_of(key, PlaneVector::direction, &zero);
+  };
+  const Eigen::Vector3d point =
+      pivot ? vector_of("structure.pivot", PlaneVector::point, nullptr) : body.centroid();
   *point_out = point;
   if (kind == "free") {
     FreeMotionParams p;
@@ -196,7 +208,7 @@ std::unique_ptr<Motion> read_motion(const CaseFile& c, const VoxelBody& body,
     p.damping = vec3(c.get_vector("structure.damping", 3, {0, 0, 0}));
     c.require(p.stiffness.minCoeff() >= 0, "structure.stiffness", "must be >= 0");
     c.require(p.damping.minCoeff() >= 0, "structure.damping", "must be >= 0");
-    p.initial_velocity = vec3(c.get_vector("structure.initial_velocity", 3, {0, 0, 0}));
+    p.initial_velocity = direction("structure.initial_velocity");
     c.require(p.initial_velocity.allFinite(), "structure.initial_velocity", "must be finite");
     for (int d = 0; d < 3; ++d)
       c.require(p.initial_velocity[d] == 0 || p.free_translation[d], "structure.initial_velocity",
@@ -216,7 +228,7 @@ std::unique_ptr<Motion> read_motion(const CaseFile& c, const VoxelBody& body,
       *mass_out = mass_properties(body, c.get_positive("structure.density"), point);
     PrescribedMotionParams p;
     p.point = point;
-    p.amplitude = vec3(c.get_vector("structure.prescribed.amplitude", 3, {0, 0, 0}));
+    p.amplitude = direction("structure.prescribed.amplitude");
     p.frequency = c.get_positive("structure.prescribed.frequency");
     p.phase = c.get_double("structure.prescribed.phase", 0.0);
     p.rotation_amplitude = c.get_double("structure.prescribed.rotation_amplitude", 0.0);

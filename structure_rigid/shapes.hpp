@@ -67,6 +67,7 @@ class Cylinder : public Shape {
 };
 
 /// Reads [[structure.shape]] entry `index` (m; geometry is not coarsened); throws InputError.
-std::unique_ptr<Shape> read_shape(const CaseFile& c, std::size_t index);
+/// dimension = 2: its vectors by the plane rule (fsi/dimension.hpp), the shape at y = 0.
+std::unique_ptr<Shape> read_shape(const CaseFile& c, std::size_t index, int dimension = 3);
 
 }  // namespace fsi::rigid

@@ -7,6 +7,7 @@
 
 #include "fsi/error.hpp"
 #include "fsi/output.hpp"
+#include "mps/plane_body.hpp"
 
 namespace mps {
 
@@ -22,21 +23,29 @@ void CouplingDriver::connect() {
   ep_ = std::make_unique<fsi::coupling::FluidEndpoint>(settings_, "fluid_mps", s_.stable_dt(),
                                                        out_dir_ + "/coupling_trace.csv");
   if (resume_) ep_->resume(ep_resume_step_, ep_resume_time_);
-  layout_ = ep_->handshake();
-  // The moving ghost cells below are built from hexahedra. A plane scene's interface cells are
-  // quadrilaterals (PROTOCOL.md version 3), for the 2D fluid of issue 17 to build its cells from.
-  if (layout_.dimension != 3) {
-    const std::string msg =
-        "fluid_mps: a coupled plane (dimension = 2) scene is not supported yet: the moving "
-        "ghost cells are built from hexahedra, the structure sent quadrilaterals";
-    ep_->fail(msg);
-    throw fsi::InputError(msg);
-  }
+  layout_ = ep_->handshake();  // refuses a structure of the other dimension (PROTOCOL.md v3)
   std::fprintf(stderr, "fluid_mps: coupled with %s: %u nodes, %u cells, exchange every %d\n",
                ep_->peer().solver.c_str(), layout_.node_count, layout_.cell_count(),
                settings_.exchange_every);
   if (!ep_->receive_state(x_, v_))
     throw fsi::RunError("the structure ended the run before sending its first state");
+  // The moving ghost cells are built from hexahedra (HexBody). A plane scene's interface cells
+  // are quadrilaterals in x-z: each becomes the hexahedron one metre deep over it (plane_body.hpp),
+  // the path of the scene's own 2D moving boxes, so that a ghost cell's volume is its area
+  // (shoelace), its centroid lies at y = 0, its velocity is its corners' mean, and its Eq. 41
+  // force (per metre of depth) goes 1/4 to each corner once the extrusion's pairs are folded.
+  plane_ = layout_.dimension == 2;
+  if (plane_) {
+    try {
+      wall_cells_ = extrude_quads(x_, layout_.cells).hexes;
+    } catch (const std::invalid_argument& e) {
+      const std::string msg = std::string("fluid_mps: the structure's quadrilaterals: ") + e.what();
+      ep_->fail(msg);
+      throw fsi::InputError(msg);
+    }
+  } else {
+    wall_cells_ = layout_.cells;
+  }
 
   if (resume_) {
     // A restart: the structure's first state is the one it checkpointed; it must be the one
@@ -48,12 +57,12 @@ void CouplingDriver::connect() {
                             " differs from this checkpoint's (checkpoints of different runs)");
   } else {
     // The initial layout only (a restarted body may be anywhere the run took it).
-    if (check_body_) check_body_(x_, layout_.cells);
+    if (check_body_) check_body_(wall_values(x_, true), wall_cells_);
     refuse_particles_inside();
   }
 
-  body_ = s_.add_hex_body("structure", no_slip_, x_, layout_.cells);
-  s_.set_body_state(body_, x_, v_);
+  body_ = s_.add_hex_body("structure", no_slip_, wall_values(x_, true), wall_cells_);
+  s_.set_body_state(body_, wall_values(x_, true), wall_values(v_, false));
   xj_.resize(x_.size());
   window_ = std::make_unique<fsi::coupling::ForceWindow>(3 * std::size_t(layout_.node_count));
   // Full precision: the tests compare these totals with what the structure applied.
@@ -108,7 +117,8 @@ void CouplingDriver::save_state(fsi::State& st) const {
 // cells is inside (each half of its cube lies in one of them; a test against each cell's open
 // interior alone let it through), one on the body's outer face is not (it touches the wall).
 void CouplingDriver::refuse_particles_inside() const {
-  const std::size_t m = layout_.cell_count();
+  const std::vector<double> xw = wall_values(x_, true);  // 2D: about y = 0, one metre deep
+  const std::size_t m = wall_cells_.size() / 8;
   std::vector<double> box(6 * m);  // lo xyz, hi xyz per cell
   double all_lo[3] = {1e300, 1e300, 1e300}, all_hi[3] = {-1e300, -1e300, -1e300};
   for (std::size_t c = 0; c < m; ++c) {
@@ -117,7 +127,7 @@ void CouplingDriver::refuse_particles_inside() const {
     for (int a = 0; a < 3; ++a) lo[a] = 1e300, hi[a] = -1e300;
     for (int q = 0; q < 8; ++q)
       for (int a = 0; a < 3; ++a) {
-        const double xq = x_[3 * layout_.cells[8 * c + q] + a];
+        const double xq = xw[3 * wall_cells_[8 * c + q] + a];
         lo[a] = std::min(lo[a], xq), hi[a] = std::max(hi[a], xq);
       }
     for (int a = 0; a < 3; ++a)
@@ -165,12 +175,14 @@ void CouplingDriver::step() {
   // Walls at x^n moving with v^n during the window (PROTOCOL.md "Time stepping").
   const double tau = window_->dt();
   for (std::size_t i = 0; i < x_.size(); ++i) xj_[i] = x_[i] + v_[i] * tau;
-  s_.set_body_state(body_, xj_, v_, a_);
+  s_.set_body_state(body_, wall_values(xj_, true), wall_values(v_, false), wall_values(a_, false));
   // Never past end_time: the last window ends on it (on the endpoint's clock, T^n + sum dt_j,
   // which both sides compute identically).
   const double left = end_ - (ep_->time() + tau);
   const double dt = s_.step(left);
-  window_->add(dt, s_.body_node_forces(body_));
+  // The structure's nodes' forces: in 2D each plane node's pair of extruded nodes summed (N/m).
+  window_->add(dt,
+               plane_ ? fold_node_forces(s_.body_node_forces(body_)) : s_.body_node_forces(body_));
   const bool last = left - dt <= 1e-12 * end_;
   if (static_cast<int>(window_->steps()) < settings_.exchange_every && !last) return;
 
@@ -204,8 +216,14 @@ void CouplingDriver::receive(double window_dt) {
   a_.assign(v_.size(), 0.0);
   if (window_dt > 0.0)
     for (std::size_t i = 0; i < v_.size(); ++i) a_[i] = (v_[i] - v_old_[i]) / window_dt;
-  s_.set_body_state(body_, x_, v_, a_);  // where the structure is now (frames; the next window)
+  // Where the structure is now (frames; the next window).
+  s_.set_body_state(body_, wall_values(x_, true), wall_values(v_, false), wall_values(a_, false));
   done_ = ep_->time() >= end_ * (1 - 1e-12);
+}
+
+std::vector<double> CouplingDriver::wall_values(const std::vector<double>& node_values,
+                                                bool positions) const {
+  return plane_ ? extrude_node_values(node_values, positions) : node_values;
 }
 
 void CouplingDriver::finish() {

@@ -1,6 +1,7 @@
 // The fluid's side of a coupled run (interface/PROTOCOL.md; seed section 4.2, Fig. 5; GUIDE
-// section 3): the structure's interface hexahedra become one moving wall body of the solver
-// (ghost cells, Eq. 29-40), and the wall force of Eq. 41 goes back as nodal forces.
+// section 3): the structure's interface hexahedra (a plane scene's quadrilaterals, extruded to
+// unit-depth hexahedra) become one moving wall body of the solver (ghost cells, Eq. 29-40), and
+// the wall force of Eq. 41 goes back as nodal forces (2D: per metre of depth).
 //
 //   CouplingDriver d(settings, out_dir, solver, no_slip, end_time);
 //   d.connect();                      // handshake, first state, the body
@@ -94,6 +95,11 @@ class CouplingDriver {
   std::uint64_t ep_resume_step_ = 0;
   double ep_resume_time_ = 0.0;
   void refuse_particles_inside() const;
+  /// The structure's node values (N x 3) as the wall body's: in 3D themselves, in 2D their
+  /// unit-depth extrusion (2N x 3, plane_body.hpp; `positions`: y = -0.5 and +0.5).
+  std::vector<double> wall_values(const std::vector<double>& node_values, bool positions) const;
+  bool plane_ = false;                     // a plane scene: quadrilaterals extruded to hexahedra
+  std::vector<std::uint32_t> wall_cells_;  // the wall body's hexahedra (8 node ids each)
   BodyCheck check_body_;
   fsi::coupling::Settings settings_;
   std::string out_dir_;

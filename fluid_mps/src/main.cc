@@ -23,6 +23,7 @@
 #include "fsi/checkpoint.hpp"
 #include "fsi/cli.hpp"
 #include "fsi/coupling/settings.hpp"
+#include "fsi/dimension.hpp"
 #include "fsi/error.hpp"
 #include "fsi/output.hpp"
 #include "fsi/point_frames.hpp"
@@ -55,7 +56,7 @@ and the Eq. 41 wall forces (timeseries.csv force_*, kinetic_energy; summary.json
 water_weight_N) are per metre of depth (N/m, m^2, kg/m, J/m); summary.json says so in
 "dimension" and "per_unit_depth".
 Coupled (a [structure] section, or --endpoint): binds the endpoint, takes the structure's
-interface hexahedra as a moving wall ("structure"; [fluid] interface_condition = "no_slip"
+interface hexahedra (2D: quadrilaterals, forces per metre of depth) as a moving wall ("structure"; [fluid] interface_condition = "no_slip"
 (default) or "slip"), exchanges every [coupling] exchange_every steps (interface/PROTOCOL.md).
 Adds forces_sent.csv (the total force sent per exchange), coupling_trace.csv ([coupling]
 trace = true) and the coupling figures in summary.json; output.analysis = "floating" measures
@@ -132,12 +133,9 @@ int run(int argc, char** argv) {
 
   // ---- coupling: a [structure] section (or an explicit endpoint) makes the run coupled ----
   const bool coupled = cf.has("structure") || cl.opts.count("--endpoint");
-  // The wire protocol's 2D form (quadrilateral interface cells, the dimension in the handshake)
-  // is interface/PROTOCOL.md v3 (issue 17); until fluid_mps speaks it, a plane scene runs alone.
+  // A plane scene couples through the wire protocol's 2D form (interface/PROTOCOL.md v3:
+  // quadrilateral interface cells; the handshake refuses a structure of the other dimension).
   const bool plane = s.params().dimension.plane();
-  cf.require(!(plane && coupled), "dimension",
-             "a coupled structure ([structure] or --endpoint) needs the 2D wire "
-             "protocol (interface/PROTOCOL.md v3); run the 2D fluid alone or the scene in 3D");
   fsi::coupling::Settings settings;
   if (coupled)
     settings = fsi::coupling::read_settings(
@@ -351,7 +349,7 @@ int run(int argc, char** argv) {
     // 2D: every extensive figure is per metre of depth (the same keys as in 3D).
     summary.set("dimension", static_cast<std::int64_t>(s.params().dimension.d));
     if (plane)
-      summary.set("per_unit_depth",
+      summary.set(fsi::kPerDepthKey,
                   std::string("dimension = 2 (x-z plane): forces (walls force_avg_N, "
                               "rho_g_volume_N, water_weight_N, wall_faces_force_avg_N, "
                               "timeseries force_*) in N per metre of depth, volumes (volume_m3) "

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "fsi/dimension.hpp"
 #include "fsi/error.hpp"
 #include "mps/scheme.hpp"
 #include "mps/shapes.hpp"
@@ -11,9 +12,9 @@
 namespace mps {
 
 namespace {
-Vec3 vec3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
 
-// What a vector of the case file is, for a plane (2D) scene in the x-z plane.
+// What a vector of the case file is, for a plane (2D) scene in the x-z plane: the one rule of
+// every program (fsi/dimension.hpp, docs/case_keys.md "Plane scenes").
 enum class VecKind {
   Point,     // a position or box corner: [x, z], or [x, y, z] with y ignored (set to 0), so a
              // 3D case file runs as its x-z section with --set dimension=2
@@ -21,20 +22,14 @@ enum class VecKind {
              // would push the water out of the plane: refused)
 };
 
-// A vector key: 3 numbers in 3D (the messages of CaseFile::get_vector); in 2D 2 numbers [x, z]
-// or 3 as VecKind says. The result has 3 components, y = 0 in 2D.
+// A vector key (fsi::read_plane_vector): 3 numbers in 3D, in 2D 2 numbers [x, z] or 3 as
+// VecKind says. The result has 3 components, y = 0 in 2D.
 Vec3 read_vec(const fsi::CaseFile& cf, Dimension dim, const std::string& key, VecKind kind,
               const std::vector<double>* fallback = nullptr) {
-  if (!dim.plane())
-    return vec3(fallback ? cf.get_vector(key, 3, *fallback) : cf.get_vector(key, 3));
-  const auto v = fallback ? cf.get_doubles(key, *fallback) : cf.get_doubles(key);
-  cf.require(v.size() == 2 || v.size() == 3, key,
-             "expected 2 numbers [x, z] or 3 [x, y, z] (dimension = 2: the x-z plane)");
-  if (v.size() == 2) return {v[0], 0.0, v[1]};
-  cf.require(kind == VecKind::Point || v[1] == 0.0, key,
-             "its y component must be 0 in dimension = 2 (the scene is the x-z plane; give "
-             "[x, z])");
-  return {v[0], 0.0, v[2]};
+  const auto v = fsi::read_plane_vector(
+      cf, dim.d, key,
+      kind == VecKind::Point ? fsi::PlaneVector::point : fsi::PlaneVector::direction, fallback);
+  return {v[0], v[1], v[2]};
 }
 
 std::string fmt3(double a, double b, double c) {
@@ -145,8 +140,11 @@ void Scene::check_body(const std::vector<double>& x,
   for (std::size_t q = 0; q + 3 < x.size(); q += 3)
     for (int a = 0; a < 3; ++a) size = std::max(size, std::abs(x[q + a] - x[a]));
   const double tol = 1e-9 * std::max(1.0, size);
+  // A plane scene's body is its quadrilaterals extruded one metre deep about y = 0 (the tanks
+  // and the domain have no depth): its nodes are checked in the x-z plane.
+  const bool plane = solver->params().dimension.plane();
   for (std::size_t q = 0; q + 2 < x.size(); q += 3) {
-    const Vec3 p{x[q], x[q + 1], x[q + 2]};
+    const Vec3 p{x[q], plane ? 0.0 : x[q + 1], x[q + 2]};
     if (!tanks.empty() && !inside_a_tank(p, tol)) {
       const auto& t = tanks[0];
       throw fsi::InputError("the structure's interface node at " + fmt3(p[0], p[1], p[2]) +
@@ -207,10 +205,7 @@ Scene build_scene(const fsi::CaseFile& cf) {
 
   SolverParams prm;
   // The scene's dimension (dimension.hpp): 3, or 2 for the x-z plane, z up.
-  const long dimension = cf.get_int("dimension", 3);
-  cf.require(dimension == 2 || dimension == 3, "dimension",
-             "must be 2 (a plane scene in the x-z plane, z up) or 3");
-  const Dimension dim{static_cast<int>(dimension)};
+  const Dimension dim{fsi::read_dimension(cf)};
   prm.dimension = dim;
   const auto active = [&](int a) { return !(dim.plane() && a == 1); };  // 2D: x and z
   const std::vector<double> g_default{0.0, 0.0, -9.8};

@@ -18,6 +18,7 @@
 #include "fsi/cli.hpp"
 #include "fsi/coupling/settings.hpp"
 #include "fsi/coupling/structure_endpoint.hpp"
+#include "fsi/dimension.hpp"
 #include "fsi/error.hpp"
 #include "fsi/output.hpp"
 #include "structure_fem/beam_theory.hpp"
@@ -192,7 +193,7 @@ int run(int argc, char** argv) {
   s.set("dimension", std::int64_t(cfg.dimension));
   s.set("mass_kg", body.mass());
   if (cfg.dimension == 2)
-    s.set("per_metre_of_depth",
+    s.set(fsi::kPerDepthKey,
           std::string("plane strain in the x-z plane: mass_kg, the loads, the fluid forces "
                       "(coupling_forces.csv, max_fluid_force_N) and the energies "
                       "(timeseries.csv) are per metre of depth along y"));

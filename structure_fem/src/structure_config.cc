@@ -76,21 +76,11 @@ FaceSet read_faces(const CaseFile& c, const std::string& key, bool required, int
   return fs;
 }
 
-std::array<double, 3> vec3(const std::vector<double>& v) { return {{v[0], v[1], v[2]}}; }
-
-// A point or force of a plane scene lies in the x-z plane: its y component must be 0.
-void require_in_plane(const CaseFile& c, int dim, const std::string& key,
-                      const std::array<double, 3>& v) {
-  c.require(dim == 3 || v[1] == 0, key,
-            "a plane (dimension = 2) scene lies in the x-z plane: the y component must be 0");
-}
-
 FaceLoad read_load(const CaseFile& c, const std::string& prefix, int dim) {
   FaceLoad l;
   l.faces = read_faces(c, prefix + ".faces", true, dim);
   c.require(!l.faces.ids.empty(), prefix + ".faces", "name at least one face");
-  l.force = vec3(c.get_vector(prefix + ".force", 3));
-  require_in_plane(c, dim, prefix + ".force", l.force);
+  l.force = read_plane_vector(c, dim, prefix + ".force", PlaneVector::direction);
   return l;
 }
 
@@ -102,14 +92,11 @@ StructureConfig read_structure_config(const CaseFile& c) {
   const std::string solver = c.get_string("structure.solver", "fem");
   c.require(solver == "fem", "structure.solver", "this is the \"fem\" solver");
   // Plane strain (dimension = 2): the body is a rectangle (or a quadrilateral mesh) in the x-z
-  // plane, one metre deep along y; box origin, size and cells are then given as [x, z].
+  // plane, one metre deep along y; box origin, size and cells are points of the 2D rule
+  // (fsi/dimension.hpp: [x, z], or [x, y, z] with y ignored), the depth one metre and one cell.
   const int dim = read_dimension(c);
   s.dimension = dim;
-  const std::size_t nv = dim == 3 ? 3 : 2;
-  // [x, z] of a plane scene to (x, y, z) with `y` in the middle.
-  auto spread = [&](const std::vector<double>& v, double y) -> std::array<double, 3> {
-    return dim == 3 ? vec3(v) : std::array<double, 3>{{v[0], y, v[1]}};
-  };
+  const std::vector<double> zero{0, 0, 0};
 
   // ---- geometry ----
   const double coarsen = c.get_positive("coarsen", 1.0);
@@ -119,11 +106,13 @@ StructureConfig read_structure_config(const CaseFile& c) {
   if (type == "box") {
     g.kind = GeometrySpec::Kind::box;
     g.origin =
-        spread(c.get_vector("structure.geometry.origin", nv, std::vector<double>(nv, 0.0)), 0);
-    g.size = spread(c.get_vector("structure.geometry.size", nv), 1.0);  // 2D: 1 m of depth
+        read_plane_vector(c, dim, "structure.geometry.origin", PlaneVector::point, &zero, 0.0);
+    g.size = read_plane_vector(c, dim, "structure.geometry.size", PlaneVector::point, nullptr,
+                               1.0);  // 2D: 1 m of depth
     for (int d = 0; d < 3; ++d)
       c.require(g.size[d] > 0, "structure.geometry.size", "every extent must be > 0");
-    const auto cells = spread(c.get_vector("structure.geometry.cells", nv), 1.0);
+    const auto cells =
+        read_plane_vector(c, dim, "structure.geometry.cells", PlaneVector::point, nullptr, 1.0);
     // A fluid resolution study (coupled scenes) may hold the structure's mesh fixed, so that
     // the fluid's discretisation error is not mixed with the mesh's (a thin plate of one Q1
     // element through its thickness locks in bending).
@@ -205,8 +194,8 @@ StructureConfig read_structure_config(const CaseFile& c) {
     s.has_preload = true;
     s.preload = read_load(c, "structure.preload", dim);
   }
-  s.gravity = vec3(c.get_vector("gravity", 3, {0, 0, -9.8}));
-  require_in_plane(c, dim, "gravity", s.gravity);
+  const std::vector<double> g_default{0, 0, -9.8};
+  s.gravity = read_plane_vector(c, dim, "gravity", PlaneVector::direction, &g_default);
 
   // ---- analysis and time integration ----
   s.analysis = c.get_string("structure.analysis", "dynamic");
@@ -247,8 +236,7 @@ StructureConfig read_structure_config(const CaseFile& c) {
     c.require(!w.name.empty() && w.name.find_first_of(" ,\"") == std::string::npos, p + ".name",
               "expected a name without spaces or commas (it becomes CSV column names)");
     for (const auto& o : s.watch) c.require(o.name != w.name, p + ".name", "duplicate name");
-    w.point = vec3(c.get_vector(p + ".point", 3));
-    require_in_plane(c, dim, p + ".point", w.point);
+    w.point = read_plane_vector(c, dim, p + ".point", PlaneVector::point);
     s.watch.push_back(w);
   }
   return s;

@@ -31,6 +31,15 @@ if(TARGET fluid_mps AND TARGET structure_rigid AND TARGET fsi)
     LABELS integration slow TIMEOUT 900)
   add_dependencies(test_water_entry fluid_mps structure_rigid fsi)
 endif()
+# Issue 17: coupled plane (dimension = 2) scenes, the floating block's section with
+# structure_rigid and the 2D elastic-plate dam break with structure_fem (about 30 s together).
+if(TARGET fluid_mps AND TARGET structure_fem AND TARGET structure_rigid AND TARGET fsi)
+  fsi_add_gtest(test_coupled_plane
+    SOURCES test_coupled_plane.cc
+    LIBS fsi_runtime
+    LABELS integration TIMEOUT 300)
+  add_dependencies(test_coupled_plane fluid_mps structure_fem structure_rigid fsi)
+endif()
 # Issue 19: scene.xdmf written by `fsi run` (particles, walls, structure at the same times), on
 # two short runs: the elastic plate (structure_fem) and the floating block (structure_rigid).
 if(TARGET fluid_mps AND TARGET structure_fem AND TARGET structure_rigid AND TARGET fsi)

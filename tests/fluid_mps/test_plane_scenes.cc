@@ -155,8 +155,6 @@ TEST(PlaneInput, RefusesWhatAPlaneSceneCannotHoldInOneLine) {
       {db2 + " --set 'gravity=[0, 1, -9.8]'", "y component must be 0 in dimension = 2"},
       {db2 + " --set 'fluid.region[0].velocity=[0, 0.5, 0]'", "fluid.region[0].velocity"},
       {db2 + " --set 'fluid.region[0].max=[0.1, 0.2, 0.3, 0.4]'", "expected 2 numbers [x, z]"},
-      {kSrc + "/cases/dam_break_elastic/multi.toml --set dimension=2",
-       "needs the 2D wire protocol (interface/PROTOCOL.md v3)"},
   };
   int k = 0;
   for (const auto& c : cases) {

@@ -114,7 +114,9 @@ TEST(PlaneStrain, BodyIsOneMetreDeepInTheXzPlane) {
   }
 }
 
-TEST(PlaneStrain, PointsAndFacesOutOfThePlaneAreRefused) {
+TEST(PlaneStrain, DirectionsAndFacesOutOfThePlaneAreRefused) {
+  // The one plane rule (fsi/dimension.hpp): directions must have y = 0, points and extents may
+  // be [x, z] or [x, y, z] with y ignored (a 3D file's x-z section).
   Plate p;
   const std::string text = case_text(p);
   EXPECT_THROW(ElasticBody(CaseFile::parse(text, "plate.toml", {"structure.fixed=[\"y-\"]"})),
@@ -122,16 +124,26 @@ TEST(PlaneStrain, PointsAndFacesOutOfThePlaneAreRefused) {
   EXPECT_THROW(ElasticBody(CaseFile::parse(text, "plate.toml", {"gravity=[0.0, 1.0, -9.8]"})),
                fsi::InputError);
   EXPECT_THROW(
-      ElasticBody(CaseFile::parse(text, "plate.toml", {"structure.geometry.size=[0.01,1,0.08]"})),
+      ElasticBody(CaseFile::parse(text, "plate.toml", {"structure.geometry.size=[0.01,1,0.08,1]"})),
       fsi::InputError);
   EXPECT_THROW(ElasticBody(CaseFile::parse(text, "plate.toml", {"dimension=4"})), fsi::InputError);
   try {
-    ElasticBody(CaseFile::parse(text, "plate.toml", {"structure.watch[0].point=[0.006,0.1,0.08]"}));
-    FAIL() << "a watch point off the plane was accepted";
+    ElasticBody(CaseFile::parse(text, "plate.toml", {"gravity=[0.0, 0.1, 0.0]"}));
+    FAIL() << "gravity out of the plane was accepted";
   } catch (const fsi::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("structure.watch[0].point"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("gravity"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("x-z plane"), std::string::npos);
   }
+  // A 3D file's size and watch point: their y is ignored, the same plate as [x, z].
+  std::ostringstream size;
+  size.precision(17);
+  size << "structure.geometry.size=[" << kS << ", 0.146, " << kH << "]";
+  const ElasticBody a(CaseFile::parse(text, "plate.toml"));
+  const ElasticBody b(
+      CaseFile::parse(text, "plate.toml", {size.str(), "structure.geometry.cells=[2, 3, 10]"}));
+  EXPECT_EQ(a.n_cells(), b.n_cells());
+  EXPECT_EQ(a.n_nodes(), b.n_nodes());
+  EXPECT_DOUBLE_EQ(a.mass(), b.mass());
 }
 
 TEST(PlaneStrain, FirstFrequencyQ2AgainstThePlaneStrainBeam) {

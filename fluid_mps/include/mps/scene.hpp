@@ -49,8 +49,9 @@ struct Scene {
   bool inside_a_tank(const Vec3& p, double tol) const;
   /// Refuses a coupled structure placed where the fluid cannot hold it, before it becomes a
   /// wall: an interface node outside the tanks or the domain, an interface cell inside a wall.
-  /// `x`: node positions (3 per node), `cells`: 8 node indices per hexahedron. Throws
-  /// fsi::InputError naming the node or cell and the wall.
+  /// `x`: node positions (3 per node), `cells`: 8 node indices per hexahedron (a plane scene's
+  /// unit-depth extrusion, plane_body.hpp: y is then not checked, the walls' sections are).
+  /// Throws fsi::InputError naming the node or cell and the wall.
   void check_body(const std::vector<double>& x, const std::vector<std::uint32_t>& cells) const;
 };
 
