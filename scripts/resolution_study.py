@@ -131,7 +131,7 @@ def main():
                 print(f"resolution_study: {run}: exit {r.returncode}, left out", file=sys.stderr)
                 continue
         if coupled and a.report:
-            subprocess.run([sys.executable, a.report, run, "--no-snapshots"], check=False,
+            subprocess.run([a.report, run, "--no-snapshots"], check=False,  # its own python3
                            stdout=subprocess.DEVNULL)
         try:
             rows.append((c, load_run(run, coupled, a.report)))
