@@ -20,7 +20,8 @@ key is then looked up in a merged summary: plain keys in the fluid's summary.jso
 "structure.KEY" (e.g. structure.water_entry.depth_rmse_over_D) and, with --report SCRIPT (a
 scene tool such as scripts/dam_break_elastic_report.py, run on each folder with
 --no-snapshots), "report.KEY" in the summary.json it writes (e.g. report.tip_dx_peak_m). Its
-CPU figure is the fluid's plus the structure's cpu_time_s. The table's last column is the
+CPU figure is the fluid's plus the structure's cpu_time_s where the structure reports one
+(structure_fem and structure_rigid do not: the fluid's CPU is the scene's cost). The table's last column is the
 observed order of the first figure between consecutive rows, log(e1/e2) / log(h1/h2) over the
 finest spacing h. A run that fails is reported and left out.
 """
