@@ -155,7 +155,10 @@ def main():
                 color="0.3", ha="right")
     ax.set_xlabel(r"$t\,\sqrt{g/D}$ (time since impact)")
     ax.set_ylabel("penetration depth / D")
-    ax.set_title("Water entry of a cylinder, D = 0.11 m, V = 2.955 m/s (3-D slab, 2-D refs)")
+    # cases/water_entry_2d is a plane scene (summary.json "dimension": 2), cases/water_entry a slab.
+    plane = any(r[3].get("dimension") == 2 for r in runs.values())
+    ax.set_title("Water entry of a cylinder, D = 0.11 m, V = 2.955 m/s ("
+                 + ("2-D, per metre of depth" if plane else "3-D slab, 2-D refs") + ")")
     ax.set_xlim(0, 2.0)
     ax.set_ylim(0, 3.0)
     ax.grid(alpha=0.3)
