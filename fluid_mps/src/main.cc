@@ -54,7 +54,7 @@ ghost-cell walls. Runs the scene in CASE.toml until end_time and writes into DIR
 dimension = 2 (a plane scene in the x-z plane, z up, every y = 0): masses, volumes, energies
 and the Eq. 41 wall forces (timeseries.csv force_*, kinetic_energy; summary.json walls,
 water_weight_N) are per metre of depth (N/m, m^2, kg/m, J/m); summary.json says so in
-"dimension" and "per_unit_depth".
+"dimension" and "per_metre_of_depth".
 Coupled (a [structure] section, or --endpoint): binds the endpoint, takes the structure's
 interface hexahedra (2D: quadrilaterals, forces per metre of depth) as a moving wall ("structure"; [fluid] interface_condition = "no_slip"
 (default) or "slip"), exchanges every [coupling] exchange_every steps (interface/PROTOCOL.md).

@@ -29,8 +29,8 @@ TEST(CoupledPlane, FloatingBlockSectionFloatsAtItsArchimedesDraft) {
   const std::string ss = slurp(dir + "/structure/summary.json");
   EXPECT_EQ(json_number(fs, "dimension"), 2);
   EXPECT_EQ(json_number(ss, "dimension"), 2);
-  EXPECT_TRUE(contains(fs, "\"per_unit_depth\"")) << fs;  // one key in both programs
-  EXPECT_TRUE(contains(ss, "\"per_unit_depth\"")) << ss;
+  EXPECT_TRUE(contains(fs, "\"per_metre_of_depth\"")) << fs;  // one key in both programs
+  EXPECT_TRUE(contains(ss, "\"per_metre_of_depth\"")) << ss;
   EXPECT_NEAR(json_number(ss, "mass_kg"), 500 * 0.2 * 0.16, 1e-9);  // kg per metre of depth
   // 10 x 8 squares of 20 mm, every one an interface quadrilateral (shell_depth = 0).
   EXPECT_EQ(json_number(ss, "interface_cells"), 80);
@@ -74,7 +74,7 @@ TEST(CoupledPlane, PlateDamBreakSendsTheForceThePlateApplies) {
   ASSERT_EQ(wait(p, 170), 0) << slurp(p.log);
   const std::string fs = slurp(dir + "/fluid/summary.json");
   EXPECT_TRUE(contains(fs, "\"status\": \"ok\"")) << fs;
-  EXPECT_TRUE(contains(fs, "\"per_unit_depth\"")) << fs;
+  EXPECT_TRUE(contains(fs, "\"per_metre_of_depth\"")) << fs;
   const std::string fts = dir + "/fluid/timeseries.csv";
   const int ke = column(fts, "kinetic_energy"),
             through = column(fts, "particles_through_structure");

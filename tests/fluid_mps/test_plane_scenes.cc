@@ -68,7 +68,7 @@ TEST(PlaneHydrostatic, SingleResolutionTankAt40mm) {
   // tank.toml at coarsen 4: 625 particles of 40 mm, 2 s (about 4 s of CPU).
   const auto t = run_tank("tank.toml", "--set coarsen=4", "tank_c4");
   EXPECT_NE(t.json.find("\"dimension\": 2"), std::string::npos);
-  EXPECT_NE(t.json.find("per_unit_depth"), std::string::npos);  // forces per metre of depth
+  EXPECT_NE(t.json.find("per_metre_of_depth"), std::string::npos);  // forces per metre of depth
   EXPECT_DOUBLE_EQ(mps_test::json_number(t.json, "water_weight_N"), 9800.0);  // rho g 1 m^2
   EXPECT_LT(std::fabs(t.bottom), kBottom);
   EXPECT_LT(std::fabs(t.floor_over_rho_g_h_w - 1.0), kFloor);

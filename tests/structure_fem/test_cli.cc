@@ -105,7 +105,7 @@ TEST(StructureFemCli, PlaneDamBreakPlateVibratesAtThePlaneStrainFrequency) {
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string s = read(out + "/summary.json");
   EXPECT_EQ(json_number(s, "dimension"), 2);
-  EXPECT_NE(s.find("per_unit_depth"), std::string::npos);               // the key of every program
+  EXPECT_NE(s.find("per_metre_of_depth"), std::string::npos);
   EXPECT_NEAR(json_number(s, "mass_kg"), 2500 * 0.012 * 0.080, 1e-12);  // kg per metre
   EXPECT_NEAR(json_number(s, "reference_frequency_hz"), 5.970, 0.001);
   const double f = json_number(s, "first_frequency_hz");

@@ -57,7 +57,7 @@ TEST(CoupledPlane, PlateDeclaresQuadrilateralsAndAppliesTheForceTheFluidSent) {
   ASSERT_EQ(wait(p, 60), 0) << slurp(p.log);
   const std::string s = slurp(dir + "/run/structure/summary.json");
   EXPECT_EQ(json_number(s, "dimension"), 2);
-  EXPECT_TRUE(contains(s, "per_unit_depth")) << s;
+  EXPECT_TRUE(contains(s, "per_metre_of_depth")) << s;
   // Every cell touches a wetted edge of the 2 x 8 plate: 16 quadrilaterals on 27 nodes.
   EXPECT_EQ(json_number(s, "interface_cells"), 16);
   EXPECT_EQ(json_number(s, "interface_nodes"), 27);

@@ -24,7 +24,7 @@ class CaseFile;
 int read_dimension(const CaseFile& c);
 
 /// The summary.json key, in every program, of a plane scene's line on its per-depth units.
-inline constexpr const char* kPerDepthKey = "per_unit_depth";
+inline constexpr const char* kPerDepthKey = "per_metre_of_depth";
 
 /// What a vector of a plane scene is (read_plane_vector).
 enum class PlaneVector {
