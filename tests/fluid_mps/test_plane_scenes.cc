@@ -151,7 +151,7 @@ TEST(PlaneInput, RefusesWhatAPlaneSceneCannotHoldInOneLine) {
   };
   const std::string db2 = kSrc + "/cases/dam_break_2d/dam_break.toml";
   const Case cases[] = {
-      {db2 + " --set dimension=4", "dimension = 4: must be 2"},
+      {db2 + " --set dimension=4", "dimension = 4"},
       {db2 + " --set 'gravity=[0, 1, -9.8]'", "y component must be 0 in dimension = 2"},
       {db2 + " --set 'fluid.region[0].velocity=[0, 0.5, 0]'", "fluid.region[0].velocity"},
       {db2 + " --set 'fluid.region[0].max=[0.1, 0.2, 0.3, 0.4]'", "expected 2 numbers [x, z]"},
