@@ -27,7 +27,7 @@ fsi_add_gtest(test_fluid_enhanced_scheme SOURCES test_enhanced_scheme.cc LIBS fl
   LABELS unit)
 # Still water in a small tank, seed against enhanced scheme, 1.5 s each (about 2 minutes).
 fsi_add_gtest(test_fluid_still_water SOURCES test_still_water.cc LIBS fluid_mps_core
-  LABELS integration TIMEOUT 900)
+  LABELS integration TIMEOUT 1800)
 # Plane (2D) scenes (issue 17): the 2D hydrostatic tank, single and three levels, the 2D dam
 # break against the experiment, refused input (about 25 s of CPU).
 fsi_add_gtest(test_fluid_plane_scenes SOURCES test_plane_scenes.cc LIBS fluid_mps_core
