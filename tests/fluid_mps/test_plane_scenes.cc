@@ -86,12 +86,16 @@ TEST(PlaneHydrostatic, ThreeLevelTankAt20_30_40mm) {
   EXPECT_LT(std::fabs(t.tank_over_weight - 1.0), kWeight);
 }
 
-TEST(PlaneDamBreak, FrontAgainstTheExperiment) {
+TEST(PlaneDamBreak, FrontRegressionGuard) {
   // cases/dam_break_2d at full resolution (800 particles of 7.3 mm, 0.3 s, about 5 s of CPU),
-  // against Koshizuka & Oka's experiment, the curve the 3D dam break uses. Measured RMSE 0.1997 L;
-  // runs that should not change the result moved it by at most 0.0026 L (cfl 0.15: 0.2005,
-  // 0.175: 0.2015, 0.225: 0.1971; two threads: 0.1997): the bound is the measurement plus that
-  // noise, rounded up to 0.003 L.
+  // against Koshizuka & Oka's experiment, the curve the 3D dam break uses.
+  // A REGRESSION GUARD, not an accuracy target: the 2D front does not converge to the experiment
+  // (RMSE 0.200 / 0.262 / 0.291 L at 7.3 / 3.65 / 1.825 mm, cases/dam_break_2d/README.md; it runs
+  // ahead, as inviscid models do) but to Koshizuka & Oka's MPS (0.163 / 0.090 / 0.049 L). The
+  // bound is the 7.3 mm measurement (0.1997 L) plus the spread of runs that should not change it
+  // (cfl 0.15: 0.2005, 0.175: 0.2015, 0.225: 0.1971; two threads: 0.1997; at most 0.0026 L),
+  // rounded up to 0.003 L: it catches a change of the scheme, not an inaccuracy. The accuracy
+  // claim is the convergence to the MPS curve, checked below against a bound with its own reason.
   const std::string out = kBin + "/fluid_test_plane_dam_break";
   const auto r = mps_test::run_fluid(kSrc + "/cases/dam_break_2d/dam_break.toml --out " + out,
                                      "plane_dam_break");
@@ -103,6 +107,16 @@ TEST(PlaneDamBreak, FrontAgainstTheExperiment) {
   std::printf("2D dam break: front RMSE against the experiment %.4f L\n", rmse);
   constexpr double kMeasured = 0.1997, kNoise = 0.003;
   EXPECT_LT(rmse, kMeasured + kNoise);
+  // Against the same method's published curve: at 7.3 mm (L/dx = 20) the front must be within
+  // 0.2 L RMS of Koshizuka & Oka's MPS, well inside the 0.34 L RMS (0.64 L at most) by which
+  // their MPS and their experiment differ over the MPS curve's points (reference/dam_break/): a
+  // front nearer the experiment than that but far from the method's own curve would be a
+  // different method, one far from both a wrong front. Measured 0.163 L.
+  const auto am = json.find("\"mps_koshizuka_oka\"");
+  ASSERT_NE(am, std::string::npos) << json;
+  const double rmse_mps = mps_test::json_number(json.substr(am), "front_rmse_over_L");
+  std::printf("2D dam break: front RMSE against Koshizuka & Oka's MPS %.4f L\n", rmse_mps);
+  EXPECT_LT(rmse_mps, 0.2);
   // The same columns as the 3D scene's.
   const std::string ts = mps_test::read_text(out + "/timeseries.csv");
   EXPECT_EQ(ts.rfind("t,dt,step,kinetic_energy,front_x,t_scaled,front_scaled,force_tank_x", 0), 0u);
