@@ -21,6 +21,7 @@
 #include "fsi/error.hpp"
 #include "fsi/state.hpp"
 #include "mps/draft_probe.hpp"
+#include "mps/entry_surface_probe.hpp"
 #include "mps/probes.hpp"
 #include "mps/solver.hpp"
 
@@ -303,6 +304,17 @@ void DraftProbe::load(const fsi::State& st, const std::string& key) {
   sum_ = s[0], sum_surface_ = s[1], sum_bottom_ = s[2], rho_g_ = s[3];
   s1_ = s[4], sz_ = s[5], szz_ = s[6], sp_ = s[7], szp_ = s[8];
   n_ = st.integer(key + "/samples");
+}
+
+void EntrySurfaceProbe::save(fsi::State& st, const std::string& key) const {
+  st.put(key + "/state", F64{level_, level_t_, t_prev_, bottom_prev_, t_contact_});
+  st.put_int(key + "/columns", columns_);
+}
+
+void EntrySurfaceProbe::load(const fsi::State& st, const std::string& key) {
+  const auto& s = st.get<double>(key + "/state", 5);
+  level_ = s[0], level_t_ = s[1], t_prev_ = s[2], bottom_prev_ = s[3], t_contact_ = s[4];
+  columns_ = static_cast<long>(st.integer(key + "/columns"));
 }
 
 void PenetrationProbe::save(fsi::State& st, const std::string& key) const {

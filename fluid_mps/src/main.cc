@@ -28,6 +28,7 @@
 #include "fsi/output.hpp"
 #include "fsi/point_frames.hpp"
 #include "mps/draft_probe.hpp"
+#include "mps/entry_surface_probe.hpp"
 #include "mps/probes.hpp"
 #include "mps/scene.hpp"
 #include "mps/scheme.hpp"
@@ -60,7 +61,8 @@ interface hexahedra (2D: quadrilaterals, forces per metre of depth) as a moving 
 (default) or "slip"), exchanges every [coupling] exchange_every steps (interface/PROTOCOL.md).
 Adds forces_sent.csv (the total force sent per exchange), coupling_trace.csv ([coupling]
 trace = true) and the coupling figures in summary.json; output.analysis = "floating" measures
-the body's draft against Archimedes (draft_m, draft_expected_m in summary.json).
+the body's draft against Archimedes (draft_m, draft_expected_m in summary.json);
+output.analysis = "water_entry" the free surface a falling body meets (water_entry_surface).
 Options:
   --out DIR            output folder (default out/<case name>)
   --set key=value      override a case key, e.g. --set coarsen=2 --set fluid.sound_speed=30
@@ -147,10 +149,11 @@ int run(int argc, char** argv) {
   // ---- [output] ----
   const std::string analysis = cf.get_string("output.analysis", "none");
   cf.require(analysis == "none" || analysis == "hydrostatic" || analysis == "dam_break" ||
-                 analysis == "floating",
-             "output.analysis", "choose \"none\", \"hydrostatic\", \"dam_break\" or \"floating\"");
-  cf.require(analysis != "floating" || coupled, "output.analysis",
-             "\"floating\" needs a structure ([structure] section)");
+                 analysis == "floating" || analysis == "water_entry",
+             "output.analysis",
+             "choose \"none\", \"hydrostatic\", \"dam_break\", \"floating\" or \"water_entry\"");
+  cf.require((analysis != "floating" && analysis != "water_entry") || coupled, "output.analysis",
+             "\"" + analysis + "\" needs a structure ([structure] section)");
   const double frame_dt = cf.get_double("output.frame_interval", scene.end_time / 20.0);
   cf.require(frame_dt >= 0.0, "output.frame_interval", "must be >= 0 (0: first and last only)");
   const double log_dt = cf.get_double("output.log_interval", scene.end_time / 1000.0);
@@ -187,6 +190,12 @@ int run(int argc, char** argv) {
                   (1.0 - avg_frac) * scene.end_time);
     draft_expected = cf.get_positive("structure.density") / s.params().density;  // x height
   }
+  // The surface the body meets (entry_surface_probe.hpp): the body's cells reach the particles
+  // within the finest kernel radius.
+  std::optional<mps::EntrySurfaceProbe> entry;
+  if (analysis == "water_entry")
+    entry.emplace(s.params().radius_factor *
+                  *std::min_element(s.spacings().begin(), s.spacings().end()));
   // Particles inside the structure's cells, counted every step (probes.hpp PenetrationProbe).
   const bool check_penetration = cf.get_bool("output.check_penetration", false);
   cf.require(!check_penetration || coupled, "output.check_penetration",
@@ -272,6 +281,8 @@ int run(int argc, char** argv) {
     for (auto& c : dam->columns()) cols.push_back(c);
   if (draft)
     for (auto& c : draft->columns()) cols.push_back(c);
+  if (entry)
+    for (auto& c : entry->columns()) cols.push_back(c);
   const auto& walls = s.walls();
   for (const auto& w : walls)
     for (const char* a : {"_x", "_y", "_z"}) cols.push_back("force_" + w.name + a);
@@ -292,6 +303,12 @@ int run(int argc, char** argv) {
                                  s.params().density * gnorm);
   };
   if (!restart) sample_draft();  // a restart has the samples of its checkpoint
+  std::vector<double> entry_last;
+  auto sample_entry = [&]() {
+    if (entry)
+      entry_last = entry->sample(s.particles(), s.body(driver->body()).positions(), s.time());
+  };
+  if (!restart) sample_entry();
   std::vector<double> penetration_last;
   auto sample_penetration = [&]() {
     if (penetration)
@@ -305,6 +322,7 @@ int run(int argc, char** argv) {
     if (dam)
       for (double x : dam->sample(s)) v.push_back(x);
     if (draft) v.insert(v.end(), draft_last.begin(), draft_last.end());
+    v.insert(v.end(), entry_last.begin(), entry_last.end());
     for (std::size_t w = 0; w < walls.size(); ++w) {
       const auto f = s.wall_force(static_cast<int>(w));
       v.insert(v.end(), f.begin(), f.end());
@@ -398,6 +416,7 @@ int run(int argc, char** argv) {
     if (hydro) hydro->summarise(summary);
     if (dam) dam->summarise(summary);
     if (draft) draft->summarise(summary, draft_expected);
+    if (entry) entry->summarise(summary);
     if (penetration) penetration->summarise(summary);
     if (driver) {
       // The coupling's cost: the solver thread's time in send + receive (the structure's own
@@ -462,6 +481,7 @@ int run(int argc, char** argv) {
     st.put("run/force_avg_sum", fa);
     st.put_int("run/force_avg_samples", nf);
     st.put("run/draft_last", draft_last);
+    st.put("run/entry_last", entry_last);
     st.put("run/penetration_last", penetration_last);
     st.put_int("run/timeseries_bytes", static_cast<std::int64_t>(ts.bytes()));
     st.put_text("run/frames", frames.state());
@@ -469,6 +489,7 @@ int run(int argc, char** argv) {
     if (hydro) hydro->save(st, "probes/hydrostatic");
     if (dam) dam->save(st, "probes/dam_break");
     if (draft) draft->save(st, "probes/draft");
+    if (entry) entry->save(st, "probes/water_entry");
     if (penetration) penetration->save(st, "probes/penetration");
     if (driver) {
       driver->save_state(st);
@@ -499,10 +520,12 @@ int run(int argc, char** argv) {
       for (int a = 0; a < 3; ++a) favg[w][a] = fa[3 * w + a];
     nf = static_cast<long>(st.integer("run/force_avg_samples"));
     draft_last = st.get<double>("run/draft_last");
+    if (st.has("run/entry_last")) entry_last = st.get<double>("run/entry_last");
     penetration_last = st.get<double>("run/penetration_last");
     if (hydro) hydro->load(st, "probes/hydrostatic");
     if (dam) dam->load(st, "probes/dam_break");
     if (draft) draft->load(st, "probes/draft");
+    if (entry) entry->load(st, "probes/water_entry");
     if (penetration) penetration->load(st, "probes/penetration");
     if (driver) {
       draft_expected = st.real("run/draft_expected");
@@ -529,6 +552,7 @@ int run(int argc, char** argv) {
       else
         s.step();
       sample_draft();
+      sample_entry();
       sample_penetration();
       if (s.time() >= avg_from) {
         for (std::size_t w = 0; w < walls.size(); ++w) {

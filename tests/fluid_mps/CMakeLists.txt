@@ -6,6 +6,9 @@ fsi_add_gtest(test_fluid_wall_density SOURCES test_wall_density.cc LIBS fluid_mp
 fsi_add_gtest(test_fluid_hex_body SOURCES test_hex_body.cc LIBS fluid_mps_core LABELS unit)
 # Plane (2D) scenes, dimension = 2: n0 / lambda0, the m x m split, ghost cells (seconds).
 fsi_add_gtest(test_fluid_plane SOURCES test_plane.cc LIBS fluid_mps_core LABELS unit)
+# The water-entry surface probe on a synthetic lattice (milliseconds).
+fsi_add_gtest(test_fluid_entry_surface_probe SOURCES test_entry_surface_probe.cc
+  LIBS fluid_mps_core LABELS unit)
 # The executable's input checking and failure paths (seconds).
 fsi_add_gtest(test_fluid_cli SOURCES test_fluid_cli.cc LIBS fluid_mps_core LABELS integration)
 add_dependencies(test_fluid_cli fluid_mps)
