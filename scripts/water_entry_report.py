@@ -5,7 +5,9 @@ OUT/<model>/timeseries.csv (t since impact, depth, force_z) and OUT/<model>/summ
 (wall_time_s, cpu_time_s, n_particles, depth_rmse_over_D against the BEM curve,
 depth_rmse_vs_fine_over_D, depth_max_abs_vs_fine_over_D), OUT/summary.json (all models and
 the fine/multi cost ratios), a PNG of depth/D against t sqrt(g/D) with the references, and
-prints a Markdown table.
+prints a Markdown table. Runs made with fluid_mps's output.analysis = "water_entry" also get the
+depth measured from the free surface the body met (the fluid's water_entry_surface): its offset
+from the case's surface_z, the RMSEs from it, and the body's speed there.
 
     scripts/water_entry_report.py out/water_entry [--png cases/water_entry/water_entry_depth.png]
 
@@ -63,6 +65,30 @@ def read_run(folder):
     return x[keep], y[keep], cols, fluid, structure
 
 
+def local_curve(cols, fluid, structure):
+    """The depth measured from the free surface the body met (fluid_mps output.analysis =
+    "water_entry": water_entry_surface in the fluid's summary) instead of the case's nominal
+    surface_z, and the time from the moment the lowest point reached it; None without it.
+    A weakly compressible column settles below its filled level and a multi-resolution tank
+    moves water between its levels (fluid_mps/include/mps/entry_surface_probe.hpp)."""
+    ws, we = fluid.get("water_entry_surface"), structure.get("water_entry", {})
+    if not ws or not ws.get("contacted") or "impact_time_s" not in we:
+        return None
+    offset = we["surface_z_m"] - ws["surface_z_m"]  # > 0: the water is lower than nominal
+    D = we["diameter_m"]
+    scale = we["t_sqrt_g_over_D_end"] / we["time_since_impact_s"]  # sqrt(g / D)
+    ok = np.isfinite(cols["t"])
+    t = cols["t"][ok] + we["impact_time_s"] - ws["contact_time_s"]
+    d = cols["depth"][ok] - offset
+    keep = t > 0
+    x = np.concatenate([[0.0], t[keep] * scale])
+    y = np.concatenate([[0.0], d[keep] / D])
+    keep = np.concatenate([[True], np.diff(x) > 0])
+    # The body's speed when it met that surface (the references enter at 2.955 m/s).
+    v = float(np.interp(0.0, t, cols["vz"][ok])) if "vz" in cols else None
+    return x[keep], y[keep], offset / D, v
+
+
 def compare(a, b, samples=400):
     lo, hi = max(a[0][0], b[0][0]), min(a[0][-1], b[0][-1])
     if not hi > lo:
@@ -92,6 +118,7 @@ def main():
     bem = (refs[0][1][:, 0], refs[0][1][:, 1])
 
     top = {"models": {}}
+    local = {}
     for m, (x, y, cols, fluid, structure) in runs.items():
         s = {"model": m, "status": fluid.get("status"),
              "wall_time_s": fluid["wall_time_s"], "cpu_time_s": fluid.get("cpu_time_s"),
@@ -111,6 +138,17 @@ def main():
             e = compare((x, y), runs["fine"][:2])
             s["depth_rmse_vs_fine_over_D"] = e["rmse"] if e else None
             s["depth_max_abs_vs_fine_over_D"] = e["max_abs"] if e else None
+        lc = local_curve(cols, fluid, structure)
+        if lc:
+            local[m] = lc
+            s["surface_offset_over_D"] = lc[2]
+            e = compare(lc[:2], bem)
+            s["depth_rmse_local_surface_over_D"] = e["rmse"] if e else None
+            for n, r in refs[1:]:
+                e2 = compare(lc[:2], (r[:, 0], r[:, 1]))
+                s["depth_rmse_local_surface_over_D_" + n.split()[0]] = e2["rmse"] if e2 else None
+            s["final_depth_local_surface_over_D"] = float(lc[1][-1])
+            s["contact_velocity_m_s"] = lc[3]
         pen = fluid.get("penetration", {})
         s["max_particles_inside_cylinder"] = pen.get("max_particles_inside")
         top["models"][m] = s
@@ -141,6 +179,9 @@ def main():
         if m in runs:
             c, ls, lw, al = styles[m]
             ax.plot(runs[m][0], runs[m][1], color=c, ls=ls, lw=lw, alpha=al, label=LABELS[m])
+            if m in local:
+                ax.plot(local[m][0], local[m][1], color=c, ls=":", lw=1.6,
+                        label=LABELS[m] + ", from the surface it met")
     ax.plot(refs[0][1][:, 0], refs[0][1][:, 1], "ks", ms=5, mfc="none", label=refs[0][0])
     ax.plot(refs[1][1][:, 0], refs[1][1][:, 1], "b^", ms=4, mfc="none", label=refs[1][0])
     floor = None
@@ -171,8 +212,9 @@ def main():
     def f(v, fmt):
         return "-" if v is None else fmt % v
     print("| model | particles | wall time (s) | CPU time (s) | depth RMSE vs BEM / D | "
-          "max abs vs BEM / D | RMSE vs fine / D | max abs vs fine / D |")
-    print("|---|---|---|---|---|---|---|---|")
+          "max abs vs BEM / D | RMSE vs fine / D | max abs vs fine / D | surface offset / D | "
+          "RMSE vs BEM from the surface met / D | speed there (m/s) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for m in MODELS:
         if m in top["models"]:
             s = top["models"][m]
@@ -180,7 +222,10 @@ def main():
                   f"{f(s['cpu_time_s'], '%.0f')} | {f(s['depth_rmse_over_D'], '%.3f')} | "
                   f"{f(s['depth_max_abs_over_D'], '%.3f')} | "
                   f"{f(s.get('depth_rmse_vs_fine_over_D'), '%.3f')} | "
-                  f"{f(s.get('depth_max_abs_vs_fine_over_D'), '%.3f')} |")
+                  f"{f(s.get('depth_max_abs_vs_fine_over_D'), '%.3f')} | "
+                  f"{f(s.get('surface_offset_over_D'), '%.3f')} | "
+                  f"{f(s.get('depth_rmse_local_surface_over_D'), '%.3f')} | "
+                  f"{f(s.get('contact_velocity_m_s'), '%.3f')} |")
     for k in ("fine_over_multi_wall_time", "fine_over_multi_cpu_time"):
         if k in top:
             print(f"{k}: {top[k]:.2f}")

@@ -120,3 +120,49 @@ TEST(WaterEntry, CorrectedGradientLagsLess) {
   EXPECT_LT(r.rmse, 0.19);
   EXPECT_LT(r.worst, 0.39);
 }
+
+TEST(WaterEntry, PlaneSettledColumnMeasuresTheSurfaceTheCylinderMeets) {
+  // cases/water_entry_2d/coarse.toml as shipped (2,904 particles of 30 mm, the settled-column
+  // protocol, output.analysis = "water_entry"; about 20 s of CPU). Two probes in two processes
+  // must tell one story: the fluid's level under the cylinder (entry_surface_probe.hpp) and the
+  // structure's crossing of the case's surface_z (structure_rigid/water_entry.cc).
+  const std::string dir = scene_dir("water_entry_2d_coarse");
+  Process p = fsi_run(source("cases/water_entry_2d/coarse.toml"), dir, {});
+  ASSERT_EQ(wait(p, 600), 0) << slurp(p.log);
+  const std::string fs = slurp(dir + "/fluid/summary.json");
+  const std::string ss = slurp(dir + "/structure/summary.json");
+  ASSERT_TRUE(contains(fs, "\"water_entry_surface\"")) << fs;
+  EXPECT_TRUE(contains(fs, "\"contacted\": true")) << fs;
+  const double level = json_number(fs, "surface_z_m"), contact = json_number(fs, "contact_time_s");
+  const double nominal = json_number(ss, "surface_z_m"), impact = json_number(ss, "impact_time_s");
+  const double v = std::abs(json_number(ss, "impact_velocity_m_s"));
+  std::printf(
+      "2D water entry, coarse: level met %.4f m (case %.4f m), contact %.5f s, nominal "
+      "impact %.5f s at %.4f m/s\n",
+      level, nominal, contact, impact, v);
+  // The thrown cylinder comes back to the case's surface_z (the column's settled level) at the
+  // references' 2.955 m/s (its own crossing, interpolated between exchanges).
+  EXPECT_NEAR(v, 2.955, 0.005);
+  EXPECT_NEAR(impact, 0.5, 1e-3);
+  // The level met against the settled level of the whole column (the case's surface_z): the top
+  // particle's z + l/2 stands for its layer to half a spacing above, and the top layer, its
+  // pressure clamped to 0 by Eq. 9, settles into the one below by up to a spacing, so the level
+  // lies within [surface_z - l, surface_z + l / 2] (l = 30 mm). Measured 16.7 mm below (the fine
+  // model's 10 mm particles: 9.8 mm below). A column still ringing (the first layout's 60 ms
+  // ramp without damping) stood 13 mm above its settled level when the cylinder arrived.
+  EXPECT_GT(level, nominal - 0.030);
+  EXPECT_LT(level, nominal + 0.015);
+  // The same crossing seen from both sides: the cylinder travels nominal - level between the
+  // structure's impact and the fluid's contact, at v (g dt^2 / 2 over those few ms is below
+  // 0.1 mm; both times are interpolated between steps of 1e-4 s, 0.3 mm at 2.955 m/s).
+  EXPECT_NEAR((contact - impact) * v, nominal - level, 1e-3);
+  // The timeseries carries both probes' columns; the level column is frozen after the contact.
+  const std::string ts = dir + "/fluid/timeseries.csv";
+  const int lc = column(ts, "surface_under_body_z"), bc = column(ts, "body_bottom_z");
+  ASSERT_GE(lc, 0);
+  ASSERT_GE(bc, 0);
+  const auto rows = csv(ts);
+  ASSERT_GT(rows.size(), 100u);
+  EXPECT_NEAR(rows.back()[lc], level, 1e-8);  // as printed: 9 digits in the CSV
+  EXPECT_LT(rows.back()[bc], level - 1.5 * 0.11);  // 2 D deep by the end, less the lag
+}
