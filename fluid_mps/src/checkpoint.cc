@@ -59,6 +59,14 @@ void Solver::save_state(fsi::State& st) const {
   st.put(P + "particles/surface", p_.surface);
   st.put(P + "particles/id", p_.id);
   st.put(P + "particles/n_wall", n_wall_);
+  if (refinement_) {
+    // Refinement zones change the particle count: the saved arrays define the particles, with
+    // their home levels and the next id a split hands out.
+    st.put(P + "particles/home", p_.home);
+    st.put_int(P + "refinement/next_id", next_id_);
+    st.put(P + "refinement/counts",
+           I64{refined_.splits, refined_.children, refined_.merges, refined_.merged});
+  }
   // Clock and counters (summary.json covers the whole run).
   st.put_real(P + "t", t_);
   st.put_real(P + "dt", dt_);
@@ -133,7 +141,9 @@ void Solver::load_state(const fsi::State& st) {
     throw fsi::InputError(st.source + ": the checkpoint has " + std::to_string(saved) + " " + what +
                           ", this case " + std::to_string(here));
   };
-  if (n != p_.size()) mismatch("particles", n, p_.size());
+  // With refinement zones the count is the saved run's (splits and merges change it); without,
+  // it must be the case's.
+  if (n != p_.size() && !refinement_) mismatch("particles", n, p_.size());
   if (static_cast<std::size_t>(st.integer(P + "walls/bodies")) != bodies_.size())
     mismatch("bodies", st.integer(P + "walls/bodies"), bodies_.size());
   if (static_cast<std::size_t>(st.integer(P + "walls/cells")) != cells_.size())
@@ -152,6 +162,14 @@ void Solver::load_state(const fsi::State& st) {
   p_.surface = st.get<std::uint8_t>(P + "particles/surface", n);
   p_.id = st.get<std::int64_t>(P + "particles/id", n);
   n_wall_ = st.get<double>(P + "particles/n_wall", n);
+  if (refinement_) {
+    p_.home = st.get<std::int32_t>(P + "particles/home", n);
+    next_id_ = st.integer(P + "refinement/next_id");
+    const auto& c = st.get<std::int64_t>(P + "refinement/counts", 4);
+    refined_ = {c[0], c[1], c[2], c[3]};
+  } else {
+    p_.home = p_.level;
+  }
   t_ = st.real(P + "t");
   dt_ = st.real(P + "dt");
   steps_ = st.integer(P + "steps");

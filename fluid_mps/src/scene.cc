@@ -6,6 +6,7 @@
 
 #include "fsi/dimension.hpp"
 #include "fsi/error.hpp"
+#include "mps/particle_refinement.hpp"
 #include "mps/scheme.hpp"
 #include "mps/shapes.hpp"
 
@@ -480,6 +481,49 @@ Scene build_scene(const fsi::CaseFile& cf) {
                             ": the region holds no particles (empty, thinner than one spacing of " +
                             std::to_string(l) + " m, or covered by earlier regions / walls)");
     placed.push_back({lo, hi});
+  }
+
+  // ---- refinement zones (particle_refinement.hpp): boxes that keep particles at a spacing ----
+  // Every spacing a particle can have (regions and zones) must be an integer multiple of every
+  // finer zone spacing, so that m^d children tile their parent's cell (mass and volume exact).
+  const std::size_t nzone = cf.count("fluid.refinement_zone");
+  std::vector<std::pair<double, std::string>> level_keys;  // spacing, the key that sets it
+  for (std::size_t r = 0; r < nreg; ++r) {
+    const std::string k = "fluid.region[" + std::to_string(r) + "].spacing";
+    level_keys.push_back({co * cf.get_positive(k), k});
+  }
+  for (std::size_t z = 0; z < nzone; ++z) {
+    const std::string k = "fluid.refinement_zone[" + std::to_string(z) + "]";
+    RefinementZone zone;
+    const Vec3 lo = read_vec(cf, dim, k + ".min", VecKind::Point),
+               hi = read_vec(cf, dim, k + ".max", VecKind::Point);
+    for (int a = 0; a < 3; ++a)
+      if (active(a))
+        cf.require(hi[a] > lo[a], k + ".max", "must exceed " + k + ".min on every axis");
+    zone.lo = lo, zone.hi = hi;
+    zone.spacing = co * cf.get_positive(k + ".spacing");
+    cf.require(zone.spacing < lmax * (1 - 1e-9), k + ".spacing",
+               "must be finer than the coarsest region spacing " + fmt_num(lmax) + " m" +
+                   coarsened(cf) + " (a zone refines, it never coarsens)");
+    // The default band: one coarsest spacing, so that the children of a particle split just
+    // inside the box (they reach (L - l) / 2 beyond it) and a particle oscillating across the face
+    // by up to that much are not merged back.
+    zone.band = co * cf.get_double(k + ".band", lmax / co);
+    cf.require(zone.band >= 0.0, k + ".band", "must be >= 0 (m)");
+    level_keys.push_back({zone.spacing, k + ".spacing"});
+    prm.refinement_zones.push_back(zone);
+  }
+  for (std::size_t z = 0; z < nzone; ++z) {
+    const std::string k = "fluid.refinement_zone[" + std::to_string(z) + "].spacing";
+    const double s = prm.refinement_zones[z].spacing;
+    for (const auto& lk : level_keys) {
+      if (!(lk.first > s * (1 + 1e-9))) continue;
+      const double r = lk.first / s, m = std::round(r);
+      cf.require(std::fabs(r - m) <= 1e-9 * m, k,
+                 "the spacing " + fmt_num(lk.first) + " m of " + lk.second + " is " + fmt_num(r) +
+                     " times it; a coarse particle splits into m x m (3D: m^3) "
+                     "children only for an integer ratio m");
+    }
   }
 
   // Domain: particles leaving it stop the run. Default: the walls' and fluid's extent plus a

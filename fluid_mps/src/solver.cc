@@ -25,6 +25,8 @@ Solver::Solver(const SolverParams& params, Particles particles, std::vector<Wall
   if (p_.size() == 0) throw std::invalid_argument("no fluid particles");
   // Resolution levels: the distinct spacings, finest first.
   spacing_ = p_.l;
+  // Refinement zones add their spacings as levels, whether or not a particle has them yet.
+  for (const auto& z : prm_.refinement_zones) spacing_.push_back(z.spacing);
   std::sort(spacing_.begin(), spacing_.end());
   spacing_.erase(std::unique(spacing_.begin(), spacing_.end(),
                              [](double a, double b) { return std::fabs(a - b) <= 1e-9 * b; }),
@@ -34,6 +36,7 @@ Solver::Solver(const SolverParams& params, Particles particles, std::vector<Wall
     p_.level[i] = static_cast<std::int32_t>(it - spacing_.begin());
     p_.l[i] = *it;
   }
+  p_.home = p_.level;  // every particle starts at its home level (its region's spacing)
   const std::size_t nl = spacing_.size();
   l_min_ = spacing_.front();
   skin_ = prm_.skin_fraction * l_min_;
@@ -99,7 +102,28 @@ Solver::Solver(const SolverParams& params, Particles particles, std::vector<Wall
   for (double& r : p_.rho)
     if (!(r > 0.0)) r = prm_.density;
   cell_acc_.assign(3 * cells_.size(), 0.0);  // static walls: zero, for good
+  if (!prm_.refinement_zones.empty()) {
+    refinement_ = std::make_unique<ParticleRefinement>(
+        prm_.refinement_zones, spacing_, dim, prm_.density, prm_.sound_speed,
+        prm_.density_model == SolverParams::DensityModel::Continuity);
+    for (auto id : p_.id) next_id_ = std::max(next_id_, id + 1);
+  }
   reorder();
+}
+
+RefinementCounts Solver::refinement_stage() {
+  // Splits and merges at x^n (particle_refinement.cc). A particle that changed is a new row of
+  // every per-particle array: the candidate lists (whose rows and entries are particles) are
+  // rebuilt by the next ensure_lists; the arrays a density pass recomputes before anything reads
+  // them (n_wall_, C_i, <grad C>_i, the next continuity density, the shifts) only follow the
+  // count.
+  if (!refinement_) return {};
+  const RefinementCounts c = refinement_->apply(p_, gravity_now(), next_id_);
+  if (c.splits == 0 && c.merges == 0) return c;
+  refined_ += c;
+  n_wall_.resize(p_.size(), 0.0);
+  lists_valid_ = false;
+  return c;
 }
 
 int Solver::add_hex_body(const std::string& name, bool no_slip, std::vector<double> nodes,
@@ -704,6 +728,8 @@ void Solver::compute_number_density(double dt) {
 
 double Solver::step(double dt_limit) {
   if (!(dt_limit > 0)) throw std::invalid_argument("Solver::step: dt_limit must be > 0");
+  // Refinement (zones only): split and merge at x^n; the lists below are then rebuilt.
+  if (refinement_) refinement_stage();
   const std::size_t n = p_.size();
   dt_ = std::min(stable_dt(), dt_limit);
   const double dt = dt_;

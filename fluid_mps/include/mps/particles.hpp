@@ -18,6 +18,7 @@ struct Particles {
   std::vector<double> rho;
   std::vector<double> l;              // spacing l_i (m), fixed for each particle (Eq. 11-12)
   std::vector<std::int32_t> level;    // index into the solver's list of distinct spacings
+  std::vector<std::int32_t> home;     // start level; zones merge fine particles back to it
   std::vector<std::uint8_t> surface;  // 1 where n* < beta n0 (Eq. 9)
   std::vector<std::int64_t> id;       // original index, kept through reordering
 
@@ -34,10 +35,12 @@ struct Particles {
     rho.push_back(0.0);
     l.push_back(spacing);
     level.push_back(0);
+    home.push_back(0);
     surface.push_back(0);
     id.push_back(static_cast<std::int64_t>(id.size()));
   }
-  /// Applies a permutation: new[k] = old[perm[k]] for every array.
+  /// Applies a permutation: new[k] = old[perm[k]] for every array. A perm with fewer entries
+  /// than particles selects (and orders) those it names: the others are dropped.
   void permute(const std::vector<std::int32_t>& perm);
 };
 

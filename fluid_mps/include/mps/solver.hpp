@@ -10,6 +10,8 @@
 //                                                                            (Eq. 6, 17, 19, 34,
 //                                                                            36)
 //   6. the wall force of Eq. 41 accumulated per ghost cell during 3 and 5.
+// With refinement zones (SolverParams::refinement_zones) a refinement stage comes first: particles
+// split or merge at x^n (particle_refinement.hpp), then the lists of 2 are rebuilt.
 // A coupling loop drives it as: set_body_state(...) -> step() -> body_node_forces(...).
 #pragma once
 
@@ -25,6 +27,7 @@
 #include "mps/hex_body.hpp"
 #include "mps/kernel.hpp"
 #include "mps/neighbor_list.hpp"
+#include "mps/particle_refinement.hpp"
 #include "mps/particles.hpp"
 
 namespace fsi {
@@ -139,6 +142,11 @@ struct SolverParams {
   bool adaptive_split = true;         // m^3 virtual split, m = ceil(l_j/l_i - 0.2); false: seed's 8
   double split_offset_scale = 1.0;    // 1: sub-cube centres (+/- l/4 for 8); 0.5: the seed's l/8
   int reorder_interval = 10;          // steps between sorting particles by cell (locality)
+  /// Adaptive particle refinement ([[fluid.refinement_zone]], particle_refinement.hpp): each
+  /// zone's spacing becomes a level (so the time step's l_min is the finest zone's from the
+  /// start), and every step begins with the refinement stage. Empty: the seed's fixed levels,
+  /// and no stage at all.
+  std::vector<RefinementZone> refinement_zones;
   Vec3 domain_lo{-1e30, -1e30, -1e30}, domain_hi{1e30, 1e30, 1e30};  // leaving it is an error
 };
 
@@ -206,6 +214,13 @@ class Solver {
   double max_shift() const { return max_shift_; }
   /// Wall collisions (wall_collision.cc) so far: particle-point corrections applied.
   std::size_t wall_collisions() const { return collisions_; }
+  /// Splits and merges of the refinement stage so far (all zero without zones).
+  const RefinementCounts& refinement_counts() const { return refined_; }
+  /// Whether the run has refinement zones (a refinement stage in every step).
+  bool refining() const { return refinement_ != nullptr; }
+  /// The refinement stage alone (normally the start of step()): splits and merges at the
+  /// current positions, then marks the lists for a rebuild if the particles changed.
+  RefinementCounts refinement_stage();
   /// Seconds spent in the pair passes and in list building so far.
   double pass_seconds() const { return pass_s_; }
   double list_seconds() const { return list_s_; }
@@ -267,7 +282,10 @@ class Solver {
   /// SolverParams::wall_normal_terms: the axes particle i's wall is not invariant in (bits).
   unsigned wall_axes_of(std::size_t i, double rei2) const;
   std::size_t wall_collision_pass(double dt);
-  void settle(double dt);  // SolverParams::settle_time
+  void settle(double dt);                           // SolverParams::settle_time
+  std::unique_ptr<ParticleRefinement> refinement_;  // null without zones
+  RefinementCounts refined_;                        // summed over the run
+  std::int64_t next_id_ = 0;                        // id of the next particle a split makes
   void check_state() const;
   /// Sorts the particles by bucket cell; returns the permutation (new k = old perm[k]).
   std::vector<std::int32_t> reorder();
