@@ -183,9 +183,10 @@ bool ParticleRefinement::find_group(const Particles& p, std::size_t i, int targe
         }
       }
   if (near.size() < need) return false;
-  // i is a corner of its group: try each of the 2^d cells of side L with i in a corner (on a
-  // lattice, exactly m^d particles lie in each) and keep the most compact group.
-  double best = 1e300;
+  // i is a corner of its group: try the 2^d cells of side L with i in a corner (on a lattice,
+  // exactly m^d particles lie in each), the one above and to the right (+z, then +x, then +y)
+  // first. apply() visits the candidates from the lowest corner of their lattice upwards, so that
+  // on a lattice of children this finds the cells of their parents, not cells offset by a child.
   std::vector<std::pair<double, std::int32_t>> box;
   for (int o = 0; o < 8; ++o) {
     const int sg[3] = {o & 1 ? -1 : 1, o & 2 ? -1 : 1, o & 4 ? -1 : 1};
@@ -209,29 +210,27 @@ bool ParticleRefinement::find_group(const Particles& p, std::size_t i, int targe
     }
     if (box.size() < need) continue;
     std::sort(box.begin(), box.end());  // nearest the cell's centre first, ties by index
-    // The group's centroid and its compactness: every member within the cell of side L about
-    // the centroid (as the children of one parent are), and the second moment to choose by.
+    // Compact: every member within the cell of side L about the group's centroid, as the
+    // children of one parent are; the merged particle then sits where its parent would.
     double g[3] = {xi[0], xi[1], xi[2]};
     for (std::size_t q = 0; q < need; ++q) {
       const std::int32_t j = box[q].second;
       g[0] += p.x[j], g[1] += p.y[j], g[2] += p.z[j];
     }
     for (double& v : g) v /= static_cast<double>(need + 1);
-    double mom = 0;
     bool compact = true;
     const auto member = [&](std::size_t j) {
       const double e[3] = {p.x[j] - g[0], p.y[j] - g[1], p.z[j] - g[2]};
       for (double v : e) compact = compact && std::fabs(v) <= 0.5 * L;
-      mom += e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
     };
     member(i);
     for (std::size_t q = 0; q < need; ++q) member(box[q].second);
-    if (!compact || !(mom < best)) continue;
-    best = mom;
+    if (!compact) continue;
     out.assign(1, static_cast<std::int32_t>(i));
     for (std::size_t q = 0; q < need; ++q) out.push_back(box[q].second);
+    return true;
   }
-  return best < 1e300;
+  return false;
 }
 
 RefinementCounts ParticleRefinement::apply(Particles& p, const std::array<double, 3>& g,
@@ -285,10 +284,21 @@ RefinementCounts ParticleRefinement::apply(Particles& p, const std::array<double
     bucket_idx_.resize(keyed.size());
     for (std::size_t q = 0; q < keyed.size(); ++q)
       bucket_key_[q] = keyed[q].first, bucket_idx_[q] = keyed[q].second;
-    // Groups in index order (deterministic): each candidate not yet taken looks for its group.
+    // Groups from the lowest corner up: candidates by their lattice row (z, then y, then x, in
+    // units of their spacing, rounded so that round-off does not reorder a row), then index.
+    std::vector<std::pair<std::array<std::int64_t, 4>, std::int32_t>> order;
+    order.reserve(cand.size());
+    for (const std::int32_t i : cand) {
+      const double s = p.l[i];
+      order.push_back({{std::llround((p.z[i] - lo[2]) / s), std::llround((p.y[i] - lo[1]) / s),
+                        std::llround((p.x[i] - lo[0]) / s), i},
+                       i});
+    }
+    std::sort(order.begin(), order.end());
     std::vector<std::uint8_t> taken(n, 0), removed(n, 0);
     std::vector<std::int32_t> group;
-    for (const std::int32_t i : cand) {
+    for (const auto& oi : order) {
+      const std::int32_t i = oi.second;
       if (taken[i]) continue;
       if (!find_group(p, i, target_of[i], target_of, taken, group)) continue;
       for (const std::int32_t j : group) taken[j] = 1;

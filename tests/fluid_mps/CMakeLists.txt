@@ -25,6 +25,10 @@ fsi_add_gtest(test_fluid_gradient_correction SOURCES test_gradient_correction.cc
 # terms) against what each is for, and its case keys (seconds).
 fsi_add_gtest(test_fluid_enhanced_scheme SOURCES test_enhanced_scheme.cc LIBS fluid_mps_core
   LABELS unit)
+# Adaptive particle refinement (issue 22): split and merge conservation, the children's n0 on a
+# lattice, hysteresis, a block crossing a zone, refused zones (seconds).
+fsi_add_gtest(test_fluid_particle_refinement SOURCES test_particle_refinement.cc
+  LIBS fluid_mps_core LABELS unit)
 # Still water in a small tank, seed against enhanced scheme, 1.5 s each (about 2 minutes).
 fsi_add_gtest(test_fluid_still_water SOURCES test_still_water.cc LIBS fluid_mps_core
   LABELS integration TIMEOUT 1800)

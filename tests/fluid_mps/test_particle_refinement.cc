@@ -1,0 +1,432 @@
+// Adaptive particle refinement (issue 22, particle_refinement.hpp): the split and merge operators
+// and the refinement stage, each against what it must conserve or equal.
+//  - split and merge conserve mass, momentum and volume to round-off (2D and 3D, 2:1 and 3:1),
+//    and a split followed by a merge gives the parent back;
+//  - children of a lattice of parents are the fine lattice: n = n0 of the fine level (Eq. 5, 16)
+//    for every child, also next to the coarse particles (Eq. 14-15's sub-cube points);
+//  - hysteresis: a particle that oscillates across a zone's face within the band splits once
+//    and is not merged back; beyond the band it is;
+//  - a group that is not compact is not merged (the particles stay fine);
+//  - a free block of water that translates through a zone splits on entry and merges back on
+//    exit, with the particle count, mass and momentum kept by the solver's step;
+//  - refused input: levels that are not integer multiples of a zone's spacing.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <set>
+
+#include "fsi/case_file.hpp"
+#include "fsi/error.hpp"
+#include "mps/particle_refinement.hpp"
+#include "mps/scene.hpp"
+#include "mps/solver.hpp"
+
+using namespace mps;
+
+namespace {
+
+struct Totals {
+  double mass = 0, volume = 0, px = 0, py = 0, pz = 0, cx = 0, cy = 0, cz = 0;
+};
+
+// Mass rho_0 V_i (the solver's, Dimension::mass), momentum and mass-weighted centroid, summed in
+// long double: a plain sum of 500 terms drifts by 1e-14, which would hide the operators' own
+// round-off (a few ulps per particle).
+Totals totals(const Particles& p, Dimension dim, double rho0 = 1000.0) {
+  long double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const long double m = dim.mass(rho0, p.l[i]);
+    s[0] += m, s[1] += dim.volume(p.l[i]);
+    s[2] += m * p.vx[i], s[3] += m * p.vy[i], s[4] += m * p.vz[i];
+    s[5] += m * p.x[i], s[6] += m * p.y[i], s[7] += m * p.z[i];
+  }
+  Totals t;
+  double* out[8] = {&t.mass, &t.volume, &t.px, &t.py, &t.pz, &t.cx, &t.cy, &t.cz};
+  for (int k = 0; k < 8; ++k) *out[k] = static_cast<double>(s[k]);
+  return t;
+}
+
+void expect_same(const Totals& a, const Totals& b, const char* what) {
+  // Round-off: a few ulps of the sums (the masses are equal within a level).
+  const double tol = 1e-14;
+  EXPECT_NEAR(b.mass / a.mass, 1.0, tol) << what;
+  EXPECT_NEAR(b.volume / a.volume, 1.0, tol) << what;
+  const double pref = std::max({std::fabs(a.px), std::fabs(a.py), std::fabs(a.pz), 1e-300});
+  EXPECT_NEAR(b.px, a.px, tol * pref) << what;
+  EXPECT_NEAR(b.py, a.py, tol * pref) << what;
+  EXPECT_NEAR(b.pz, a.pz, tol * pref) << what;
+  const double cref = std::max({std::fabs(a.cx), std::fabs(a.cy), std::fabs(a.cz), 1e-300});
+  EXPECT_NEAR(b.cx, a.cx, tol * cref) << what;
+  EXPECT_NEAR(b.cy, a.cy, tol * cref) << what;
+  EXPECT_NEAR(b.cz, a.cz, tol * cref) << what;
+}
+
+// Particles with random velocities and pressures at random places of a box, all of spacing l
+// at `level` (home = level).
+Particles random_particles(int count, double l, int level, Dimension dim, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Particles p;
+  for (int k = 0; k < count; ++k) {
+    p.add(u(rng), dim.plane() ? 0.0 : u(rng), u(rng), l);
+    p.vx.back() = u(rng), p.vy.back() = dim.plane() ? 0.0 : u(rng), p.vz.back() = u(rng);
+    p.p.back() = 1000.0 * (1.0 + u(rng));
+    p.rho.back() = 1000.0 + u(rng);
+    p.level.back() = p.home.back() = level;
+  }
+  return p;
+}
+
+}  // namespace
+
+TEST(ParticleRefinement, SplitAndMergeConserveMassMomentumAndVolume) {
+  // For 2D and 3D, 2:1 and 3:1: split every particle, check the totals, perturb the children a
+  // little (within a compact group) and merge each family back, check again.
+  for (int d : {2, 3})
+    for (double ratio : {2.0, 3.0}) {
+      const Dimension dim{d};
+      const double s = 0.01, L = ratio * s;
+      const ParticleRefinement r({}, {s, L}, dim, 1000.0, 20.0, true);
+      Particles p = random_particles(20, L, 1, dim, 7u + d);
+      const Totals before = totals(p, dim);
+      std::int64_t next = 20;
+      const std::array<double, 3> g{0, 0, -9.8};
+      std::vector<std::vector<std::int32_t>> families;
+      for (std::size_t i = 0; i < 20; ++i) {
+        const std::size_t first_new = p.size();
+        // Parent pressure and continuity density: the children's means must be these.
+        const double P = p.p[i], rho = p.rho[i];
+        r.split(p, i, 0, g, next);
+        std::vector<std::int32_t> fam{static_cast<std::int32_t>(i)};
+        for (std::size_t k = first_new; k < p.size(); ++k) fam.push_back(static_cast<int>(k));
+        ASSERT_EQ(fam.size(), static_cast<std::size_t>(dim.split_points(int(ratio))));
+        double mp = 0, mr = 0;
+        for (auto k : fam) mp += p.p[k], mr += p.rho[k];
+        EXPECT_NEAR(mp / fam.size(), P, 1e-12 * P);
+        EXPECT_NEAR(mr / fam.size(), rho, 1e-13 * rho);
+        families.push_back(fam);
+      }
+      EXPECT_EQ(p.size(), 20u * dim.split_points(int(ratio)));
+      EXPECT_EQ(next, static_cast<std::int64_t>(p.size()));  // every id handed out once
+      std::set<std::int64_t> ids(p.id.begin(), p.id.end());
+      EXPECT_EQ(ids.size(), p.size());
+      expect_same(before, totals(p, dim), "split");
+      // The children sit at the parent's sub-cell centres: spacing s apart, +/- (L - s)/2.
+      const auto& f0 = families[0];
+      for (auto k : f0) EXPECT_EQ(p.l[k], s);
+      // Perturb positions (a quarter of a child spacing) and velocities, then merge.
+      std::mt19937 rng(3);
+      std::uniform_real_distribution<double> u(-0.25 * s, 0.25 * s);
+      for (std::size_t k = 0; k < p.size(); ++k) {
+        p.x[k] += u(rng), p.z[k] += u(rng), p.vx[k] += 100 * u(rng), p.vz[k] += 100 * u(rng);
+        if (!dim.plane()) p.y[k] += u(rng), p.vy[k] += 100 * u(rng);
+      }
+      const Totals perturbed = totals(p, dim);
+      std::vector<std::uint8_t> removed(p.size(), 0);
+      for (const auto& fam : families) r.merge(p, fam, 1, removed);
+      std::vector<std::int32_t> keep;
+      for (std::size_t k = 0; k < p.size(); ++k)
+        if (!removed[k]) keep.push_back(static_cast<std::int32_t>(k));
+      p.permute(keep);
+      ASSERT_EQ(p.size(), 20u);
+      expect_same(perturbed, totals(p, dim), "merge");
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        EXPECT_EQ(p.level[i], 1);
+        EXPECT_EQ(p.l[i], L);
+        EXPECT_EQ(p.id[i], static_cast<std::int64_t>(i));  // the family's smallest id: the parent's
+      }
+    }
+}
+
+TEST(ParticleRefinement, SplitThenMergeGivesTheParentBack) {
+  // Through the whole stage (apply): a zone over all particles splits them; the same zone moved
+  // far away merges every family back into its parent, to round-off.
+  for (int d : {2, 3}) {
+    const Dimension dim{d};
+    const double s = 0.01, L = 0.02;
+    // A coarse lattice of 4 x 4 (x 4) parents.
+    Particles p;
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < (dim.plane() ? 1 : 4); ++b)
+        for (int c = 0; c < 4; ++c) {
+          p.add((a + 0.5) * L, dim.plane() ? 0.0 : (b + 0.5) * L, (c + 0.5) * L, L);
+          p.level.back() = p.home.back() = 1;
+          p.vx.back() = 0.1 * a - 0.2 * c, p.vz.back() = 0.3 * b + 0.1;
+        }
+    const Particles parent = p;
+    RefinementZone in{{-1, -1, -1}, {1, 1, 1}, s, 0.02};
+    RefinementZone away{{5, 5, 5}, {6, 6, 6}, s, 0.02};
+    std::int64_t next = static_cast<std::int64_t>(p.size());
+    const std::array<double, 3> g{0, 0, -9.8};
+    const auto c1 = ParticleRefinement({in}, {s, L}, dim, 1000, 20, false).apply(p, g, next);
+    EXPECT_EQ(c1.splits, static_cast<std::int64_t>(parent.size()));
+    EXPECT_EQ(p.size(), parent.size() * dim.split_points(2));
+    EXPECT_EQ(c1.net(), static_cast<std::int64_t>(p.size() - parent.size()));
+    const auto c2 = ParticleRefinement({away}, {s, L}, dim, 1000, 20, false).apply(p, g, next);
+    EXPECT_EQ(c2.merges, static_cast<std::int64_t>(parent.size()));
+    ASSERT_EQ(p.size(), parent.size());
+    // Each merged particle is its parent (same id), at its place with its velocity.
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const std::size_t q = static_cast<std::size_t>(p.id[i]);
+      ASSERT_LT(q, parent.size());
+      EXPECT_NEAR(p.x[i], parent.x[q], 1e-15);
+      EXPECT_NEAR(p.y[i], parent.y[q], 1e-15);
+      EXPECT_NEAR(p.z[i], parent.z[q], 1e-15);
+      EXPECT_NEAR(p.vx[i], parent.vx[q], 1e-15);
+      EXPECT_NEAR(p.vz[i], parent.vz[q], 1e-15);
+      EXPECT_EQ(p.level[i], 1);
+    }
+  }
+}
+
+TEST(ParticleRefinement, ChildrenOfALatticeHaveTheFineN0) {
+  // A coarse square (2D) / cubic (3D) lattice, a zone over its middle: after the refinement stage
+  // every child's number density (Eq. 16, its own level's n0, Eq. 5) is n0 to round-off, the
+  // children next to the coarse particles included: children of a lattice of parents are the
+  // fine lattice, and the coarse neighbours' virtual points (Eq. 14-15, the sub-cube centres) are
+  // where the fine lattice would continue.
+  for (int d : {2, 3}) {
+    const Dimension dim{d};
+    const double L = 0.02, s = 0.01;
+    const int n = d == 2 ? 40 : 16;  // parents per axis
+    Particles p;
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < (dim.plane() ? 1 : n); ++b)
+        for (int c = 0; c < n; ++c)
+          p.add((a + 0.5) * L, dim.plane() ? 0.0 : (b + 0.5) * L, (c + 0.5) * L, L);
+    SolverParams prm;
+    prm.dimension = dim;
+    prm.gravity = {0, 0, 0};
+    const double mid = 0.5 * n * L, half = (d == 2 ? 0.2 : 0.08);
+    prm.refinement_zones.push_back(
+        {{mid - half, mid - half, mid - half}, {mid + half, mid + half, mid + half}, s, L});
+    GhostCells none;
+    none.dim = dim;
+    Solver solver(prm, p, {}, none);
+    ASSERT_EQ(solver.spacings().size(), 2u);
+    const auto c = solver.refinement_stage();
+    EXPECT_GT(c.splits, 0);
+    solver.compute_number_density();
+    const auto& q = solver.particles();
+    // Away from the lattice's outer surface (k L) every child is at n0; the coarse particles
+    // next to the children see them through Eq. 13 (V_j / V_i weights at the children's own
+    // distances): not exact, reported.
+    const double k = solver.params().radius_factor, lo = k * L, hi = n * L - k * L;
+    double child_err = 0, coarse_err = 0;
+    int children = 0;
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      bool inner = q.x[i] > lo && q.x[i] < hi && q.z[i] > lo && q.z[i] < hi;
+      if (!dim.plane()) inner = inner && q.y[i] > lo && q.y[i] < hi;
+      if (!inner) continue;
+      const double e = std::fabs(q.n[i] / solver.n0(q.level[i]) - 1.0);
+      if (q.level[i] == 0)
+        child_err = std::max(child_err, e), ++children;
+      else
+        coarse_err = std::max(coarse_err, e);
+    }
+    std::printf("%dD: %d children, max |n/n0 - 1| %.2e; coarse next to them %.2e\n", d, children,
+                child_err, coarse_err);
+    EXPECT_EQ(children, c.children);
+    EXPECT_LT(child_err, 1e-12);
+  }
+}
+
+TEST(ParticleRefinement, HysteresisKeepsAParticleOscillatingWithinTheBandFine) {
+  // One coarse particle just inside a zone's face at x = 0 (zone x < 0): it splits once. Its
+  // children then swing out past the face by up to 0.8 band and back, ten times: no merge, no
+  // new split. Swung out beyond the band they merge. With band 0 the same swing merges at once
+  // (what the band prevents).
+  const Dimension dim{2};
+  const double s = 0.01, L = 0.02, band = 0.02;
+  for (double b : {band, 0.0}) {
+    const ParticleRefinement r({{{-1, 0, -1}, {0, 0, 1}, s, b}}, {s, L}, dim, 1000, 20, false);
+    Particles p;
+    p.add(-0.3 * L, 0, 0, L);
+    p.level.back() = p.home.back() = 1;
+    std::int64_t next = 1;
+    const std::array<double, 3> g{0, 0, -9.8};
+    RefinementCounts sum = r.apply(p, g, next);
+    ASSERT_EQ(sum.splits, 1);
+    ASSERT_EQ(p.size(), 4u);
+    const std::vector<double> x0 = p.x;
+    for (int cycle = 0; cycle < 10; ++cycle)
+      for (double phase : {0.25, 0.5, 0.75, 1.0}) {
+        // Out and back: the outer child from the face to 0.8 band beyond it (x0 = -0.001 m).
+        const double shift =
+            -*std::max_element(x0.begin(), x0.end()) + 0.8 * band * std::sin(M_PI * phase);
+        for (std::size_t k = 0; k < p.size(); ++k) p.x[k] = x0[k] + shift;
+        sum += r.apply(p, g, next);
+        if (b == 0.0) break;
+      }
+    if (b == 0.0) {
+      EXPECT_EQ(sum.merges, 1) << "without a band the children merge as soon as they are out";
+      continue;
+    }
+    EXPECT_EQ(sum.splits, 1);
+    EXPECT_EQ(sum.merges, 0);
+    EXPECT_EQ(p.size(), 4u);
+    // Beyond the band: merged back into one coarse particle.
+    for (std::size_t k = 0; k < p.size(); ++k) p.x[k] = x0[k] + 0.3 * L + band + L;
+    sum += r.apply(p, g, next);
+    EXPECT_EQ(sum.merges, 1);
+    ASSERT_EQ(p.size(), 1u);
+    EXPECT_EQ(p.level[0], 1);
+    EXPECT_EQ(p.id[0], 0);
+  }
+}
+
+TEST(ParticleRefinement, ANonCompactGroupStaysFine) {
+  // Four fine particles (home coarse) beyond every zone, in a row of spacing s: no 2 x 2 group
+  // fits the cell of side L about their centroid, so none merges; spread as a square of side L
+  // they do not either; as the children of one parent they do.
+  const Dimension dim{2};
+  const double s = 0.01, L = 0.02;
+  const ParticleRefinement r({{{5, 0, 5}, {6, 0, 6}, s, L}}, {s, L}, dim, 1000, 20, false);
+  const std::array<double, 3> g{0, 0, -9.8};
+  const auto make = [&](const std::vector<std::array<double, 2>>& xz) {
+    Particles p;
+    for (const auto& q : xz) {
+      p.add(q[0], 0, q[1], s);
+      p.level.back() = 0, p.home.back() = 1;
+    }
+    return p;
+  };
+  std::int64_t next = 10;
+  Particles row = make({{0, 0}, {s, 0}, {2 * s, 0}, {3 * s, 0}});
+  EXPECT_EQ(r.apply(row, g, next).merges, 0);
+  Particles wide = make({{0, 0}, {2 * L, 0}, {0, 2 * L}, {2 * L, 2 * L}});
+  EXPECT_EQ(r.apply(wide, g, next).merges, 0);
+  Particles fam = make({{0, 0}, {s, 0}, {0, s}, {s, s}});
+  EXPECT_EQ(r.apply(fam, g, next).merges, 1);
+  EXPECT_EQ(fam.size(), 1u);
+  EXPECT_NEAR(fam.x[0], 0.5 * s, 1e-17);
+  EXPECT_NEAR(fam.z[0], 0.5 * s, 1e-17);
+}
+
+TEST(ParticleRefinement, ABlockOfWaterThatCrossesAZoneSplitsAndMergesBack) {
+  // A free 2D block of water (no walls, no gravity) translating at 1 m/s through a zone, with
+  // the continuity density (the enhanced scheme's): the solver's refinement stage splits every
+  // particle on entry and merges every family back on exit. Each stage conserves mass and
+  // momentum to round-off; at the end the count is the initial one, every particle is coarse
+  // again, and the block still moves as one (|v - U| at round-off: splitting a lattice of
+  // parents leaves the fine lattice, and the continuity density carries no jump).
+  // (With the seed's summation density the same block is kicked apart where the zone's face
+  // meets the coarse lattice: fluid_mps/README.md, "Adaptive refinement".)
+  const Dimension dim{2};
+  const double L = 0.02, s = 0.01, U = 1.0;
+  Particles p;
+  for (int a = 0; a < 10; ++a)
+    for (int c = 0; c < 10; ++c) {
+      p.add((a + 0.5) * L, 0, (c + 0.5) * L, L);
+      p.vx.back() = U;
+    }
+  SolverParams prm;
+  prm.dimension = dim;
+  prm.gravity = {0, 0, 0};
+  prm.sound_speed = 10.0;
+  prm.density_model = SolverParams::DensityModel::Continuity;
+  prm.refinement_zones.push_back({{0.3, 0, -1}, {0.5, 0, 1}, s, L});
+  GhostCells none;
+  none.dim = dim;
+  Solver solver(prm, p, {}, none);
+  const Totals t0 = totals(solver.particles(), dim);
+  std::size_t most = 0;
+  double dv = 0;
+  while (solver.time() < 0.6) {
+    const Totals a = totals(solver.particles(), dim);
+    const auto c = solver.refinement_stage();
+    const Totals b = totals(solver.particles(), dim);
+    if (c.splits + c.merges > 0) expect_same(a, b, "stage");
+    ASSERT_EQ(solver.refinement_stage().splits + solver.refinement_stage().merges, 0)
+        << "a second stage at the same positions changes nothing";
+    solver.step();
+    const auto& q = solver.particles();
+    most = std::max(most, q.size());
+    for (std::size_t i = 0; i < q.size(); ++i) dv = std::max(dv, std::hypot(q.vx[i] - U, q.vz[i]));
+  }
+  const auto& q = solver.particles();
+  const auto& c = solver.refinement_counts();
+  std::printf("block: %lld splits, %lld merges, at most %zu particles, now %zu, max |v - U| %.1e\n",
+              static_cast<long long>(c.splits), static_cast<long long>(c.merges), most, q.size(),
+              dv);
+  EXPECT_EQ(c.splits, 100);  // every particle crossed the zone
+  EXPECT_EQ(most, 400u);     // all of them fine at once (the zone is as wide as the block)
+  EXPECT_EQ(c.merges, 100);
+  EXPECT_EQ(c.net(), 0);
+  EXPECT_EQ(q.size(), 100u);
+  for (std::size_t i = 0; i < q.size(); ++i) EXPECT_EQ(q.level[i], 1);
+  expect_same(
+      t0,
+      [&] {
+        // The centroid moved by U t: compare momentum and mass only.
+        Totals t = totals(q, dim);
+        t.cx = t0.cx, t.cy = t0.cy, t.cz = t0.cz;
+        return t;
+      }(),
+      "crossing");
+  EXPECT_LT(dv, 1e-9);
+}
+
+TEST(ParticleRefinement, RefusesLevelsThatDoNotDivide) {
+  // Solver: a level of 0.025 m is not a multiple of a zone's 0.01 m.
+  const Dimension dim{2};
+  Particles p;
+  p.add(0, 0, 0, 0.025);
+  SolverParams prm;
+  prm.dimension = dim;
+  prm.gravity = {0, 0, 0};
+  prm.refinement_zones.push_back({{-1, 0, -1}, {1, 0, 1}, 0.01, 0.02});
+  GhostCells none;
+  none.dim = dim;
+  EXPECT_THROW(Solver(prm, p, {}, none), std::invalid_argument);
+}
+
+TEST(ParticleRefinement, CaseKeysAreCheckedWithTheKeyNamed) {
+  const std::string base = R"(
+dimension = 2
+end_time = 0.1
+gravity = [0.0, -9.8]
+[fluid]
+sound_speed = 10.0
+[[fluid.region]]
+min = [0.0, 0.0]
+max = [0.2, 0.2]
+spacing = 0.02
+[[fluid.wall]]
+shape = "tank"
+min = [0.0, 0.0]
+max = [0.2, 0.3]
+)";
+  const auto error = [&](const std::string& zone) {
+    try {
+      const auto cf =
+          fsi::CaseFile::parse(base + "[[fluid.refinement_zone]]\n" + zone, "zone.toml");
+      build_scene(cf);
+      cf.check_all_used();
+    } catch (const fsi::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string ok = error("min = [0.05, 0.05]\nmax = [0.15, 0.15]\nspacing = 0.01\n");
+  EXPECT_EQ(ok, "");
+  const auto expect_key = [&](const std::string& zone, const std::string& key) {
+    const std::string e = error(zone);
+    EXPECT_NE(e.find(key), std::string::npos) << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;  // one line
+  };
+  expect_key("min = [0.05, 0.05]\nmax = [0.15, 0.15]\nspacing = 0.015\n",
+             "fluid.refinement_zone[0].spacing");  // 0.02 / 0.015 is not an integer
+  expect_key("min = [0.05, 0.05]\nmax = [0.15, 0.15]\nspacing = 0.02\n",
+             "fluid.refinement_zone[0].spacing");  // not finer than the regions
+  expect_key("min = [0.05, 0.05]\nmax = [0.04, 0.15]\nspacing = 0.01\n",
+             "fluid.refinement_zone[0].max");
+  expect_key("min = [0.05, 0.05]\nmax = [0.15, 0.15]\nspacing = 0.01\nband = -0.01\n",
+             "fluid.refinement_zone[0].band");
+  expect_key("min = [0.05, 0.05]\nmax = [0.15, 0.15]\n", "fluid.refinement_zone[0].spacing");
+  expect_key("min = [0.05, 0.05]\nmax = [0.15, 0.15]\nspacing = 0.01\nspacin = 2\n", "spacin");
+}
