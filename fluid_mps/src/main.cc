@@ -366,6 +366,12 @@ int run(int argc, char** argv) {
     summary.set("n0_per_level", n0);
     summary.set("lambda0_per_level_m2", lam);
     summary.set("n_ghost_cells", static_cast<std::int64_t>(s.cells().size()));
+    if (s.refining()) {  // [[fluid.refinement_zone]]: what the refinement stages did
+      const auto& rc = s.refinement_counts();
+      summary.set("refinement_splits", rc.splits);
+      summary.set("refinement_merges", rc.merges);
+      summary.set("refinement_particles_added", rc.net());
+    }
     summary.set("threads", static_cast<std::int64_t>(omp_get_max_threads()));
     summary.set("sound_speed", s.params().sound_speed);
     summary.set("scheme", mps::scheme_name(s.params()));  // "seed", "enhanced" or "custom"

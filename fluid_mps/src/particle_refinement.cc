@@ -187,12 +187,19 @@ bool ParticleRefinement::find_group(const Particles& p, std::size_t i, int targe
   // exactly m^d particles lie in each), the one above and to the right (+z, then +x, then +y)
   // first. apply() visits the candidates from the lowest corner of their lattice upwards, so that
   // on a lattice of children this finds the cells of their parents, not cells offset by a child.
+  // Where the fine particles are no longer a lattice (mixed by the flow) no such cell may hold a
+  // group: the last try takes i's nearest candidates in any direction, under the same
+  // compactness test.
   std::vector<std::pair<double, std::int32_t>> box;
-  for (int o = 0; o < 8; ++o) {
+  for (int o = 0; o < 9; ++o) {
     const int sg[3] = {o & 1 ? -1 : 1, o & 2 ? -1 : 1, o & 4 ? -1 : 1};
-    if (plane && sg[1] < 0) continue;
+    if (plane && o < 8 && sg[1] < 0) continue;
     double lo[3], hi[3], c[3];
     for (int a = 0; a < 3; ++a) {
+      if (o == 8) {  // about i itself, unbounded (the buckets bound the search)
+        lo[a] = -1e300, hi[a] = 1e300, c[a] = xi[a];
+        continue;
+      }
       const double a0 = xi[a] - sg[a] * 0.5 * s, a1 = xi[a] + sg[a] * (L - 0.5 * s);
       lo[a] = std::min(a0, a1), hi[a] = std::max(a0, a1);
       c[a] = xi[a] + sg[a] * 0.5 * (L - s);

@@ -29,6 +29,10 @@ fsi_add_gtest(test_fluid_enhanced_scheme SOURCES test_enhanced_scheme.cc LIBS fl
 # lattice, hysteresis, a block crossing a zone, refused zones (seconds).
 fsi_add_gtest(test_fluid_particle_refinement SOURCES test_particle_refinement.cc
   LIBS fluid_mps_core LABELS unit)
+# The 2D hydrostatic tank with a refinement zone (issue 22, cases/hydrostatic_2d/tank_zone.toml at
+# coarsen 4): no pressure step at the zone's edge, the split bookkeeping (about 30 s of CPU).
+fsi_add_gtest(test_fluid_refinement_tank SOURCES test_refinement_tank.cc LIBS fluid_mps_core
+  LABELS integration TIMEOUT 600)
 # Still water in a small tank, seed against enhanced scheme, 1.5 s each (about 2 minutes).
 fsi_add_gtest(test_fluid_still_water SOURCES test_still_water.cc LIBS fluid_mps_core
   LABELS integration TIMEOUT 1800)

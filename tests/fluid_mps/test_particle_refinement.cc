@@ -21,6 +21,7 @@
 
 #include "fsi/case_file.hpp"
 #include "fsi/error.hpp"
+#include "fsi/state.hpp"
 #include "mps/particle_refinement.hpp"
 #include "mps/scene.hpp"
 #include "mps/solver.hpp"
@@ -369,6 +370,59 @@ TEST(ParticleRefinement, ABlockOfWaterThatCrossesAZoneSplitsAndMergesBack) {
       }(),
       "crossing");
   EXPECT_LT(dv, 1e-9);
+}
+
+TEST(ParticleRefinement, ACheckpointWithAChangedParticleCountRestartsBitForBit) {
+  // The crossing block of the test above, saved half way through the zone (more particles than
+  // the case has, some merged back already), restored into a solver built from the case, and
+  // both stepped on: the same particles, bit for bit (issue 18's checkpoint, with the home
+  // levels and the next id of the refinement stage).
+  const Dimension dim{2};
+  const double L = 0.02, s = 0.01;
+  Particles p;
+  for (int a = 0; a < 10; ++a)
+    for (int c = 0; c < 10; ++c) {
+      p.add((a + 0.5) * L, 0, (c + 0.5) * L, L);
+      p.vx.back() = 1.0;
+    }
+  SolverParams prm;
+  prm.dimension = dim;
+  prm.gravity = {0, 0, -9.8};  // gravity too: the children's hydrostatic correction
+  prm.sound_speed = 10.0;
+  prm.density_model = SolverParams::DensityModel::Continuity;
+  prm.refinement_zones.push_back({{0.3, 0, -1}, {0.5, 0, 1}, s, L});
+  GhostCells none;
+  none.dim = dim;
+  Solver a(prm, p, {}, none);
+  while (a.time() < 0.4) a.step();
+  ASSERT_GT(a.refinement_counts().merges, 0);
+  ASSERT_NE(a.particles().size(), p.size());
+  fsi::State st;
+  a.save_state(st);
+  Solver b(prm, p, {}, none);
+  b.load_state(st);
+  ASSERT_EQ(b.particles().size(), a.particles().size());
+  for (int k = 0; k < 300; ++k) {
+    a.step();
+    b.step();
+  }
+  const auto &qa = a.particles(), &qb = b.particles();
+  ASSERT_EQ(qa.size(), qb.size());
+  EXPECT_EQ(a.refinement_counts().splits, b.refinement_counts().splits);
+  EXPECT_EQ(a.refinement_counts().merges, b.refinement_counts().merges);
+  for (std::size_t i = 0; i < qa.size(); ++i) {
+    ASSERT_EQ(qa.id[i], qb.id[i]);
+    EXPECT_EQ(qa.x[i], qb.x[i]);
+    EXPECT_EQ(qa.z[i], qb.z[i]);
+    EXPECT_EQ(qa.vx[i], qb.vx[i]);
+    EXPECT_EQ(qa.rho[i], qb.rho[i]);
+    EXPECT_EQ(qa.home[i], qb.home[i]);
+  }
+  // Without zones a checkpoint of another particle count is still refused.
+  SolverParams plain = prm;
+  plain.refinement_zones.clear();
+  Solver c(plain, p, {}, none);
+  EXPECT_THROW(c.load_state(st), fsi::InputError);
 }
 
 TEST(ParticleRefinement, RefusesLevelsThatDoNotDivide) {

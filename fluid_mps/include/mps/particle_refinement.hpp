@@ -24,7 +24,10 @@
 //  - Merge. Fine particles beyond every zone that wants them fine (its box grown by the zone's
 //    hysteresis band) merge back towards their home level (the spacing of the region they came
 //    from) when m^d of them, of the same level and home, form a compact group: all within the
-//    box of side L about their centroid, as the children of one parent would be. The merged
+//    box of side L about their centroid, as the children of one parent would be. The group is
+//    sought first in the cells of side L with the particle in a corner (the cells of the parents
+//    on a lattice of children, found from the lattice's lowest corner up), then among the
+//    particle's nearest candidates in any direction (where the flow has mixed them). The merged
 //    particle sits at the mass-weighted centroid with the mass-weighted velocity (momentum
 //    conserved), the group's mean pressure and continuity density (the value at the centroid
 //    for a linear, e.g. hydrostatic, field: no pressure jump), the group's smallest id. A fine
