@@ -372,6 +372,40 @@ TEST(ParticleRefinement, ABlockOfWaterThatCrossesAZoneSplitsAndMergesBack) {
   EXPECT_LT(dv, 1e-9);
 }
 
+TEST(ParticleRefinement, DISABLED_SummationDensityBlockStudy) {
+  // The crossing block with the seed's summation density (Eq. 16, P from n*/n0): a study, not run
+  // by ctest (--gtest_also_run_disabled_tests). The coarse particles next to the first children
+  // see them through Eq. 13 (n + 1.8 % in 2D, ChildrenOfALatticeHaveTheFineN0), i.e. a pressure
+  // c^2 rho 0.018 that the free block has nothing to balance: it prints what that does.
+  const Dimension dim{2};
+  const double L = 0.02, s = 0.01, U = 1.0;
+  Particles p;
+  for (int a = 0; a < 10; ++a)
+    for (int c = 0; c < 10; ++c) {
+      p.add((a + 0.5) * L, 0, (c + 0.5) * L, L);
+      p.vx.back() = U;
+    }
+  SolverParams prm;
+  prm.dimension = dim;
+  prm.gravity = {0, 0, 0};
+  prm.sound_speed = 10.0;
+  prm.refinement_zones.push_back({{0.3, 0, -1}, {0.5, 0, 1}, s, L});
+  GhostCells none;
+  none.dim = dim;
+  Solver solver(prm, p, {}, none);
+  double dv = 0;
+  while (solver.time() < 0.6) {
+    solver.step();
+    const auto& q = solver.particles();
+    for (std::size_t i = 0; i < q.size(); ++i) dv = std::max(dv, std::hypot(q.vx[i] - U, q.vz[i]));
+  }
+  const auto& c = solver.refinement_counts();
+  std::printf(
+      "summation block: %lld splits, %lld merges, now %zu particles, max |v - U| %.2f m/s\n",
+      static_cast<long long>(c.splits), static_cast<long long>(c.merges), solver.particles().size(),
+      dv);
+}
+
 TEST(ParticleRefinement, ACheckpointWithAChangedParticleCountRestartsBitForBit) {
   // The crossing block of the test above, saved half way through the zone (more particles than
   // the case has, some merged back already), restored into a solver built from the case, and
