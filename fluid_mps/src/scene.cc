@@ -520,9 +520,10 @@ Scene build_scene(const fsi::CaseFile& cf) {
       if (!(lk.first > s * (1 + 1e-9))) continue;
       const double r = lk.first / s, m = std::round(r);
       cf.require(std::fabs(r - m) <= 1e-9 * m, k,
-                 "the spacing " + fmt_num(lk.first) + " m of " + lk.second + " is " + fmt_num(r) +
-                     " times it; a coarse particle splits into m x m (3D: m^3) "
-                     "children only for an integer ratio m");
+                 "the spacing " + fmt_num(lk.first) + " m of " + lk.second + coarsened(cf) +
+                     " is " + fmt_num(r) + " times the zone's " + fmt_num(s) +
+                     " m; a coarse particle splits into m x m (3D: m^3) children only for an "
+                     "integer ratio m");
     }
   }
 
