@@ -512,6 +512,14 @@ Scene build_scene(const fsi::CaseFile& cf) {
     cf.require(zone.band >= 0.0, k + ".band", "must be >= 0 (m)");
     level_keys.push_back({zone.spacing, k + ".spacing"});
     prm.refinement_zones.push_back(zone);
+    // Memory: the zone can hold up to its box's volume in children (an upper bound, as the
+    // regions' lattices are).
+    double nz = 1.0;
+    for (int a = 0; a < 3; ++a)
+      if (active(a)) nz *= std::max(0.0, std::floor((hi[a] - lo[a]) / zone.spacing + 1e-6));
+    n_particles += nz;
+    if (nz > n_region_max) n_region_max = nz, region_max_key = k + ".spacing";
+    size_check();
   }
   for (std::size_t z = 0; z < nzone; ++z) {
     const std::string k = "fluid.refinement_zone[" + std::to_string(z) + "].spacing";

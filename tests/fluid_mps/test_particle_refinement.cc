@@ -372,6 +372,55 @@ TEST(ParticleRefinement, ABlockOfWaterThatCrossesAZoneSplitsAndMergesBack) {
   EXPECT_LT(dv, 1e-9);
 }
 
+TEST(ParticleRefinement, ABlockCrossesAZoneIn3D) {
+  // The crossing block in 3D (4 x 4 x 4 parents of 20 mm, 2 x 2 x 2 children of 10 mm), through
+  // the solver's step: every parent splits into 8 and every family merges back; the block moves
+  // as one (no kick: the children continue the lattice, the continuity density carries no jump).
+  const Dimension dim{3};
+  const double L = 0.02, s = 0.01, U = 1.0;
+  Particles p;
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b)
+      for (int c = 0; c < 4; ++c) {
+        p.add((a + 0.5) * L, (b + 0.5) * L, (c + 0.5) * L, L);
+        p.vx.back() = U;
+      }
+  SolverParams prm;
+  prm.dimension = dim;
+  prm.gravity = {0, 0, 0};
+  prm.sound_speed = 10.0;
+  prm.density_model = SolverParams::DensityModel::Continuity;
+  prm.refinement_zones.push_back({{0.15, -1, -1}, {0.25, 1, 1}, s, L});
+  GhostCells none;
+  none.dim = dim;
+  Solver solver(prm, p, {}, none);
+  const Totals t0 = totals(solver.particles(), dim);
+  std::size_t most = 0;
+  double dv = 0;
+  while (solver.time() < 0.32) {
+    solver.step();
+    const auto& q = solver.particles();
+    most = std::max(most, q.size());
+    for (std::size_t i = 0; i < q.size(); ++i)
+      dv = std::max(dv, std::hypot(q.vx[i] - U, std::hypot(q.vy[i], q.vz[i])));
+  }
+  const auto& q = solver.particles();
+  const auto& c = solver.refinement_counts();
+  std::printf(
+      "3D block: %lld splits, %lld merges, at most %zu particles, now %zu, max |v - U| "
+      "%.1e\n",
+      static_cast<long long>(c.splits), static_cast<long long>(c.merges), most, q.size(), dv);
+  EXPECT_EQ(c.splits, 64);
+  EXPECT_EQ(c.children, 512);
+  EXPECT_EQ(c.merges, 64);
+  ASSERT_EQ(q.size(), 64u);
+  for (std::size_t i = 0; i < q.size(); ++i) EXPECT_EQ(q.level[i], 1);
+  const Totals t1 = totals(q, dim);
+  EXPECT_NEAR(t1.mass / t0.mass, 1.0, 1e-14);
+  EXPECT_NEAR(t1.px / t0.px, 1.0, 1e-14);
+  EXPECT_LT(dv, 1e-9);
+}
+
 TEST(ParticleRefinement, DISABLED_SummationDensityBlockStudy) {
   // The crossing block with the seed's summation density (Eq. 16, P from n*/n0): a study, not run
   // by ctest (--gtest_also_run_disabled_tests). The coarse particles next to the first children
@@ -516,5 +565,8 @@ max = [0.2, 0.3]
   expect_key("min = [0.05, 0.05]\nmax = [0.15, 0.15]\nspacing = 0.01\nband = -0.01\n",
              "fluid.refinement_zone[0].band");
   expect_key("min = [0.05, 0.05]\nmax = [0.15, 0.15]\n", "fluid.refinement_zone[0].spacing");
+  // A zone that would hold more children than memory allows (1e8 here) is refused up front.
+  expect_key("min = [0.05, 0.05]\nmax = [0.15, 0.15]\nspacing = 0.00001\n",
+             "fluid.refinement_zone[0].spacing");
   expect_key("min = [0.05, 0.05]\nmax = [0.15, 0.15]\nspacing = 0.01\nspacin = 2\n", "spacin");
 }
