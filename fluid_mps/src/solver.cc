@@ -426,6 +426,9 @@ void Solver::ensure_lists(bool allow_reorder) {
   // list was built + max_cell_shift), so a static wall's list lasts about twice as long. Each
   // list is rebuilt only when that may fail, and both stay exact.
   bool need_ff = true, need_fw = true;
+  // A refinement stage that changed the particles marks the lists invalid; a count that differs
+  // from the lists' rows can only mean the same (checked, so that a stale list is never read).
+  if (lists_valid_ && (bx_.size() != p_.size() || bwx_.size() != p_.size())) lists_valid_ = false;
   if (lists_valid_) {
     const double dp = max_particle_shift(bx_, by_, bz_);
     const double dw = max_particle_shift(bwx_, bwy_, bwz_);

@@ -421,6 +421,48 @@ TEST(ParticleRefinement, ABlockCrossesAZoneIn3D) {
   EXPECT_LT(dv, 1e-9);
 }
 
+TEST(ParticleRefinement, TheListsAfterAStageHoldEveryPair) {
+  // Lists built, then a stage that splits particles in the middle of a coarse patch (new rows,
+  // children within the old skin of where their parents were): every pair within
+  // k max(l_i, l_j) must be in the fluid list the next step reads (update_lists: what step()
+  // calls), against a brute-force search.
+  const Dimension dim{2};
+  const double L = 0.02, s = 0.01;
+  Particles p;
+  for (int a = -5; a <= 5; ++a)
+    for (int c = -5; c <= 5; ++c) p.add(a * L, 0, c * L, L);
+  SolverParams prm;
+  prm.dimension = dim;
+  prm.gravity = {0, 0, 0};
+  prm.refinement_zones.push_back({{-0.03, 0, -0.03}, {0.03, 0, 0.03}, s, L});
+  GhostCells none;
+  none.dim = dim;
+  Solver solver(prm, p, {}, none);
+  solver.compute_number_density();  // the lists, before any split
+  const auto c = solver.refinement_stage();
+  ASSERT_EQ(c.splits, 9);  // the 3 x 3 parents with centres in the box
+  solver.update_lists();
+  const auto& q = solver.particles();
+  const auto& ff = solver.fluid_list();
+  ASSERT_EQ(ff.start.size(), q.size() + 1);
+  const double k = solver.params().radius_factor;
+  std::size_t missing = 0, pairs = 0;
+  for (std::size_t i = 0; i < q.size(); ++i)
+    for (std::size_t j = 0; j < q.size(); ++j) {
+      if (i == j) continue;
+      const double dx = q.x[j] - q.x[i], dz = q.z[j] - q.z[i];
+      const double cut = k * std::max(q.l[i], q.l[j]);
+      if (dx * dx + dz * dz >= cut * cut) continue;
+      ++pairs;
+      bool found = false;
+      for (auto e = ff.start[i]; e < ff.start[i + 1]; ++e)
+        found = found || ff.idx[e] == static_cast<std::int32_t>(j);
+      missing += !found;
+    }
+  EXPECT_GT(pairs, 0u);
+  EXPECT_EQ(missing, 0u);
+}
+
 TEST(ParticleRefinement, DISABLED_SummationDensityBlockStudy) {
   // The crossing block with the seed's summation density (Eq. 16, P from n*/n0): a study, not run
   // by ctest (--gtest_also_run_disabled_tests). The coarse particles next to the first children
