@@ -85,6 +85,29 @@ TEST(FluidCli, NegativeSpacingIsNamed) {
   EXPECT_EQ(lines(r.err), 1) << r.err;
 }
 
+TEST(FluidCli, ARefinementZoneThatCannotSplitIsNamed) {
+  // 0.02 m particles cannot split into 0.015 m children (issue 22): one line, exit 2, the key.
+  const auto r = run_fluid(write_case("zone", kBase + "[[fluid.refinement_zone]]\n"
+                                                      "min = [0.0, 0.0, 0.0]\n"
+                                                      "max = [0.05, 0.06, 0.05]\n"
+                                                      "spacing = 0.015\n") +
+                               " --out " + out_dir("zone"),
+                           "zone");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("fluid.refinement_zone[0].spacing"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  // And a zone that can runs (a 3D tank, 8 children per particle in the zone).
+  const auto ok = run_fluid(write_case("zone_ok", kBase + "[[fluid.refinement_zone]]\n"
+                                                          "min = [0.0, 0.0, 0.0]\n"
+                                                          "max = [0.05, 0.06, 0.05]\n"
+                                                          "spacing = 0.01\n") +
+                                " --out " + out_dir("zone_ok"),
+                            "zone_ok");
+  EXPECT_EQ(ok.rc, 0) << ok.err;
+  const std::string json = mps_test::read_text(out_dir("zone_ok") + "/summary.json");
+  EXPECT_GT(mps_test::json_number(json, "refinement_splits"), 0) << json;
+}
+
 TEST(FluidCli, MistypedChoicesAreNamed) {
   // A choice key with a value outside its list: the key, the value and the choices, one line.
   for (const std::string kv : {"fluid.pressure_gradient=corected", "fluid.collision_walls=tank",
