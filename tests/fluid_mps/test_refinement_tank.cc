@@ -15,6 +15,7 @@
 //    the children's masses).
 // About 55 s of CPU (two 2 s runs of about 1,000 particles).
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
 #include <cstdio>
@@ -62,6 +63,10 @@ std::vector<std::string> study_sets() {
 // Runs a tank case and samples the four faces of the box `z` (the zone, or in the fixed-level
 // control the fine region) over 1.5-2 s: level 0 is fine, every other level coarse.
 TankRun run_tank(const std::string& path, const RefinementZone& z) {
+  // One thread, as the suite's runs of the executable (run_helpers.hpp): the Eq. 41 forces are
+  // summed per thread, so another count would be another (equally valid) trajectory, and the
+  // figures below are those measured with one.
+  omp_set_num_threads(1);
   TankRun t;
   const auto cf = fsi::CaseFile::load(path, study_sets());
   t.scene = std::make_unique<Scene>(build_scene(cf));
