@@ -280,6 +280,53 @@ TEST(ParticleRefinement, HysteresisKeepsAParticleOscillatingWithinTheBandFine) {
   }
 }
 
+TEST(ParticleRefinement, NestedZonesSplitToTheFinestAndMergeOneLevelAtATime) {
+  // Levels 5, 10, 20 mm; a 10 mm zone with a 5 mm zone inside it. A 20 mm particle in the inner
+  // zone splits at once into 4 x 4 children of 5 mm (m = 4). Carried out of the inner zone's band
+  // but still in the outer zone, they merge into 10 mm particles (4 groups of 2 x 2), not into
+  // the 20 mm home; carried beyond the outer band, those merge into one 20 mm particle again.
+  const Dimension dim{2};
+  const RefinementZone outer{{-1, 0, -1}, {1, 0, 1}, 0.010, 0.02};
+  const RefinementZone inner{{-0.1, 0, -0.1}, {0.1, 0, 0.1}, 0.005, 0.02};
+  const ParticleRefinement r({outer, inner}, {0.005, 0.010, 0.020}, dim, 1000, 20, false);
+  EXPECT_EQ(r.ratio(0, 2), 4);
+  EXPECT_EQ(r.split_level(0, 0, 0, 2), 0);        // inner zone: 5 mm
+  EXPECT_EQ(r.split_level(0.5, 0, 0, 2), 1);      // outer only: 10 mm
+  EXPECT_EQ(r.merge_level(0.11, 0, 0, 0, 2), 0);  // within the inner band: stays 5 mm
+  EXPECT_EQ(r.merge_level(0.5, 0, 0, 0, 2), 1);   // in the outer zone: 10 mm at most
+  EXPECT_EQ(r.merge_level(1.5, 0, 0, 0, 2), 2);   // beyond both: home
+  Particles p;
+  p.add(0.0, 0, 0.0, 0.020);
+  p.level.back() = p.home.back() = 2;
+  p.vx.back() = 0.3;
+  std::int64_t next = 1;
+  const std::array<double, 3> g{0, 0, -9.8};
+  const Totals t0 = totals(p, dim);
+  auto c = r.apply(p, g, next);
+  EXPECT_EQ(c.splits, 1);
+  ASSERT_EQ(p.size(), 16u);
+  for (std::size_t k = 0; k < p.size(); ++k) EXPECT_EQ(p.level[k], 0);
+  const auto shift = [&](double dx) {
+    for (std::size_t k = 0; k < p.size(); ++k) p.x[k] += dx;
+  };
+  shift(0.5);  // into the outer zone only
+  c = r.apply(p, g, next);
+  EXPECT_EQ(c.merges, 4);
+  ASSERT_EQ(p.size(), 4u);
+  for (std::size_t k = 0; k < p.size(); ++k) EXPECT_EQ(p.level[k], 1);
+  shift(1.0);  // beyond the outer zone's band
+  c = r.apply(p, g, next);
+  EXPECT_EQ(c.merges, 1);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p.level[0], 2);
+  EXPECT_EQ(p.id[0], 0);
+  EXPECT_NEAR(p.x[0], 1.5, 1e-14);
+  EXPECT_NEAR(p.z[0], 0.0, 1e-15);
+  Totals t1 = totals(p, dim);
+  t1.cx = t0.cx, t1.cy = t0.cy, t1.cz = t0.cz;  // moved by hand
+  expect_same(t0, t1, "nested");
+}
+
 TEST(ParticleRefinement, ANonCompactGroupStaysFine) {
   // Four fine particles (home coarse) beyond every zone, in a row of spacing s: no 2 x 2 group
   // fits the cell of side L about their centroid, so none merges; spread as a square of side L
