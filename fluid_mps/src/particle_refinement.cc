@@ -43,6 +43,8 @@ ParticleRefinement::ParticleRefinement(std::vector<RefinementZone> zones,
     const std::string name = "refinement zone " + std::to_string(k);
     if (!(z.spacing > 0.0) || !(z.band >= 0.0))
       throw std::invalid_argument(name + ": spacing must be > 0 and band >= 0");
+    if (!z.body.empty() && !(z.distance > 0.0))
+      throw std::invalid_argument(name + ": a body zone needs a distance > 0");
     auto it = std::find_if(spacing_.begin(), spacing_.end(),
                            [&](double l) { return std::fabs(l - z.spacing) <= 1e-9 * l; });
     if (it == spacing_.end()) throw std::invalid_argument(name + ": its spacing is not a level");
@@ -55,13 +57,76 @@ ParticleRefinement::ParticleRefinement(std::vector<RefinementZone> zones,
                                     std::to_string(z.spacing) + " m");
     zone_level_.push_back(lev);
   }
+  body_cells_.resize(zones_.size());
+}
+
+void ParticleRefinement::set_body_cells(std::size_t k, const double* x, const double* y,
+                                        const double* z, const double* l, std::size_t n) {
+  auto& b = body_cells_.at(k);
+  b.x.assign(x, x + n), b.y.assign(y, y + n), b.z.assign(z, z + n);
+  b.half.resize(n);
+  double hmax = 0.0;
+  std::array<double, 3> lo{1e300, 1e300, 1e300};
+  for (std::size_t c = 0; c < n; ++c) {
+    b.half[c] = 0.5 * l[c];
+    hmax = std::max(hmax, b.half[c]);
+    lo[0] = std::min(lo[0], x[c]), lo[1] = std::min(lo[1], y[c]), lo[2] = std::min(lo[2], z[c]);
+  }
+  // Buckets as wide as the farthest a cell can be from a point it holds (distance + band + half
+  // a cell), so that the 3^d buckets about a point hold every cell that can.
+  b.h = zones_[k].distance + zones_[k].band + hmax;
+  b.lo = lo;
+  std::array<std::int64_t, 3> hi{0, 0, 0};
+  std::vector<std::array<std::int64_t, 3>> ijk(n);
+  for (std::size_t c = 0; c < n; ++c) {
+    const double q[3] = {x[c], y[c], z[c]};
+    for (int a = 0; a < 3; ++a) {
+      ijk[c][a] = static_cast<std::int64_t>(std::floor((q[a] - lo[a]) / b.h));
+      hi[a] = std::max(hi[a], ijk[c][a]);
+    }
+  }
+  for (int a = 0; a < 3; ++a) b.n[a] = hi[a] + 1;
+  std::vector<std::pair<std::int64_t, std::int32_t>> keyed(n);
+  for (std::size_t c = 0; c < n; ++c)
+    keyed[c] = {(ijk[c][0] * b.n[1] + ijk[c][1]) * b.n[2] + ijk[c][2],
+                static_cast<std::int32_t>(c)};
+  std::sort(keyed.begin(), keyed.end());
+  b.key.resize(n), b.idx.resize(n);
+  for (std::size_t q = 0; q < n; ++q) b.key[q] = keyed[q].first, b.idx[q] = keyed[q].second;
+}
+
+bool ParticleRefinement::contains(std::size_t k, double x, double y, double z, double grow) const {
+  const auto& zone = zones_[k];
+  if (zone.body.empty()) return in_box(zone, grow, x, y, z, dim_.plane());
+  const auto& b = body_cells_[k];
+  if (b.key.empty()) return false;
+  const double reach = zone.distance + grow;
+  const double p[3] = {x, y, z};
+  std::int64_t c[3];
+  for (int a = 0; a < 3; ++a) c[a] = static_cast<std::int64_t>(std::floor((p[a] - b.lo[a]) / b.h));
+  const bool plane = dim_.plane();
+  for (std::int64_t dx = -1; dx <= 1; ++dx)
+    for (std::int64_t dy = plane ? 0 : -1; dy <= (plane ? 0 : 1); ++dy)
+      for (std::int64_t dz = -1; dz <= 1; ++dz) {
+        const std::int64_t q[3] = {c[0] + dx, c[1] + dy, c[2] + dz};
+        bool in = true;
+        for (int a = 0; a < 3; ++a) in = in && q[a] >= 0 && q[a] < b.n[a];
+        if (!in) continue;
+        const std::int64_t key = (q[0] * b.n[1] + q[1]) * b.n[2] + q[2];
+        const auto r = std::equal_range(b.key.begin(), b.key.end(), key);
+        for (auto e = r.first; e != r.second; ++e) {
+          const std::size_t j = b.idx[e - b.key.begin()];
+          const double ex = b.x[j] - x, ey = plane ? 0.0 : b.y[j] - y, ez = b.z[j] - z;
+          if (std::sqrt(ex * ex + ey * ey + ez * ez) - b.half[j] <= reach) return true;
+        }
+      }
+  return false;
 }
 
 int ParticleRefinement::split_level(double x, double y, double z, int level) const {
   int want = level;
   for (std::size_t k = 0; k < zones_.size(); ++k)
-    if (zone_level_[k] < want && in_box(zones_[k], 0.0, x, y, z, dim_.plane()))
-      want = zone_level_[k];
+    if (zone_level_[k] < want && contains(k, x, y, z, 0.0)) want = zone_level_[k];
   return want;
 }
 
@@ -69,8 +134,7 @@ int ParticleRefinement::merge_level(double x, double y, double z, int level, int
   if (home <= level) return level;  // at (or finer than) home already: nothing to merge into
   int allow = home;                 // the coarsest any zone's grown box still allows
   for (std::size_t k = 0; k < zones_.size(); ++k)
-    if (zone_level_[k] < allow && in_box(zones_[k], zones_[k].band, x, y, z, dim_.plane()))
-      allow = zone_level_[k];
+    if (zone_level_[k] < allow && contains(k, x, y, z, zones_[k].band)) allow = zone_level_[k];
   return allow > level && ratio(level, allow) > 0 ? allow : level;
 }
 

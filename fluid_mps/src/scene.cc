@@ -495,11 +495,29 @@ Scene build_scene(const fsi::CaseFile& cf) {
   for (std::size_t z = 0; z < nzone; ++z) {
     const std::string k = "fluid.refinement_zone[" + std::to_string(z) + "]";
     RefinementZone zone;
-    const Vec3 lo = read_vec(cf, dim, k + ".min", VecKind::Point),
-               hi = read_vec(cf, dim, k + ".max", VecKind::Point);
-    for (int a = 0; a < 3; ++a)
-      if (active(a))
-        cf.require(hi[a] > lo[a], k + ".max", "must exceed " + k + ".min on every axis");
+    // A box (min, max), or the water within `distance` of a moving body (body, distance).
+    Vec3 lo{0, 0, 0}, hi{0, 0, 0};
+    const MovingBox* followed = nullptr;
+    if (cf.has(k + ".body")) {
+      zone.body = cf.get_string(k + ".body");
+      cf.require(!cf.has(k + ".min") && !cf.has(k + ".max"), k + ".body",
+                 "a zone is a box (min, max) or follows a body (body, distance), not both");
+      for (const auto& mb : moving)
+        if (mb.name == zone.body) followed = &mb;
+      std::string names;
+      for (const auto& mb : moving) names += "\"" + mb.name + "\", ";
+      cf.require(followed || zone.body == "structure", k + ".body",
+                 "not a moving wall of this case; choose " + names +
+                     "or \"structure\" (the coupled structure's wall)");
+      zone.distance = cf.get_positive(k + ".distance");
+    } else {
+      lo = read_vec(cf, dim, k + ".min", VecKind::Point);
+      hi = read_vec(cf, dim, k + ".max", VecKind::Point);
+      for (int a = 0; a < 3; ++a)
+        if (active(a))
+          cf.require(hi[a] > lo[a], k + ".max", "must exceed " + k + ".min on every axis");
+      cf.require(!cf.has(k + ".distance"), k + ".distance", "is for a zone that follows a body");
+    }
     zone.lo = lo, zone.hi = hi;
     zone.spacing = co * cf.get_positive(k + ".spacing");
     cf.require(zone.spacing < lmax * (1 - 1e-9), k + ".spacing",
@@ -513,10 +531,16 @@ Scene build_scene(const fsi::CaseFile& cf) {
     level_keys.push_back({zone.spacing, k + ".spacing"});
     prm.refinement_zones.push_back(zone);
     // Memory: the zone can hold up to its box's volume in children (an upper bound, as the
-    // regions' lattices are).
+    // regions' lattices are); a body zone up to the body's box grown by the distance (a coupled
+    // structure's size is not known here: not counted).
     double nz = 1.0;
-    for (int a = 0; a < 3; ++a)
-      if (active(a)) nz *= std::max(0.0, std::floor((hi[a] - lo[a]) / zone.spacing + 1e-6));
+    for (int a = 0; a < 3; ++a) {
+      if (!active(a)) continue;
+      const double ext = !zone.body.empty()
+                             ? (followed ? followed->size[a] + 2.0 * zone.distance : 0.0)
+                             : hi[a] - lo[a];
+      nz *= std::max(0.0, std::floor(ext / zone.spacing + 1e-6));
+    }
     n_particles += nz;
     if (nz > n_region_max) n_region_max = nz, region_max_key = k + ".spacing";
     size_check();

@@ -118,6 +118,21 @@ RefinementCounts Solver::refinement_stage() {
   // them (n_wall_, C_i, <grad C>_i, the next continuity density, the shifts) only follow the
   // count.
   if (!refinement_) return {};
+  // Body zones: where their bodies' cells are now (set_body_state placed them).
+  const auto& zones = refinement_->zones();
+  for (std::size_t k = 0; k < zones.size(); ++k) {
+    if (zones[k].body.empty()) continue;
+    const Body* found = nullptr;
+    for (const auto& b : bodies_)
+      if (walls_[b.wall].name == zones[k].body) found = &b;
+    if (!found)
+      throw fsi::RunError("refinement zone " + std::to_string(k) + " follows the body '" +
+                          zones[k].body + "', which this run does not have (a moving " +
+                          "[[fluid.wall]]'s name, or \"structure\" in a coupled run)");
+    const std::size_t c0 = found->first;
+    refinement_->set_body_cells(k, &cells_.x[c0], &cells_.y[c0], &cells_.z[c0], &cells_.l[c0],
+                                found->hex->cells());
+  }
   const RefinementCounts c = refinement_->apply(p_, gravity_now(), next_id_);
   if (c.splits == 0 && c.merges == 0) return c;
   refined_ += c;

@@ -22,6 +22,7 @@
 #include "fsi/case_file.hpp"
 #include "fsi/error.hpp"
 #include "fsi/state.hpp"
+#include "mps/hex_body.hpp"
 #include "mps/particle_refinement.hpp"
 #include "mps/scene.hpp"
 #include "mps/solver.hpp"
@@ -159,8 +160,8 @@ TEST(ParticleRefinement, SplitThenMergeGivesTheParentBack) {
           p.vx.back() = 0.1 * a - 0.2 * c, p.vz.back() = 0.3 * b + 0.1;
         }
     const Particles parent = p;
-    RefinementZone in{{-1, -1, -1}, {1, 1, 1}, s, 0.02};
-    RefinementZone away{{5, 5, 5}, {6, 6, 6}, s, 0.02};
+    RefinementZone in = RefinementZone::box({-1, -1, -1}, {1, 1, 1}, s, 0.02);
+    RefinementZone away = RefinementZone::box({5, 5, 5}, {6, 6, 6}, s, 0.02);
     std::int64_t next = static_cast<std::int64_t>(p.size());
     const std::array<double, 3> g{0, 0, -9.8};
     const auto c1 = ParticleRefinement({in}, {s, L}, dim, 1000, 20, false).apply(p, g, next);
@@ -203,8 +204,8 @@ TEST(ParticleRefinement, ChildrenOfALatticeHaveTheFineN0) {
     prm.dimension = dim;
     prm.gravity = {0, 0, 0};
     const double mid = 0.5 * n * L, half = (d == 2 ? 0.2 : 0.08);
-    prm.refinement_zones.push_back(
-        {{mid - half, mid - half, mid - half}, {mid + half, mid + half, mid + half}, s, L});
+    prm.refinement_zones.push_back(RefinementZone::box({mid - half, mid - half, mid - half},
+                                                       {mid + half, mid + half, mid + half}, s, L));
     GhostCells none;
     none.dim = dim;
     Solver solver(prm, p, {}, none);
@@ -244,7 +245,8 @@ TEST(ParticleRefinement, HysteresisKeepsAParticleOscillatingWithinTheBandFine) {
   const Dimension dim{2};
   const double s = 0.01, L = 0.02, band = 0.02;
   for (double b : {band, 0.0}) {
-    const ParticleRefinement r({{{-1, 0, -1}, {0, 0, 1}, s, b}}, {s, L}, dim, 1000, 20, false);
+    const ParticleRefinement r({RefinementZone::box({-1, 0, -1}, {0, 0, 1}, s, b)}, {s, L}, dim,
+                               1000, 20, false);
     Particles p;
     p.add(-0.3 * L, 0, 0, L);
     p.level.back() = p.home.back() = 1;
@@ -286,8 +288,8 @@ TEST(ParticleRefinement, NestedZonesSplitToTheFinestAndMergeOneLevelAtATime) {
   // but still in the outer zone, they merge into 10 mm particles (4 groups of 2 x 2), not into
   // the 20 mm home; carried beyond the outer band, those merge into one 20 mm particle again.
   const Dimension dim{2};
-  const RefinementZone outer{{-1, 0, -1}, {1, 0, 1}, 0.010, 0.02};
-  const RefinementZone inner{{-0.1, 0, -0.1}, {0.1, 0, 0.1}, 0.005, 0.02};
+  const RefinementZone outer = RefinementZone::box({-1, 0, -1}, {1, 0, 1}, 0.010, 0.02);
+  const RefinementZone inner = RefinementZone::box({-0.1, 0, -0.1}, {0.1, 0, 0.1}, 0.005, 0.02);
   const ParticleRefinement r({outer, inner}, {0.005, 0.010, 0.020}, dim, 1000, 20, false);
   EXPECT_EQ(r.ratio(0, 2), 4);
   EXPECT_EQ(r.split_level(0, 0, 0, 2), 0);        // inner zone: 5 mm
@@ -333,7 +335,8 @@ TEST(ParticleRefinement, ANonCompactGroupStaysFine) {
   // they do not either; as the children of one parent they do.
   const Dimension dim{2};
   const double s = 0.01, L = 0.02;
-  const ParticleRefinement r({{{5, 0, 5}, {6, 0, 6}, s, L}}, {s, L}, dim, 1000, 20, false);
+  const ParticleRefinement r({RefinementZone::box({5, 0, 5}, {6, 0, 6}, s, L)}, {s, L}, dim, 1000,
+                             20, false);
   const std::array<double, 3> g{0, 0, -9.8};
   const auto make = [&](const std::vector<std::array<double, 2>>& xz) {
     Particles p;
@@ -377,7 +380,7 @@ TEST(ParticleRefinement, ABlockOfWaterThatCrossesAZoneSplitsAndMergesBack) {
   prm.gravity = {0, 0, 0};
   prm.sound_speed = 10.0;
   prm.density_model = SolverParams::DensityModel::Continuity;
-  prm.refinement_zones.push_back({{0.3, 0, -1}, {0.5, 0, 1}, s, L});
+  prm.refinement_zones.push_back(RefinementZone::box({0.3, 0, -1}, {0.5, 0, 1}, s, L));
   GhostCells none;
   none.dim = dim;
   Solver solver(prm, p, {}, none);
@@ -437,7 +440,7 @@ TEST(ParticleRefinement, ABlockCrossesAZoneIn3D) {
   prm.gravity = {0, 0, 0};
   prm.sound_speed = 10.0;
   prm.density_model = SolverParams::DensityModel::Continuity;
-  prm.refinement_zones.push_back({{0.15, -1, -1}, {0.25, 1, 1}, s, L});
+  prm.refinement_zones.push_back(RefinementZone::box({0.15, -1, -1}, {0.25, 1, 1}, s, L));
   GhostCells none;
   none.dim = dim;
   Solver solver(prm, p, {}, none);
@@ -481,7 +484,7 @@ TEST(ParticleRefinement, TheListsAfterAStageHoldEveryPair) {
   SolverParams prm;
   prm.dimension = dim;
   prm.gravity = {0, 0, 0};
-  prm.refinement_zones.push_back({{-0.03, 0, -0.03}, {0.03, 0, 0.03}, s, L});
+  prm.refinement_zones.push_back(RefinementZone::box({-0.03, 0, -0.03}, {0.03, 0, 0.03}, s, L));
   GhostCells none;
   none.dim = dim;
   Solver solver(prm, p, {}, none);
@@ -510,6 +513,85 @@ TEST(ParticleRefinement, TheListsAfterAStageHoldEveryPair) {
   EXPECT_EQ(missing, 0u);
 }
 
+TEST(ParticleRefinement, AZoneFollowsAMovingBody) {
+  // A zone of 10 mm within 50 mm of a moving body (a 2D box of unit-depth hexahedra, the coupling
+  // API's kind of body) over a 20 mm lattice: the stage splits exactly the particles within the
+  // distance of the body's cells (centre less half the cell), none other; with the body moved
+  // on, the particles at its new place split and those it left (beyond distance + band) merge
+  // back into their parents; mass and momentum are kept. A zone that names no body of the run
+  // stops the stage with the name.
+  const Dimension dim{2};
+  const double L = 0.02, s = 0.01, d = 0.05, band = 0.02;
+  Particles p;
+  for (int a = 0; a < 30; ++a)
+    for (int c = 0; c < 30; ++c) {
+      p.add((a + 0.5) * L, 0, (c + 0.5) * L, L);
+      p.vx.back() = 0.1 * c;
+    }
+  SolverParams prm;
+  prm.dimension = dim;
+  prm.gravity = {0, 0, 0};
+  RefinementZone z;
+  z.spacing = s, z.band = band, z.body = "paddle", z.distance = d;
+  prm.refinement_zones.push_back(z);
+  GhostCells none;
+  none.dim = dim;
+  Solver solver(prm, p, {}, none);
+  std::vector<double> nodes;
+  std::vector<std::uint32_t> hexes;
+  box_hexahedra({0.1, -0.5, 0.2}, {0.04, 1.0, 0.2}, {2, 1, 10}, nodes, hexes);
+  const int b = solver.add_hex_body("paddle", false, nodes, hexes);
+  // The distance of a point to the body, as the zone measures it.
+  const auto distance = [&](double x, double zz) {
+    const auto& c = solver.cells();
+    double best = 1e300;
+    for (std::size_t k = 0; k < c.size(); ++k)
+      if (c.wall[k] == solver.body_wall(b))
+        best = std::min(best, std::hypot(c.x[k] - x, c.z[k] - zz) - 0.5 * c.l[k]);
+    return best;
+  };
+  const Totals t0 = totals(solver.particles(), dim);
+  std::int64_t expect_splits = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) expect_splits += distance(p.x[i], p.z[i]) <= d;
+  auto c = solver.refinement_stage();
+  EXPECT_EQ(c.splits, expect_splits);
+  EXPECT_GT(c.splits, 0);
+  const auto& q = solver.particles();
+  for (std::size_t i = 0; i < q.size(); ++i)
+    if (q.level[i] == 1) {
+      EXPECT_GT(distance(q.x[i], q.z[i]), d) << i;
+    }
+  // Move the body 0.3 m on.
+  std::vector<double> moved = nodes, v(nodes.size(), 0.0);
+  for (std::size_t k = 0; k < moved.size(); k += 3) moved[k] += 0.3;
+  solver.set_body_state(b, moved, v);
+  c = solver.refinement_stage();
+  EXPECT_EQ(c.merges, expect_splits);  // every family it left merges back
+  EXPECT_GT(c.splits, 0);
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const double di = distance(q.x[i], q.z[i]);
+    if (q.level[i] == 1) {
+      EXPECT_GT(di, d) << i;
+    } else {
+      EXPECT_LE(di, d + 0.5 * L) << i;  // a child of a parent within d
+    }
+  }
+  const Totals t1 = totals(q, dim);
+  EXPECT_NEAR(t1.mass / t0.mass, 1.0, 1e-14);
+  EXPECT_NEAR(t1.px / t0.px, 1.0, 1e-14);
+  // A zone that follows a body the run does not have.
+  SolverParams other = prm;
+  other.refinement_zones[0].body = "plate";
+  Solver lost(other, p, {}, none);
+  lost.add_hex_body("paddle", false, nodes, hexes);
+  try {
+    lost.refinement_stage();
+    ADD_FAILURE() << "no error";
+  } catch (const fsi::RunError& e) {
+    EXPECT_NE(std::string(e.what()).find("'plate'"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ParticleRefinement, DISABLED_SummationDensityBlockStudy) {
   // The crossing block with the seed's summation density (Eq. 16, P from n*/n0): a study, not run
   // by ctest (--gtest_also_run_disabled_tests). The coarse particles next to the first children
@@ -527,7 +609,7 @@ TEST(ParticleRefinement, DISABLED_SummationDensityBlockStudy) {
   prm.dimension = dim;
   prm.gravity = {0, 0, 0};
   prm.sound_speed = 10.0;
-  prm.refinement_zones.push_back({{0.3, 0, -1}, {0.5, 0, 1}, s, L});
+  prm.refinement_zones.push_back(RefinementZone::box({0.3, 0, -1}, {0.5, 0, 1}, s, L));
   GhostCells none;
   none.dim = dim;
   Solver solver(prm, p, {}, none);
@@ -562,7 +644,7 @@ TEST(ParticleRefinement, ACheckpointWithAChangedParticleCountRestartsBitForBit) 
   prm.gravity = {0, 0, -9.8};  // gravity too: the children's hydrostatic correction
   prm.sound_speed = 10.0;
   prm.density_model = SolverParams::DensityModel::Continuity;
-  prm.refinement_zones.push_back({{0.3, 0, -1}, {0.5, 0, 1}, s, L});
+  prm.refinement_zones.push_back(RefinementZone::box({0.3, 0, -1}, {0.5, 0, 1}, s, L));
   GhostCells none;
   none.dim = dim;
   Solver a(prm, p, {}, none);
@@ -605,7 +687,7 @@ TEST(ParticleRefinement, RefusesLevelsThatDoNotDivide) {
   SolverParams prm;
   prm.dimension = dim;
   prm.gravity = {0, 0, 0};
-  prm.refinement_zones.push_back({{-1, 0, -1}, {1, 0, 1}, 0.01, 0.02});
+  prm.refinement_zones.push_back(RefinementZone::box({-1, 0, -1}, {1, 0, 1}, 0.01, 0.02));
   GhostCells none;
   none.dim = dim;
   EXPECT_THROW(Solver(prm, p, {}, none), std::invalid_argument);
@@ -658,4 +740,41 @@ max = [0.2, 0.3]
   expect_key("min = [0.05, 0.05]\nmax = [0.15, 0.15]\nspacing = 0.00001\n",
              "fluid.refinement_zone[0].spacing");
   expect_key("min = [0.05, 0.05]\nmax = [0.15, 0.15]\nspacing = 0.01\nspacin = 2\n", "spacin");
+  expect_key("min = [0.05, 0.05]\nmax = [0.15, 0.15]\nspacing = 0.01\ndistance = 0.05\n",
+             "fluid.refinement_zone[0].distance");  // distance is for body zones
+  // Zones that follow a body: a moving wall's name (or "structure"), a distance.
+  const std::string paddle = R"(
+[[fluid.wall]]
+name = "paddle"
+shape = "box"
+min = [0.05, 0.22]
+max = [0.1, 0.26]
+motion = "translate"
+velocity = [0.1, 0.0]
+)";
+  const auto body_error = [&](const std::string& zone) {
+    try {
+      const auto cf =
+          fsi::CaseFile::parse(base + paddle + "[[fluid.refinement_zone]]\n" + zone, "zone.toml");
+      Scene sc = build_scene(cf);
+      cf.check_all_used();
+      EXPECT_EQ(sc.solver->params().refinement_zones.at(0).body, "paddle");
+      sc.solver->step();  // the stage finds the body
+      EXPECT_GT(sc.solver->refinement_counts().splits, 0);
+    } catch (const fsi::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(body_error("body = \"paddle\"\ndistance = 0.05\nspacing = 0.01\n"), "");
+  const auto expect_body_key = [&](const std::string& zone, const std::string& key) {
+    const std::string e = body_error(zone);
+    EXPECT_NE(e.find(key), std::string::npos) << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  };
+  expect_body_key("body = \"plate\"\ndistance = 0.05\nspacing = 0.01\n",
+                  "fluid.refinement_zone[0].body");
+  expect_body_key("body = \"paddle\"\nspacing = 0.01\n", "fluid.refinement_zone[0].distance");
+  expect_body_key("body = \"paddle\"\ndistance = 0.05\nmin = [0.0, 0.0]\nspacing = 0.01\n",
+                  "fluid.refinement_zone[0].body");
 }

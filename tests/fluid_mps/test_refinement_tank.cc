@@ -145,7 +145,7 @@ TEST(RefinementTank, NoPressureStepAtTheZoneEdgeBeyondTheFixedInterfaceAndTheBoo
   const std::string path = std::string(FSI_SOURCE_DIR) + "/cases/hydrostatic_2d/tank_zone.toml";
   // The faces sampled: those of the cells the zone splits at the start, [0.32, 0.68]^2 (the case's
   // zone box is [0.315, 0.685]^2).
-  const RefinementZone box{{0.32, 0, 0.32}, {0.68, 0, 0.68}, 0, 0};
+  const RefinementZone box = RefinementZone::box({0.32, 0, 0.32}, {0.68, 0, 0.68}, 0, 0);
   TankRun t = run_tank(path, box);
   Solver& s = *t.scene->solver;
   ASSERT_TRUE(s.refining());

@@ -35,6 +35,9 @@
 //  - Hysteresis. A particle splits inside the zone's box and merges only beyond the box grown by
 //    `band`: one that oscillates across the box's face by less than the band is split once and
 //    then stays fine.
+//  - Body zones. The zone is the water within `distance` of a moving body's ghost cells (the
+//    distance to a cell's centre less half its size), re-evaluated at every stage where the body
+//    is then; its band grows the distance.
 #pragma once
 
 #include <array>
@@ -47,11 +50,22 @@
 
 namespace mps {
 
-/// A box in which particles are kept at `spacing` or finer ([[fluid.refinement_zone]]).
+/// A region in which particles are kept at `spacing` or finer ([[fluid.refinement_zone]]): a
+/// box, or (body not empty) the water within `distance` of a moving wall body's cells, so that
+/// the water about to hit a plate or a cylinder is fine wherever it came from.
 struct RefinementZone {
   std::array<double, 3> lo{0, 0, 0}, hi{0, 0, 0};  // corners (m); 2D: y ignored
   double spacing = 0.0;                            // the spacing wanted inside (m)
-  double band = 0.0;  // hysteresis (m): fine particles merge only beyond the box grown by it
+  double band = 0.0;      // hysteresis (m): fine particles merge only beyond the zone grown by it
+  std::string body;       // a moving wall's name (Solver::add_hex_body); empty: the box
+  double distance = 0.0;  // body zones: from the body's cells (centre less half the cell size)
+  /// A box zone.
+  static RefinementZone box(const std::array<double, 3>& lo, const std::array<double, 3>& hi,
+                            double spacing, double band) {
+    RefinementZone z;
+    z.lo = lo, z.hi = hi, z.spacing = spacing, z.band = band;
+    return z;
+  }
 };
 
 /// What refinement stages did (per call, or summed over a run).
@@ -76,6 +90,13 @@ class ParticleRefinement {
   /// a zone's spacing is not a level or a coarser level is not an integer multiple of it.
   ParticleRefinement(std::vector<RefinementZone> zones, std::vector<double> spacings, Dimension dim,
                      double rho0, double sound_speed, bool continuity);
+
+  /// Where the body of zone k is now: its cells' centres and sizes (n of each). Called before
+  /// each apply() for every body zone (Solver::refinement_stage); until then the zone is empty.
+  void set_body_cells(std::size_t k, const double* x, const double* y, const double* z,
+                      const double* l, std::size_t n);
+  /// Whether zone k, grown by `grow`, contains x.
+  bool contains(std::size_t k, double x, double y, double z, double grow) const;
 
   /// The finest level that a zone containing x asks for, or `level` if none asks for finer.
   int split_level(double x, double y, double z, int level) const;
@@ -107,6 +128,16 @@ class ParticleRefinement {
   bool find_group(const Particles& p, std::size_t i, int target, const std::vector<int>& target_of,
                   const std::vector<std::uint8_t>& taken, std::vector<std::int32_t>& out) const;
 
+  // A body zone's cells, bucketed (sorted cell keys) with buckets of the zone's reach.
+  struct BodyCells {
+    std::vector<double> x, y, z, half;
+    std::vector<std::int64_t> key;  // sorted
+    std::vector<std::int32_t> idx;  // cell of each key
+    double h = 1.0;
+    std::array<double, 3> lo{0, 0, 0};
+    std::array<std::int64_t, 3> n{1, 1, 1};
+  };
+  std::vector<BodyCells> body_cells_;  // per zone (empty for boxes)
   std::vector<RefinementZone> zones_;
   std::vector<int> zone_level_;  // level of each zone's spacing
   std::vector<double> spacing_;  // per level, finest first
