@@ -371,6 +371,8 @@ int run(int argc, char** argv) {
       summary.set("refinement_splits", rc.splits);
       summary.set("refinement_merges", rc.merges);
       summary.set("refinement_particles_added", rc.net());
+      // Fine particles beyond every band that found no compact group to merge with.
+      summary.set("refinement_fine_waiting", static_cast<std::int64_t>(s.refinement_waiting()));
     }
     summary.set("threads", static_cast<std::int64_t>(omp_get_max_threads()));
     summary.set("sound_speed", s.params().sound_speed);

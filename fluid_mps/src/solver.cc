@@ -111,6 +111,15 @@ Solver::Solver(const SolverParams& params, Particles particles, std::vector<Wall
   reorder();
 }
 
+std::size_t Solver::refinement_waiting() const {
+  if (!refinement_) return 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    n +=
+        refinement_->merge_level(p_.x[i], p_.y[i], p_.z[i], p_.level[i], p_.home[i]) != p_.level[i];
+  return n;
+}
+
 RefinementCounts Solver::refinement_stage() {
   // Splits and merges at x^n (particle_refinement.cc). A particle that changed is a new row of
   // every per-particle array: the candidate lists (whose rows and entries are particles) are

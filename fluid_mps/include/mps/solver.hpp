@@ -216,6 +216,9 @@ class Solver {
   std::size_t wall_collisions() const { return collisions_; }
   /// Splits and merges of the refinement stage so far (all zero without zones).
   const RefinementCounts& refinement_counts() const { return refined_; }
+  /// Fine particles that could merge (beyond every zone's band, finer than their home) but found
+  /// no compact group at the last stage: the children a flow has mixed.
+  std::size_t refinement_waiting() const;
   /// Whether the run has refinement zones (a refinement stage in every step).
   bool refining() const { return refinement_ != nullptr; }
   /// The refinement stage alone (normally the start of step()): splits and merges at the
