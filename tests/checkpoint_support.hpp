@@ -60,31 +60,37 @@ inline long kill_at_step(Process& p, const std::string& csv, long step, double t
   return last_step(csv, column);
 }
 
-/// Kills `p` with SIGKILL while it writes a checkpoint: as soon as `dir` holds `<name>.tmp` (the
-/// file a checkpoint is written to before its rename, fsi/checkpoint.hpp) for the `nth` time
-/// (1-based, counting distinct names). Returns the .tmp's path if it still exists after the
-/// kill (the kill landed inside the write), "" if the write finished first or the run ended.
+/// Kills `p` with SIGKILL while it writes a checkpoint: as soon as `dir` holds a `<name>.tmp`
+/// (the file a checkpoint is written to before its rename, fsi/checkpoint.hpp) beside exactly
+/// `nth` - 1 finished checkpoints (with checkpoint_keep = 0, so none is deleted). Counting the
+/// finished files rather than the .tmp names seen makes a write that the polling missed on a
+/// loaded machine harmless: the attempt is given up ("") instead of killing a later write.
+/// Returns the .tmp's path if it still exists after the kill (the kill landed inside the
+/// write), "" if the write finished first, an earlier write was missed or the run ended.
 inline std::string kill_during_write(Process& p, const std::string& dir, int nth,
                                      double timeout_s) {
   namespace fs = std::filesystem;
   const double t0 = fsi::test::now_s();
-  std::set<std::string> seen;
   std::string tmp;
-  while (tmp.empty() && fsi::test::now_s() - t0 < timeout_s) {
+  bool missed = false;
+  while (tmp.empty() && !missed && fsi::test::now_s() - t0 < timeout_s) {
     int status = 0;
     if (waitpid(p.pid, &status, WNOHANG) == p.pid) {
       p.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
       return "";
     }
     std::error_code ec;
+    std::string found;
+    int finished = 0;
     for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
       const std::string f = it->path().string();
-      if (f.size() > 4 && f.compare(f.size() - 4, 4, ".tmp") == 0 && seen.insert(f).second &&
-          static_cast<int>(seen.size()) == nth) {
-        tmp = f;
-        break;
-      }
+      if (f.size() > 4 && f.compare(f.size() - 4, 4, ".tmp") == 0)
+        found = f;
+      else
+        ++finished;
     }
+    if (finished >= nth) missed = true;  // the nth write came and went between two polls
+    if (!found.empty() && finished == nth - 1) tmp = found;
   }
   kill(p.pid, SIGKILL);
   int status = 0;

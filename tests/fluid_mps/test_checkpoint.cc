@@ -145,14 +145,14 @@ TEST(FluidCheckpoint, KilledDuringACheckpointWriteRestartsFromThePreviousOne) {
   const std::string plain = out_dir("write_plain"), killed = out_dir("write_killed");
   ASSERT_EQ(run(args("seed", plain), plain + ".log"), 0) << slurp(plain + ".log");
   std::string tmp;
-  for (int attempt = 0; attempt < 5 && tmp.empty(); ++attempt) {
+  for (int attempt = 0; attempt < 10 && tmp.empty(); ++attempt) {
     fs::remove_all(killed);
     fs::create_directories(killed + "/checkpoints");
     setenv("OMP_NUM_THREADS", "1", 1);
     auto p = fsi::test::start(with(args("seed", killed), kCheckpoints), killed + ".log");
     tmp = ckpt_test::kill_during_write(p, killed + "/checkpoints", 3, 60);
   }
-  ASSERT_FALSE(tmp.empty()) << "five kills all landed outside a checkpoint write";
+  ASSERT_FALSE(tmp.empty()) << "ten kills all landed outside a checkpoint write";
   std::printf("killed while writing %s (%ld bytes so far)\n", tmp.c_str(),
               static_cast<long>(fs::file_size(tmp)));
   const auto whole = fsi::list_checkpoints(killed, "fluid_mps");
