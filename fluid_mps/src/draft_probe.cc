@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "fsi/error.hpp"
+#include "mps/surface_columns.hpp"
 
 namespace mps {
 
@@ -19,24 +20,17 @@ std::vector<double> DraftProbe::sample(const Particles& p, const std::vector<dou
       lo[a] = std::min(lo[a], nodes[q + a]), hi[a] = std::max(hi[a], nodes[q + a]);
   double lmax = 0.0;
   for (double l : p.l) lmax = std::max(lmax, l);
-  // Highest particle per column of the lattice, away from the body.
-  std::map<std::pair<long, long>, double> top;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  // Highest particle per column of the lattice, away from the body; the hydrostatic line's
+  // sums over the same particles.
+  const auto top = surface_columns(p, lmax, [&](std::size_t i) {
     const bool near_x = p.x[i] > lo[0] - margin_ && p.x[i] < hi[0] + margin_;
     const bool near_y = p.y[i] > lo[1] - margin_ && p.y[i] < hi[1] + margin_;
-    if (near_x && near_y) continue;
+    if (near_x && near_y) return false;
     if (window && !p.surface[i]) {
       s1_ += 1, sz_ += p.z[i], szz_ += p.z[i] * p.z[i], sp_ += p.p[i], szp_ += p.z[i] * p.p[i];
     }
-    const std::pair<long, long> key{std::lround(std::floor(p.x[i] / lmax)),
-                                    std::lround(std::floor(p.y[i] / lmax))};
-    const double z = p.z[i] + 0.5 * p.l[i];
-    auto it = top.find(key);
-    if (it == top.end())
-      top.emplace(key, z);
-    else
-      it->second = std::max(it->second, z);
-  }
+    return true;
+  });
   if (top.empty())
     throw fsi::RunError("output.analysis = \"floating\": no free surface farther than " +
                         std::to_string(margin_) + " m from the body (a wider tank is needed)");

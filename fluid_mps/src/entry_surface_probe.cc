@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "fsi/error.hpp"
+#include "mps/surface_columns.hpp"
 
 namespace mps {
 
@@ -28,18 +29,7 @@ std::vector<double> EntrySurfaceProbe::sample(const Particles& p, const std::vec
     throw fsi::RunError(
         "output.analysis = \"water_entry\": no water under the body's horizontal extent");
   // The highest particle of each column of the lattice under the body.
-  std::map<std::pair<long, long>, double> top;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (!under(i)) continue;
-    const std::pair<long, long> key{std::lround(std::floor(p.x[i] / lmax)),
-                                    std::lround(std::floor(p.y[i] / lmax))};
-    const double z = p.z[i] + 0.5 * p.l[i];
-    auto it = top.find(key);
-    if (it == top.end())
-      top.emplace(key, z);
-    else
-      it->second = std::max(it->second, z);
-  }
+  const auto top = surface_columns(p, lmax, under);
   // The median: a particle thrown up by the settling (or one column at the edge of the extent)
   // does not move it.
   std::vector<double> z;
