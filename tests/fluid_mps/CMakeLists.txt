@@ -32,6 +32,10 @@ fsi_add_gtest(test_fluid_enhanced_scheme SOURCES test_enhanced_scheme.cc LIBS fl
 # lattice, hysteresis, a block crossing a zone, refused zones (seconds).
 fsi_add_gtest(test_fluid_particle_refinement SOURCES test_particle_refinement.cc
   LIBS fluid_mps_core LABELS unit)
+# One thread: its blocks of 100-512 particles step in-process, where a second OpenMP thread only
+# waits at the barriers, and on a busy machine (ctest -j beside another run) those waits took
+# it from 3.4 s to 260 s (measured).
+set_tests_properties(test_fluid_particle_refinement PROPERTIES ENVIRONMENT OMP_NUM_THREADS=1)
 # The 2D hydrostatic tank with a refinement zone (issue 22, cases/hydrostatic_2d/tank_zone.toml at
 # coarsen 4): no pressure step at the zone's edge, the split bookkeeping (about 30 s of CPU).
 fsi_add_gtest(test_fluid_refinement_tank SOURCES test_refinement_tank.cc LIBS fluid_mps_core
