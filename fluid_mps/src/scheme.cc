@@ -68,6 +68,17 @@ void read_fluid_scheme(const fsi::CaseFile& cf, SolverParams& prm) {
     prm.gradient_correction = true;
     prm.gradient_min_shift = false;
   }
+  // The corrected gradient's form for particles that see another level (SolverParams::
+  // cross_level_difference). The seed's summation density needs the symmetric form's
+  // repulsion there: with "difference" the 2D water entry (seed scheme, corrected gradient)
+  // threw a particle over the tank wall at 0.11 s (fluid_mps/README.md, "The level interface").
+  const std::string xl = choice(cf, "fluid.cross_level_gradient",
+                                enh && prm.gradient_correction ? "difference" : "symmetric",
+                                {"symmetric", "difference"});
+  prm.cross_level_difference = xl == "difference";
+  cf.require(!prm.cross_level_difference || prm.gradient_correction, "fluid.cross_level_gradient",
+             "\"difference\" is a form of the corrected gradient: needs fluid.pressure_gradient = "
+             "\"corrected\"");
 }
 
 std::string scheme_name(const SolverParams& prm) {
@@ -75,12 +86,12 @@ std::string scheme_name(const SolverParams& prm) {
   const bool seed = prm.density_model == S::DensityModel::Summation &&
                     prm.density_diffusion == S::DensityDiffusion::None &&
                     prm.shifting == S::Shifting::None && !prm.gradient_correction &&
-                    !prm.wall_normal_terms;
+                    !prm.wall_normal_terms && !prm.cross_level_difference;
   const bool enhanced = prm.density_model == S::DensityModel::Continuity &&
                         prm.density_diffusion == S::DensityDiffusion::Fourtakas &&
                         prm.shifting == S::Shifting::Consistency &&
                         prm.shifting_floor == kEnhancedShiftingFloor && prm.gradient_correction &&
-                        prm.wall_normal_terms;
+                        prm.wall_normal_terms && prm.cross_level_difference;
   return seed ? "seed" : enhanced ? "enhanced" : "custom";
 }
 

@@ -570,6 +570,7 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
   const double* acc = cell_acc_.data();  // 3 per cell, zero for static walls
   const bool corr = prm_.gradient_correction && corr_.size() == 6 * n;
   const bool normal_terms = prm_.wall_normal_terms;
+  const bool difference = prm_.cross_level_difference;
   static const double kIdentity[6] = {1, 1, 1, 0, 0, 0};
   // y = C x for a symmetric C stored as (xx, yy, zz, xy, xz, yz).
   auto apply = [](const double* cm, double& x, double& y, double& z) {
@@ -601,6 +602,8 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
       const double* cmi = corr ? &corr_[6 * i] : kIdentity;
       double sx = 0, sy = 0, sz = 0;
       double qx = 0, qy = 0, qz = 0, cbx = 0, cby = 0, cbz = 0;  // corrected form only
+      double rbx = 0, rby = 0, rbz = 0;  // sum r w / r^2 without C_j (the difference form)
+      bool finer_seen = false;           // a point of a finer level within r_e,i
       for (auto q = ff_.start[i]; q < ff_.start[i + 1]; ++q) {
         const std::int32_t j = ff_.idx[q];
         const double dx = p_.x[j] - xi, dy = p_.y[j] - yi, dz = p_.z[j] - zi;
@@ -630,10 +633,12 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
         // Corrected: (P_i C_j + P_j C_i) r w / r^2. Symmetric in i and j, so the pair force keeps
         // its reaction; with P_i = 0 it is C_i sum P_j r w / r^2, which is exact for a linear
         // field.
-        double bx = 0, by = 0, bz = 0;  // sum r w / r^2 of this neighbour (times C_j P_i)
+        double bx = 0, by = 0, bz = 0;         // sum r w / r^2 of this neighbour (times C_j P_i)
+        const bool finer = p_.level[j] < lev;  // levels in increasing spacing
         auto point = [&](double ex, double ey, double ez, double pv, double wv) {
           const double r2 = ex * ex + ey * ey + ez * ez;
           if (r2 >= rei2) return;
+          finer_seen = finer_seen || finer;
           const double r = std::max(std::sqrt(r2), rfloor);
           const double f = (rei / r - 1.0) * wv / (r * r);
           bx += f * ex, by += f * ey, bz += f * ez;
@@ -647,12 +652,31 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
             point(dx + o[0], dy + o[1], dz + o[2],
                   pj + rho * (g[0] * o[0] + g[1] * o[1] + g[2] * o[2]), vf);
         }
-        apply(&corr_[6 * static_cast<std::size_t>(j)], bx, by, bz);
+        rbx += bx, rby += by, rbz += bz;
+        // cross_level_difference: a coarser neighbour's virtual points are the fine lattice
+        // continued, and the P_i term weighs them with C_i, not with the coarse particle's C_j
+        // (which is not I beside the interface: with it a fine particle there is pushed by
+        // P_i sum (C_j - I) r w / r^2, 0.05 rho g in 2D and 0.22 rho g in 3D on ideal lattices).
+        apply(difference && p_.level[j] > lev ? cmi : &corr_[6 * static_cast<std::size_t>(j)], bx,
+              by, bz);
         cbx += bx, cby += by, cbz += bz;
       }
       if (corr) {  // the P_j part takes C_i once; the P_i part took each C_j
         apply(cmi, qx, qy, qz);
-        sx += qx + pi * cbx, sy += qy + pi * cby, sz += qz + pi * cbz;
+        // SolverParams::cross_level_difference: C_i sum (P_j - P_i) r w / r^2 for a particle
+        // that sees a finer level, off the free surface.
+        double zx = pi * cbx, zy = pi * cby, zz = pi * cbz;  // the P_i term
+        if (finer_seen && difference && !p_.surface[i]) {
+          // Along the axes a wall's normal has a component the P_i term stays (it balances the
+          // wall's own, the wall's repulsion); along the others it becomes -C_i P_i sum r w / r^2.
+          const unsigned keep = n_wall_[i] > 0.0 ? wall_axes_of(i, rei2) : 0u;
+          double ux = -p_.p[i] * rbx, uy = -p_.p[i] * rby, uz = -p_.p[i] * rbz;
+          apply(cmi, ux, uy, uz);
+          if (!(keep & 1u)) zx = ux;
+          if (!(keep & 2u)) zy = uy;
+          if (!(keep & 4u)) zz = uz;
+        }
+        sx += qx + zx, sy += qy + zy, sz += qz + zz;
       }
       // Walls (Eq. 34, 36): P_c = P_i, sub-cells hydrostatically corrected; reaction Eq. 41.
       const double inv_vi = 1.0 / dim.volume(li), mi = dim.mass(rho, li);

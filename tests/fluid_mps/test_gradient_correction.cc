@@ -10,6 +10,7 @@
 #include <random>
 
 #include "lattice_helpers.hpp"
+#include "mps/dimension.hpp"
 #include "mps/shapes.hpp"
 
 using namespace mps;
@@ -139,4 +140,72 @@ TEST(GradientCorrection, EveryPairForceKeepsItsReactionWallsIncluded) {
   EXPECT_NEAR(fx, w[0], 1e-9 * std::fabs(w[2]));
   EXPECT_NEAR(fy, w[1], 1e-9 * std::fabs(w[2]));
   EXPECT_NEAR(fz, w[2], 1e-9 * std::fabs(w[2]));
+}
+
+namespace {
+// A 2:1 level interface at z = 0 (fine l = 1 above, coarse l = 2 below, each coarse particle
+// the centre of 2^d fine lattice points, so that its virtual split continues the fine lattice)
+// carrying the hydrostatic field P = rho g (H - z), H above the block: the pressure gradient's
+// error, max over the particles of the first three layers on each side (away from the block's
+// sides and top), in units of rho g. `dim` 2 or 3.
+double interface_gradient_error(int dim, bool difference, double* coarse_layer0 = nullptr) {
+  const double rho = 1000.0, g = 9.8, H = 20.0, half = 14.0;
+  const Dimension d{dim};
+  Particles p;
+  const int mf = static_cast<int>(half), mc = mf / 2;
+  const int yf = dim == 3 ? mf : 0, yc = dim == 3 ? mc : 0;
+  for (int a = -mf; a < mf; ++a)  // fine: x = a + 1/2, 0 < z < 10
+    for (int b = -yf; b < (dim == 3 ? yf : 1); ++b)
+      for (double z = 0.5; z < 10.0; z += 1.0) p.add(a + 0.5, dim == 3 ? b + 0.5 : 0.0, z, 1.0);
+  for (int a = -mc; a < mc; ++a)  // coarse: x = 2 a + 1, -10 < z < 0
+    for (int b = -yc; b < (dim == 3 ? yc : 1); ++b)
+      for (double z = -1.0; z > -10.0; z -= 2.0)
+        p.add(2 * a + 1.0, dim == 3 ? 2 * b + 1.0 : 0.0, z, 2.0);
+  SolverParams prm;
+  prm.dimension = d;
+  prm.gravity = {0, 0, -g};
+  prm.gradient_correction = true;
+  prm.cross_level_difference = difference;
+  prm.clamp_negative_pressure = false;
+  GhostCells cells;
+  cells.dim = d;
+  Solver s(prm, p, {}, cells);
+  s.compute_number_density();
+  auto& q = s.particles();
+  for (std::size_t i = 0; i < q.size(); ++i) q.p[i] = rho * g * (H + 10.0 - q.z[i]);
+  std::vector<double> gx, gy, gz;
+  s.pressure_gradient_pass(gx, gy, gz);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const double reach = 6.5;  // beyond r_e = 2.9 l_c of the block's sides
+    if (std::fabs(q.x[i]) > half - reach || std::fabs(q.y[i]) > half - reach) continue;
+    if (q.z[i] > 3.0 || q.z[i] < -6.0) continue;  // three layers on each side
+    EXPECT_FALSE(q.surface[i]);
+    const double e = std::hypot(gx[i], gy[i], gz[i] + rho * g) / (rho * g);
+    worst = std::max(worst, e);
+    if (coarse_layer0 && std::fabs(q.z[i] + 1.0) < 1e-9)
+      *coarse_layer0 = std::max(*coarse_layer0, e);
+  }
+  return worst;
+}
+}  // namespace
+
+TEST(GradientCorrection, CrossLevelDifferenceFormCarriesAHydrostaticFieldAcrossALevelInterface) {
+  // SolverParams::cross_level_difference (fluid.cross_level_gradient = "difference", the
+  // enhanced preset). The symmetric form (P_i C_j + P_j C_i) leaves the coarse layer at the
+  // interface with P_i times the zero-order error of its coarse kernel sampled at the fine
+  // particles (Eq. 13), a push of order P_i / l_c even on these ideal lattices; the difference
+  // form is exact for the linear field there (the fine particles see the fine lattice through
+  // the virtual split, Eq. 14-15 and 19 with the hydrostatic correction).
+  for (int dim : {2, 3}) {
+    double sym0 = 0.0;
+    const double sym = interface_gradient_error(dim, false, &sym0);
+    const double dif = interface_gradient_error(dim, true);
+    std::printf(
+        "%dD 2:1 interface, |grad P + rho g| / rho g: symmetric %.4f (coarse layer 0 %.4f),"
+        " difference %.2e\n",
+        dim, sym, sym0, dif);
+    EXPECT_GT(sym0, 0.1) << dim << "D";  // what the difference form is for
+    EXPECT_LT(dif, 1e-9) << dim << "D";
+  }
 }

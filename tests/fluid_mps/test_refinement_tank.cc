@@ -3,16 +3,17 @@
 // test reads every particle, against the same tank with the zone's cells as a fixed fine region
 // (the seed's multi-resolution, no refinement; the same particles at the start). What it checks,
 // and why:
-//  - no pressure step at the zone's edge beyond the fixed interface's: on each of the four faces,
+//  - no pressure step at the zone's edge (nor at the fixed interface's): on each of the four faces,
 //    the mean of P - rho g (H - z) over the fine particles within two coarse spacings inside the
 //    face minus that over the coarse ones within two coarse spacings outside it, sampled over the
-//    settled 1.5-2 s, is the fixed-level run's within 2 % of rho g H (the issue's bound). A split
+//    settled 1.5-2 s, is within 2 % of rho g H (the issue's bound) in both runs and in the zone
+//    run within 2 % of the fixed-level run's. A split
 //    that put the children off the sub-cell lattice, gave them the wrong volume, or a continuity
 //    density without the hydrostatic correction would show as a step of its own;
 //  - bookkeeping: every particle inside the zone at the start split (2 x 2 children; more enter
 //    as the column settles), the count is the start's plus the stages' net, the mass is the
-//    start's to round-off, and the tank carries what the fixed-level tank carries (Eq. 41 with
-//    the children's masses).
+//    start's to round-off, and the tank carries the water's weight and what the fixed-level tank
+//    carries (Eq. 41 with the children's masses).
 // About 55 s of CPU (two 2 s runs of about 1,000 particles).
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -162,11 +163,12 @@ TEST(RefinementTank, NoPressureStepAtTheZoneEdgeBeyondTheFixedInterfaceAndTheBoo
   const TankRun f = run_tank(fixed_path, box);
   ASSERT_FALSE(f.scene->solver->refining());
   EXPECT_EQ(f.n_start, static_cast<std::size_t>(t.n_start + 3 * t.inside));  // the same start
-  // The pressure step at the zone's faces against the fixed-level interface's: the refinement
-  // stage adds none within 2 % of rho g H (the issue's bound). The fixed 2:1 interface has a
-  // step of its own, the fine side lower: measured at coarsen 4 -3.3 % (enhanced scheme) and
-  // -11 % (seed scheme) on every face (fluid_mps/README.md, "Adaptive refinement"); the zone run
-  // -3.0 ... -4.6 % (enhanced). An absolute guard of 6 % keeps the enhanced interface's figure.
+  // The pressure step at the zone's faces: within 2 % of rho g H (the issue's bound), and the
+  // refinement stage adds none beyond the fixed-level interface's (also 2 %). Measured at coarsen
+  // 4 with the enhanced scheme: -0.08 ... -0.24 % for both runs (fluid_mps/README.md, "The level
+  // interface"); with fluid.cross_level_gradient = "symmetric" the fixed 2:1 interface has a step
+  // of its own, -3.2 ... -4.0 % (and the seed scheme's -7.5 ... -10.2 %), which this bound
+  // catches.
   const FaceStats* zf[4] = {&t.left, &t.right, &t.bottom, &t.top};
   const FaceStats* ff[4] = {&f.left, &f.right, &f.bottom, &f.top};
   for (int k = 0; k < 4; ++k) {
@@ -175,7 +177,8 @@ TEST(RefinementTank, NoPressureStepAtTheZoneEdgeBeyondTheFixedInterfaceAndTheBoo
     ASSERT_GT(ff[k]->nf, 0);
     ASSERT_GT(ff[k]->nc, 0);
     EXPECT_LT(std::fabs(zf[k]->step() - ff[k]->step()), 0.02) << "face " << k;
-    EXPECT_LT(std::fabs(zf[k]->step()), 0.06) << "face " << k;
+    EXPECT_LT(std::fabs(zf[k]->step()), 0.02) << "face " << k;
+    EXPECT_LT(std::fabs(ff[k]->step()), 0.02) << "face " << k;
   }
   // Bookkeeping.
   EXPECT_GE(c.splits, t.inside);
@@ -183,10 +186,11 @@ TEST(RefinementTank, NoPressureStepAtTheZoneEdgeBeyondTheFixedInterfaceAndTheBoo
   EXPECT_EQ(static_cast<std::int64_t>(s.particles().size()),
             static_cast<std::int64_t>(t.n_start) + c.net());
   EXPECT_NEAR(s.total_mass() / t.m_start, 1.0, 1e-12);
-  // The tank carries what the fixed-level tank carries within 1 %: both carry 1-3 % more than
-  // the weight (the 2:1 interface's pair forces are not equal and opposite, Eq. 13 against
-  // Eq. 14-15), and the fixed-level figure itself moves by 1.4 % with the fine box's place
-  // (1.028 for [0.28, 0.72]^2, 1.014 for [0.32, 0.68]^2 at coarsen 4, measured).
+  // The tank carries the water's weight within 1 %, and what the fixed-level tank carries within
+  // 1 %: measured 1.0009 for both (the pair forces across the 2:1 interface are not equal and
+  // opposite, Eq. 13 against Eq. 14-15 and the difference form; with the symmetric form at the
+  // interface 1.014-1.028, depending on the fine box's place).
+  EXPECT_NEAR(t.weight_ratio, 1.0, 0.01);
   EXPECT_NEAR(t.weight_ratio, f.weight_ratio, 0.01);
   // Fine particles beyond the band that found no compact group to merge with stay fine (by
   // design): reported.

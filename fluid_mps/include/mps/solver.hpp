@@ -79,6 +79,22 @@ struct SolverParams {
   /// (P_i + P_c) C_i, the reaction on the cell the same vector (Eq. 41). C = I for surface
   /// particles and where det M < 0.5.
   bool gradient_correction = false;
+  /// With gradient_correction: a particle that sees particles of a finer level (within r_e,i)
+  /// and is not on the free surface takes the difference form
+  /// C_i (d / n0) sum_j (P_j - P_i) r_ij w_ij / r_ij^2 instead of (P_i C_j + P_j C_i). Why: the
+  /// symmetric form carries P_i times the arrangement's zero-order error sum_j C_j r w / r^2, and
+  /// a coarse particle sees the fine ones through Eq. 13, its singular kernel sampled at the fine
+  /// particles' own distances, so that this error is not zero even on ideal lattices (beside a
+  /// 2:1 fine lattice (d / n0) sum r w / r^2 = 0.048 / l_c in 2D at k = 2.9): P_i times it pushes
+  /// the coarse layer away, and the column settles with the fine side 3-7 % of rho g H below the
+  /// coarse (fluid_mps/README.md, "The level interface"). The difference form is exact for a
+  /// linear field on any arrangement. Only the coarser side: a fine particle sees the coarse one
+  /// through the virtual split (Eq. 14-15), the fine lattice continued, and keeps the symmetric
+  /// form's repulsion (with the difference form on both sides an interface that meets a wall
+  /// came apart). Along the axes in which a wall within r_e,i has a normal component
+  /// (wall_normal_terms' axes) the symmetric P_i term stays: it balances the wall's own, the
+  /// wall's repulsion. Free-surface particles (C = I) keep the symmetric form.
+  bool cross_level_difference = false;
   /// Wall pressure P_c seen by particle i (tests/fluid_mps/test_fluid_hydrostatic.cc decides):
   ///  Particle:    P_c = P_i (Eq. 35 as printed; sub-cells + rho g.(x_cvir - x_c), Eq. 36);
   ///  Hydrostatic: P_c = P_i + rho g.(x_c - x_i), isotropic extrapolation;
