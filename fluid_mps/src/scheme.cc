@@ -20,6 +20,10 @@ std::string choice(const fsi::CaseFile& cf, const std::string& key, const std::s
 }
 }  // namespace
 
+bool continuity_density(const SolverParams& prm) {
+  return prm.density_model == SolverParams::DensityModel::Continuity;
+}
+
 // The enhanced preset's shifting floor U_s / c (read_fluid_scheme, scheme_name).
 constexpr double kEnhancedShiftingFloor = 0.025;
 
@@ -68,17 +72,22 @@ void read_fluid_scheme(const fsi::CaseFile& cf, SolverParams& prm) {
     prm.gradient_correction = true;
     prm.gradient_min_shift = false;
   }
-  // The corrected gradient's form for particles that see another level (SolverParams::
+  // The corrected gradient's form for particles that see a finer level (SolverParams::
   // cross_level_difference). The seed's summation density needs the symmetric form's
   // repulsion there: with "difference" the 2D water entry (seed scheme, corrected gradient)
-  // threw a particle over the tank wall at 0.11 s (fluid_mps/README.md, "The level interface").
-  const std::string xl = choice(cf, "fluid.cross_level_gradient",
-                                enh && prm.gradient_correction ? "difference" : "symmetric",
-                                {"symmetric", "difference"});
+  // put a particle through the floor at an interface at 0.51 s (fluid_mps/README.md, "The level
+  // interface"), hence the refusal below.
+  const std::string xl =
+      choice(cf, "fluid.cross_level_gradient",
+             enh && prm.gradient_correction && continuity_density(prm) ? "difference" : "symmetric",
+             {"symmetric", "difference"});
   prm.cross_level_difference = xl == "difference";
   cf.require(!prm.cross_level_difference || prm.gradient_correction, "fluid.cross_level_gradient",
              "\"difference\" is a form of the corrected gradient: needs fluid.pressure_gradient = "
              "\"corrected\"");
+  cf.require(!prm.cross_level_difference || continuity_density(prm), "fluid.cross_level_gradient",
+             "\"difference\" needs fluid.density_model = \"continuity\" (with the summation "
+             "density a particle at an interface went through the floor)");
 }
 
 std::string scheme_name(const SolverParams& prm) {

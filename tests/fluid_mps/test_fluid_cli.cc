@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "run_helpers.hpp"
 
@@ -110,8 +111,9 @@ TEST(FluidCli, ARefinementZoneThatCannotSplitIsNamed) {
 
 TEST(FluidCli, MistypedChoicesAreNamed) {
   // A choice key with a value outside its list: the key, the value and the choices, one line.
-  for (const std::string kv : {"fluid.pressure_gradient=corected", "fluid.collision_walls=tank",
-                               "fluid.collision_particles=surfce"}) {
+  for (const std::string kv :
+       {"fluid.pressure_gradient=corected", "fluid.collision_walls=tank",
+        "fluid.collision_particles=surfce", "fluid.cross_level_gradient=diference"}) {
     const std::string key = kv.substr(0, kv.find('='));
     const std::string value = kv.substr(kv.find('=') + 1);
     const auto r = run_fluid(
@@ -122,6 +124,34 @@ TEST(FluidCli, MistypedChoicesAreNamed) {
     EXPECT_NE(r.err.find("choose"), std::string::npos) << r.err;
     EXPECT_EQ(lines(r.err), 1) << r.err;
   }
+}
+
+TEST(FluidCli, CrossLevelDifferenceNeedsTheCorrectedGradientAndTheContinuityDensity) {
+  // fluid.cross_level_gradient = "difference" is a form of the corrected gradient, and with the
+  // summation density an interface came apart (fluid_mps/README.md, "The level interface"): each
+  // missing prerequisite is one line naming the key and what it needs, exit 2.
+  const std::pair<std::string, std::string> cases[] = {
+      {" --set fluid.cross_level_gradient=difference --set fluid.pressure_gradient=corrected",
+       "fluid.density_model"},
+      {" --set fluid.cross_level_gradient=difference --set fluid.density_model=continuity",
+       "fluid.pressure_gradient"},
+      {" --set fluid.scheme=enhanced --set fluid.cross_level_gradient=difference"
+       " --set fluid.pressure_gradient=sum",
+       "fluid.pressure_gradient"}};
+  for (const auto& [sets, needs] : cases) {
+    const auto r =
+        run_fluid(write_case("xlevel", kBase) + " --out " + out_dir("xlevel") + sets, "xlevel");
+    EXPECT_EQ(r.rc, 2) << sets;
+    EXPECT_NE(r.err.find("fluid.cross_level_gradient"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(needs), std::string::npos) << r.err;
+    EXPECT_EQ(lines(r.err), 1) << r.err;
+  }
+  // The enhanced preset with the summation density falls back to the symmetric form: it runs.
+  const auto ok = run_fluid(write_case("xlevel_ok", kBase) + " --out " + out_dir("xlevel_ok") +
+                                " --set fluid.scheme=enhanced --set fluid.density_model=summation"
+                                " --set fluid.density_diffusion=none",
+                            "xlevel_ok");
+  EXPECT_EQ(ok.rc, 0) << ok.err;
 }
 
 TEST(FluidCli, ParticlesOverlappingAWallAreRejected) {
