@@ -4,7 +4,7 @@ fine, multi-resolution and coarse models made by `fsi run`, writes for each mode
 OUT/<model>/timeseries.csv (t since impact, depth, force_z) and OUT/<model>/summary.json
 (wall_time_s, cpu_time_s, n_particles, depth_rmse_over_D against the BEM curve,
 depth_rmse_vs_fine_over_D, depth_max_abs_vs_fine_over_D), OUT/summary.json (all models and
-the fine/multi cost ratios), a PNG of depth/D against t sqrt(g/D) with the references, and
+the fine/multi and fine/adaptive cost ratios), a PNG of depth/D against t sqrt(g/D) with the references, and
 prints a Markdown table. Runs made with fluid_mps's output.analysis = "water_entry" also get the
 depth measured from the free surface the body met (the fluid's water_entry_surface): its offset
 from the case's surface_z, the RMSEs from it, and the body's speed there.
@@ -24,9 +24,9 @@ import sys
 
 import numpy as np
 
-MODELS = ["fine", "multi", "coarse"]
+MODELS = ["fine", "multi", "adaptive", "coarse"]
 LABELS = {"fine": "fine (10 mm)", "multi": "multi-resolution (10/20/30 mm)",
-          "coarse": "coarse (30 mm)"}
+          "adaptive": "adaptive (30 mm, 10 mm near the cylinder)", "coarse": "coarse (30 mm)"}
 HERE = os.path.dirname(os.path.abspath(__file__))
 REF_DIR = os.path.normpath(os.path.join(HERE, "..", "reference", "water_entry"))
 REFS = [("BEM (Sun & Faltinsen 2006)", "sun2018_rho1000_BEM_SunFaltinsen.csv", 0),
@@ -101,7 +101,8 @@ def compare(a, b, samples=400):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("out", help="folder holding fine/, multi/, coarse/ (fsi run --out folders)")
+    ap.add_argument("out", help="folder holding fine/, multi/, adaptive/, coarse/ (fsi run --out "
+                    "folders)")
     ap.add_argument("--png", help="PNG path (default OUT/water_entry_depth.png)")
     args = ap.parse_args()
     runs = {}
@@ -113,7 +114,7 @@ def main():
             except (OSError, KeyError, ValueError, IndexError) as e:
                 fail(f"{d}: {e}")
     if not runs:
-        fail(f"{args.out}: no fine/, multi/ or coarse/ run with structure/water_entry.csv")
+        fail(f"{args.out}: no fine/, multi/, adaptive/ or coarse/ run with structure/water_entry.csv")
     refs = [(n, read_ref(f, s)) for n, f, s in REFS]
     bem = (refs[0][1][:, 0], refs[0][1][:, 1])
 
@@ -159,11 +160,22 @@ def main():
             for t, d, fz in zip(cols["t"], cols["depth"], cols["force_z"]):
                 if math.isfinite(t):
                     f.write(f"{t:.9g},{d:.9g},{fz:.9g}\n")
-    if "fine" in runs and "multi" in runs:
-        fm, mm = top["models"]["fine"], top["models"]["multi"]
-        top["fine_over_multi_wall_time"] = fm["wall_time_s"] / mm["wall_time_s"]
-        if fm["cpu_time_s"] and mm["cpu_time_s"]:
-            top["fine_over_multi_cpu_time"] = fm["cpu_time_s"] / mm["cpu_time_s"]
+    # Against the fine model, each from the surface it met (the models' columns settle to
+    # slightly different levels: their surface lattices differ).
+    for m in runs:
+        if m != "fine" and m in local and "fine" in local:
+            e = compare(local[m][:2], local["fine"][:2])
+            s = top["models"][m]
+            s["depth_rmse_vs_fine_local_surface_over_D"] = e["rmse"] if e else None
+            s["depth_max_abs_vs_fine_local_surface_over_D"] = e["max_abs"] if e else None
+            with open(os.path.join(args.out, m, "summary.json"), "w") as f:
+                json.dump(s, f, indent=2)
+    for m in ("multi", "adaptive"):
+        if "fine" in runs and m in runs:
+            fm, mm = top["models"]["fine"], top["models"][m]
+            top[f"fine_over_{m}_wall_time"] = fm["wall_time_s"] / mm["wall_time_s"]
+            if fm["cpu_time_s"] and mm["cpu_time_s"]:
+                top[f"fine_over_{m}_cpu_time"] = fm["cpu_time_s"] / mm["cpu_time_s"]
     with open(os.path.join(args.out, "summary.json"), "w") as f:
         json.dump(top, f, indent=2)
 
@@ -174,7 +186,7 @@ def main():
     fig, ax = plt.subplots(figsize=(7, 5))
     # The fine curve wide and pale beneath the dashed multi-resolution one (they overlap).
     styles = {"fine": ("tab:green", "-", 4.0, 0.5), "multi": ("tab:purple", "--", 1.6, 1.0),
-              "coarse": ("tab:red", "-", 1.6, 1.0)}
+              "adaptive": ("tab:orange", "-.", 1.6, 1.0), "coarse": ("tab:red", "-", 1.6, 1.0)}
     for m in MODELS:
         if m in runs:
             c, ls, lw, al = styles[m]
@@ -213,8 +225,9 @@ def main():
         return "-" if v is None else fmt % v
     print("| model | particles | wall time (s) | CPU time (s) | depth RMSE vs BEM / D | "
           "max abs vs BEM / D | RMSE vs fine / D | max abs vs fine / D | surface offset / D | "
-          "RMSE vs BEM from the surface met / D | speed there (m/s) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "RMSE vs BEM from the surface met / D | RMSE vs fine from the surfaces met / D | "
+          "speed there (m/s) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for m in MODELS:
         if m in top["models"]:
             s = top["models"][m]
@@ -225,8 +238,10 @@ def main():
                   f"{f(s.get('depth_max_abs_vs_fine_over_D'), '%.3f')} | "
                   f"{f(s.get('surface_offset_over_D'), '%.3f')} | "
                   f"{f(s.get('depth_rmse_local_surface_over_D'), '%.3f')} | "
+                  f"{f(s.get('depth_rmse_vs_fine_local_surface_over_D'), '%.3f')} | "
                   f"{f(s.get('contact_velocity_m_s'), '%.3f')} |")
-    for k in ("fine_over_multi_wall_time", "fine_over_multi_cpu_time"):
+    for k in ("fine_over_multi_wall_time", "fine_over_multi_cpu_time",
+              "fine_over_adaptive_wall_time", "fine_over_adaptive_cpu_time"):
         if k in top:
             print(f"{k}: {top[k]:.2f}")
     print(f"PNG: {png}")
