@@ -43,6 +43,11 @@ fsi_add_gtest(test_fluid_refinement_tank SOURCES test_refinement_tank.cc LIBS fl
 # Still water in a small tank, seed against enhanced scheme, 1.5 s each (about 2 minutes).
 fsi_add_gtest(test_fluid_still_water SOURCES test_still_water.cc LIBS fluid_mps_core
   LABELS integration TIMEOUT 1800)
+# In-process runs of about 1,000 particles: one OpenMP thread, as test_fluid_particle_refinement
+# (a second thread mostly waits at the barriers, and beside other tests those waits cost more
+# than the run: 283 s measured with two threads on the loaded machine).
+set_tests_properties(test_fluid_still_water test_fluid_enhanced_scheme test_fluid_hex_body
+  PROPERTIES ENVIRONMENT OMP_NUM_THREADS=1)
 # Plane (2D) scenes (issue 17): the 2D hydrostatic tank, single and three levels, the 2D dam
 # break against the experiment, refused input (about 25 s of CPU).
 fsi_add_gtest(test_fluid_plane_scenes SOURCES test_plane_scenes.cc LIBS fluid_mps_core

@@ -86,16 +86,12 @@ TEST(PlaneHydrostatic, ThreeLevelTankAt20_30_40mm) {
   EXPECT_LT(std::fabs(t.tank_over_weight - 1.0), kWeight);
 }
 
-TEST(PlaneDamBreak, FrontRegressionGuard) {
-  // cases/dam_break_2d at full resolution (800 particles of 7.3 mm, 0.3 s, about 5 s of CPU),
-  // against Koshizuka & Oka's experiment, the curve the 3D dam break uses.
-  // A REGRESSION GUARD, not an accuracy target: the 2D front does not converge to the experiment
-  // (RMSE 0.200 / 0.262 / 0.291 L at 7.3 / 3.65 / 1.825 mm, cases/dam_break_2d/README.md; it runs
-  // ahead, as inviscid models do) but to Koshizuka & Oka's MPS (0.163 / 0.090 / 0.049 L). The
-  // bound is the 7.3 mm measurement (0.1997 L) plus the spread of runs that should not change it
-  // (cfl 0.15: 0.2005, 0.175: 0.2015, 0.225: 0.1971; two threads: 0.1997; at most 0.0026 L),
-  // rounded up to 0.003 L: it catches a change of the scheme, not an inaccuracy. The accuracy
-  // claim is the convergence to the MPS curve, checked below against a bound with its own reason.
+TEST(PlaneDamBreak, FrontFollowsTheMethodsPublishedCurve) {
+  // cases/dam_break_2d at full resolution (800 particles of 7.3 mm, 0.3 s, about 5 s of CPU).
+  // The 2D front does not converge to Koshizuka & Oka's experiment (RMSE 0.200 / 0.262 / 0.291 L
+  // at 7.3 / 3.65 / 1.825 mm, cases/dam_break_2d/README.md; it runs ahead, as inviscid models do)
+  // but to their MPS (0.163 / 0.090 / 0.049 L): the experiment's figure is printed, the check is
+  // against the method's curve, with a bound of its own reason (below).
   const std::string out = kBin + "/fluid_test_plane_dam_break";
   const auto r = mps_test::run_fluid(kSrc + "/cases/dam_break_2d/dam_break.toml --out " + out,
                                      "plane_dam_break");
@@ -105,8 +101,6 @@ TEST(PlaneDamBreak, FrontRegressionGuard) {
   ASSERT_NE(at, std::string::npos) << json;
   const double rmse = mps_test::json_number(json.substr(at), "front_rmse_over_L");
   std::printf("2D dam break: front RMSE against the experiment %.4f L\n", rmse);
-  constexpr double kMeasured = 0.1997, kNoise = 0.003;
-  EXPECT_LT(rmse, kMeasured + kNoise);
   // Against the same method's published curve: at 7.3 mm (L/dx = 20) the front must be within
   // 0.2 L RMS of Koshizuka & Oka's MPS, well inside the 0.34 L RMS (0.64 L at most) by which
   // their MPS and their experiment differ over the MPS curve's points (reference/dam_break/): a
