@@ -163,6 +163,95 @@ TEST(WaterEntry, PlaneSettledColumnMeasuresTheSurfaceTheCylinderMeets) {
   ASSERT_GE(bc, 0);
   const auto rows = csv(ts);
   ASSERT_GT(rows.size(), 100u);
-  EXPECT_NEAR(rows.back()[lc], level, 1e-8);  // as printed: 9 digits in the CSV
+  EXPECT_NEAR(rows.back()[lc], level, 1e-8);       // as printed: 9 digits in the CSV
   EXPECT_LT(rows.back()[bc], level - 1.5 * 0.11);  // 2 D deep by the end, less the lag
+}
+
+namespace {
+// The depth below the surface the cylinder met (fluid summary water_entry_surface) against the
+// time since it met it, from structure/water_entry.csv: (t, depth) in s and m.
+struct LocalCurve {
+  std::vector<double> t, d;
+  double level = 0;
+};
+LocalCurve local_curve(const std::string& dir) {
+  LocalCurve c;
+  const std::string fs = slurp(dir + "/fluid/summary.json");
+  const std::string ss = slurp(dir + "/structure/summary.json");
+  EXPECT_TRUE(contains(fs, "\"contacted\": true")) << fs;
+  c.level = json_number(fs, "surface_z_m");
+  const double contact = json_number(fs, "contact_time_s");
+  const double shift = json_number(ss, "impact_time_s") - contact;
+  const double offset = json_number(ss, "surface_z_m") - c.level;
+  const std::string we = dir + "/structure/water_entry.csv";
+  const int tc = column(we, "t"), dc = column(we, "depth");
+  EXPECT_GE(tc, 0);
+  EXPECT_GE(dc, 0);
+  if (tc < 0 || dc < 0) return c;
+  for (const auto& row : csv(we)) {
+    const double t = row[tc] + shift;
+    if (t > 0 && (c.t.empty() || t > c.t.back())) c.t.push_back(t), c.d.push_back(row[dc] - offset);
+  }
+  return c;
+}
+double at(const LocalCurve& c, double t) {
+  std::vector<std::array<double, 2>> pts;
+  for (std::size_t k = 0; k < c.t.size(); ++k) pts.push_back({c.t[k], c.d[k]});
+  return interp(pts, t);
+}
+}  // namespace
+
+TEST(WaterEntry, PlaneAdaptiveZoneFollowsTheFixedFineRegion) {
+  // cases/water_entry_2d/adaptive.toml (issue 22: 30 mm water, a 10 mm zone that follows the
+  // cylinder) against multi.toml with the same (enhanced) scheme, whose 10 mm region is fixed
+  // around the whole path, both at coarsen 2 (60 mm water and a 20 mm zone; 20 / 40 / 60 mm),
+  // each from the surface it met. What the zone must give:
+  // the fixed fine region's depth curve within 0.02 D (the issue's bound against the fine model,
+  // which the multi model follows within 0.013 D at coarsen 1, cases/water_entry_2d/README.md),
+  // splits that follow the cylinder and no particle left inside it. About 40 s of CPU.
+  const std::string da = scene_dir("water_entry_2d_adaptive"),
+                    dm = scene_dir("water_entry_2d_multi_enhanced");
+  Process pa = fsi_run(source("cases/water_entry_2d/adaptive.toml"), da, {"coarsen=2"});
+  ASSERT_EQ(wait(pa, 600), 0) << slurp(pa.log);
+  // multi.toml's 20 mm bands (0.22 m wide) hold 5.5 particles of 40 mm at coarsen 2: the half
+  // column left out opens a 20 mm gap at the fine region's sides, which the fine water fills as
+  // it settles, and it sinks by 0.85 D (measured). Bands of 0.16 m (4 x 40 mm, the 60 mm ends
+  // 9 x 60 mm) keep every lattice whole.
+  Process pm = fsi_run(source("cases/water_entry_2d/multi.toml"), dm,
+                       {"coarsen=2", "fluid.scheme=enhanced", "fluid.region[1].min=[0.54,0.0]",
+                        "fluid.region[3].max=[0.54,1.32]", "fluid.region[2].max=[1.46,1.32]",
+                        "fluid.region[4].min=[1.46,0.0]"});
+  ASSERT_EQ(wait(pm, 600), 0) << slurp(pm.log);
+  const std::string fa = slurp(da + "/fluid/summary.json");
+  const double splits = json_number(fa, "refinement_splits");
+  const double added = json_number(fa, "refinement_particles_added");
+  std::printf("adaptive, coarsen 2: %g splits, %g merges, %g particles added, %g at the end\n",
+              splits, json_number(fa, "refinement_merges"), added, json_number(fa, "n_particles"));
+  EXPECT_GT(splits, 20);
+  EXPECT_GT(added, 0);
+  for (const std::string& d : {da, dm}) {
+    const std::string ts = d + "/fluid/timeseries.csv";
+    const int in_col = column(ts, "particles_inside_structure");
+    ASSERT_GE(in_col, 0);
+    const auto rows = csv(ts);
+    ASSERT_FALSE(rows.empty());
+    EXPECT_EQ(rows.back()[in_col], 0.0) << d;
+  }
+  const LocalCurve a = local_curve(da), m = local_curve(dm);
+  ASSERT_GT(a.t.size(), 100u);
+  ASSERT_GT(m.t.size(), 100u);
+  const double D = 0.11, t_end = std::min(a.t.back(), m.t.back());
+  ASSERT_GT(t_end, 0.19);  // t sqrt(g/D) = 1.8 is 0.19 s after contact
+  double s2 = 0;
+  const int n = 200;
+  for (int k = 1; k <= n; ++k) {
+    const double t = t_end * k / n, e = (at(a, t) - at(m, t)) / D;
+    s2 += e * e;
+  }
+  const double rmse = std::sqrt(s2 / n);
+  std::printf(
+      "adaptive against the fixed fine region, each from its surface: RMSE %.4f D over %.3f"
+      " s (levels met %.4f, %.4f m)\n",
+      rmse, t_end, a.level, m.level);
+  EXPECT_LT(rmse, 0.02);
 }
