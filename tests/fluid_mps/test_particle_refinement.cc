@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <random>
 #include <set>
 
@@ -358,6 +359,30 @@ TEST(ParticleRefinement, ANonCompactGroupStaysFine) {
   EXPECT_NEAR(fam.z[0], 0.5 * s, 1e-17);
 }
 
+// A free block of n x n (3D: n^3) parents of spacing L moving at U along x, no walls, no
+// gravity, the continuity density (the enhanced scheme's), with `zone` across its path.
+constexpr double kBlockL = 0.02, kBlockU = 1.0;
+std::unique_ptr<Solver> crossing_block(Dimension dim, int n, const RefinementZone& zone) {
+  Particles p;
+  const int ny = dim.plane() ? 1 : n;
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < ny; ++b)
+      for (int c = 0; c < n; ++c) {
+        p.add((a + 0.5) * kBlockL, dim.plane() ? 0.0 : (b + 0.5) * kBlockL, (c + 0.5) * kBlockL,
+              kBlockL);
+        p.vx.back() = kBlockU;
+      }
+  SolverParams prm;
+  prm.dimension = dim;
+  prm.gravity = {0, 0, 0};
+  prm.sound_speed = 10.0;
+  prm.density_model = SolverParams::DensityModel::Continuity;
+  prm.refinement_zones.push_back(zone);
+  GhostCells none;
+  none.dim = dim;
+  return std::make_unique<Solver>(prm, p, std::vector<WallInfo>{}, none);
+}
+
 TEST(ParticleRefinement, ABlockOfWaterThatCrossesAZoneSplitsAndMergesBack) {
   // A free 2D block of water (no walls, no gravity) translating at 1 m/s through a zone, with
   // the continuity density (the enhanced scheme's): the solver's refinement stage splits every
@@ -368,22 +393,10 @@ TEST(ParticleRefinement, ABlockOfWaterThatCrossesAZoneSplitsAndMergesBack) {
   // (With the seed's summation density the same block is kicked apart where the zone's face
   // meets the coarse lattice: fluid_mps/README.md, "Adaptive refinement".)
   const Dimension dim{2};
-  const double L = 0.02, s = 0.01, U = 1.0;
-  Particles p;
-  for (int a = 0; a < 10; ++a)
-    for (int c = 0; c < 10; ++c) {
-      p.add((a + 0.5) * L, 0, (c + 0.5) * L, L);
-      p.vx.back() = U;
-    }
-  SolverParams prm;
-  prm.dimension = dim;
-  prm.gravity = {0, 0, 0};
-  prm.sound_speed = 10.0;
-  prm.density_model = SolverParams::DensityModel::Continuity;
-  prm.refinement_zones.push_back(RefinementZone::box({0.3, 0, -1}, {0.5, 0, 1}, s, L));
-  GhostCells none;
-  none.dim = dim;
-  Solver solver(prm, p, {}, none);
+  const double U = kBlockU;
+  auto block =
+      crossing_block(dim, 10, RefinementZone::box({0.3, 0, -1}, {0.5, 0, 1}, 0.01, kBlockL));
+  Solver& solver = *block;
   const Totals t0 = totals(solver.particles(), dim);
   std::size_t most = 0;
   double dv = 0;
@@ -427,23 +440,10 @@ TEST(ParticleRefinement, ABlockCrossesAZoneIn3D) {
   // the solver's step: every parent splits into 8 and every family merges back; the block moves
   // as one (no kick: the children continue the lattice, the continuity density carries no jump).
   const Dimension dim{3};
-  const double L = 0.02, s = 0.01, U = 1.0;
-  Particles p;
-  for (int a = 0; a < 4; ++a)
-    for (int b = 0; b < 4; ++b)
-      for (int c = 0; c < 4; ++c) {
-        p.add((a + 0.5) * L, (b + 0.5) * L, (c + 0.5) * L, L);
-        p.vx.back() = U;
-      }
-  SolverParams prm;
-  prm.dimension = dim;
-  prm.gravity = {0, 0, 0};
-  prm.sound_speed = 10.0;
-  prm.density_model = SolverParams::DensityModel::Continuity;
-  prm.refinement_zones.push_back(RefinementZone::box({0.15, -1, -1}, {0.25, 1, 1}, s, L));
-  GhostCells none;
-  none.dim = dim;
-  Solver solver(prm, p, {}, none);
+  const double U = kBlockU;
+  auto block =
+      crossing_block(dim, 4, RefinementZone::box({0.15, -1, -1}, {0.25, 1, 1}, 0.01, kBlockL));
+  Solver& solver = *block;
   const Totals t0 = totals(solver.particles(), dim);
   std::size_t most = 0;
   double dv = 0;
