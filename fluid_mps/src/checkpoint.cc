@@ -269,6 +269,8 @@ void Solver::load_state(const fsi::State& st) {
 void HydrostaticProbe::save(fsi::State& st, const std::string& key) const {
   st.put(key + "/sums", F64{ke_max_, ke_last_, sum_bottom_, sum_rms_});
   st.put_int(key + "/samples", samples_);
+  st.put(key + "/level_sum", level_sum_);
+  st.put(key + "/level_samples", I64(level_samples_.begin(), level_samples_.end()));
   std::string names;
   F64 faces;
   I64 counts;
@@ -286,6 +288,13 @@ void HydrostaticProbe::load(const fsi::State& st, const std::string& key) {
   const auto& s = st.get<double>(key + "/sums", 4);
   ke_max_ = s[0], ke_last_ = s[1], sum_bottom_ = s[2], sum_rms_ = s[3];
   samples_ = st.integer(key + "/samples");
+  level_sum_.clear(), level_samples_.clear();
+  if (st.has(key + "/level_sum")) {  // checkpoints written before 21 Dec 2026 lack it
+    const auto& ls = st.get<double>(key + "/level_sum");
+    const auto& lc = st.get<std::int64_t>(key + "/level_samples", ls.size());
+    level_sum_.assign(ls.begin(), ls.end());
+    level_samples_.assign(lc.begin(), lc.end());
+  }
   wall_names_.clear();
   const std::string& names = st.text(key + "/wall_names");
   for (std::size_t a = 0, b; (b = names.find('\n', a)) != std::string::npos; a = b + 1)

@@ -48,6 +48,9 @@ std::vector<double> HydrostaticProbe::sample(const Solver& s) {
   // Bottom layer: particles whose centre lies within one of their spacings of the floor.
   double sp = 0, sref = 0, se2 = 0;
   long nb = 0, ni = 0;
+  const std::size_t nl = s.spacings().size();
+  std::vector<double> lsum(nl, 0.0);
+  std::vector<long> lcount(nl, 0);
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double ref = rho_g_ * (H_ - (p.z[i] - z0_));
     if (p.z[i] - z0_ < p.l[i]) {
@@ -58,6 +61,8 @@ std::vector<double> HydrostaticProbe::sample(const Solver& s) {
     if (!p.surface[i]) {
       se2 += (p.p[i] - ref) * (p.p[i] - ref);
       ++ni;
+      lsum[p.level[i]] += p.p[i] - ref;
+      ++lcount[p.level[i]];
     }
   }
   const double bottom = nb > 0 ? sp / sref - 1.0 : 0.0;
@@ -69,6 +74,13 @@ std::vector<double> HydrostaticProbe::sample(const Solver& s) {
     sum_bottom_ += bottom;
     sum_rms_ += rms;
     ++samples_;
+    level_sum_.resize(nl, 0.0);
+    level_samples_.resize(nl, 0);
+    for (std::size_t l = 0; l < nl; ++l)
+      if (lcount[l] > 0) {
+        level_sum_[l] += lsum[l] / lcount[l] / (rho_g_ * H_);
+        ++level_samples_[l];
+      }
     const auto& f = s.cell_forces();
     const auto& c = s.cells();
     // Walls and cells of bodies added after construction count as "other".
@@ -92,6 +104,11 @@ void HydrostaticProbe::summarise(fsi::Json& j) const {
   j.set("average_from_s", from_);
   j.set("bottom_pressure_rel_error", samples_ ? sum_bottom_ / samples_ : std::nan(""));
   j.set("pressure_rms_rel_error", samples_ ? sum_rms_ / samples_ : std::nan(""));
+  std::vector<double> by_level(level_sum_.size());
+  for (std::size_t l = 0; l < by_level.size(); ++l)
+    by_level[l] = level_samples_[l] ? level_sum_[l] / level_samples_[l] : std::nan("");
+  // In the order of spacings_m; the difference of two levels is the step between them.
+  j.set("pressure_rel_error_by_level", by_level);
   j.set("kinetic_energy_final_over_MgH", ke_last_);
   j.set("kinetic_energy_max_over_MgH", ke_max_);
   static const char* names[kFaceClasses] = {"x-", "x+", "y-", "y+", "z-", "z+", "other"};

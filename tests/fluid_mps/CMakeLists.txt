@@ -9,6 +9,9 @@ fsi_add_gtest(test_fluid_plane SOURCES test_plane.cc LIBS fluid_mps_core LABELS 
 # The water-entry surface probe on a synthetic lattice (milliseconds).
 fsi_add_gtest(test_fluid_entry_surface_probe SOURCES test_entry_surface_probe.cc
   LIBS fluid_mps_core LABELS unit)
+# The hydrostatic probe's figures on a synthetic two-level column (milliseconds).
+fsi_add_gtest(test_fluid_hydrostatic_probe SOURCES test_hydrostatic_probe.cc LIBS fluid_mps_core
+  LABELS unit)
 # The executable's input checking and failure paths (seconds).
 fsi_add_gtest(test_fluid_cli SOURCES test_fluid_cli.cc LIBS fluid_mps_core LABELS integration)
 add_dependencies(test_fluid_cli fluid_mps)

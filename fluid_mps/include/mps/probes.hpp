@@ -37,6 +37,12 @@ class HydrostaticProbe {
   double ke_max_ = 0, ke_last_ = 0;
   double sum_bottom_ = 0, sum_rms_ = 0;
   long samples_ = 0;
+  // Per resolution level: the sum over the window's samples of the level's mean
+  // (P - rho g (H - z)) / (rho g H) off the free surface, and the samples it had particles in
+  // (summary "pressure_rel_error_by_level": a level interface's pressure step shows as the
+  // levels' difference).
+  std::vector<double> level_sum_;
+  std::vector<std::int64_t> level_samples_;
   // Eq. 41 force of each wall split by its cells' normal class (x-, x+, y-, y+, z-, z+, other:
   // edges, corners, cells without a normal), summed over the averaging window: which faces carry
   // the weight (summary "wall_faces").
