@@ -73,13 +73,17 @@ void read_fluid_scheme(const fsi::CaseFile& cf, SolverParams& prm) {
     prm.gradient_min_shift = false;
   }
   // The corrected gradient's form for particles that see a finer level (SolverParams::
-  // cross_level_difference). The seed's summation density needs the symmetric form's
-  // repulsion there: with "difference" the 2D water entry (seed scheme, corrected gradient)
-  // put a particle through the floor at an interface at 0.51 s (fluid_mps/README.md, "The level
-  // interface"), hence the refusal below.
+  // cross_level_difference). The enhanced preset takes "difference" in 2D, where the symmetric
+  // form leaves the finer side 5-8 % of rho g H low (cases/hydrostatic_2d/box_interface.toml),
+  // and keeps "symmetric" in 3D, where the box tank showed no step with it and sat 0.3-1 % higher
+  // with "difference" (cases/hydrostatic/box_interface.toml; fluid_mps/README.md, "The level
+  // interface"). The seed's summation density needs the symmetric form's repulsion: with
+  // "difference" the 2D water entry (seed scheme, corrected gradient) put a particle through the
+  // floor at an interface at 0.51 s, hence the refusal below.
+  const bool enhanced_default =
+      enh && prm.gradient_correction && continuity_density(prm) && prm.dimension.plane();
   const std::string xl =
-      choice(cf, "fluid.cross_level_gradient",
-             enh && prm.gradient_correction && continuity_density(prm) ? "difference" : "symmetric",
+      choice(cf, "fluid.cross_level_gradient", enhanced_default ? "difference" : "symmetric",
              {"symmetric", "difference"});
   prm.cross_level_difference = xl == "difference";
   cf.require(!prm.cross_level_difference || prm.gradient_correction, "fluid.cross_level_gradient",
@@ -100,7 +104,8 @@ std::string scheme_name(const SolverParams& prm) {
                         prm.density_diffusion == S::DensityDiffusion::Fourtakas &&
                         prm.shifting == S::Shifting::Consistency &&
                         prm.shifting_floor == kEnhancedShiftingFloor && prm.gradient_correction &&
-                        prm.wall_normal_terms && prm.cross_level_difference;
+                        prm.wall_normal_terms &&
+                        prm.cross_level_difference == prm.dimension.plane();
   return seed ? "seed" : enhanced ? "enhanced" : "custom";
 }
 
