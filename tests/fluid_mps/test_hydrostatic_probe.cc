@@ -1,13 +1,15 @@
 // HydrostaticProbe (output.analysis = "hydrostatic") on a synthetic 2D column of two levels whose
 // pressures are the hydrostatic field plus a known offset per level: the summary's
 // "pressure_rel_error_by_level" must give each level's offset (the level interface's pressure
-// step is the difference of two entries), the bottom layer and RMS their definitions.
+// step is the difference of two entries), the bottom layer its definition, and a checkpoint keeps
+// the per-level sums.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <variant>
 
 #include "fsi/output.hpp"
+#include "fsi/state.hpp"
 #include "mps/probes.hpp"
 
 using namespace mps;
@@ -44,4 +46,18 @@ TEST(HydrostaticProbe, PressureErrorByLevelIsEachLevelsOffset) {
   // sum P / sum rho g (H - z) - 1 over that layer.
   const double bottom = std::get<double>(j.at("bottom_pressure_rel_error"));
   EXPECT_NEAR(bottom, off_coarse * rho_g_h / (1000.0 * 9.8 * (0.4 - 0.01)), 1e-12);
+  // A restart (checkpoint.cc) carries the per-level sums: a probe loaded from the saved state and
+  // given one more sample of a shifted field averages all four samples.
+  fsi::State st;
+  probe.save(st, "probe");
+  HydrostaticProbe again(s, 0.0);
+  again.load(st, "probe");
+  for (std::size_t i = 0; i < q.size(); ++i) q.p[i] += (q.level[i] == 0 ? 0.04 : 0.0) * rho_g_h;
+  again.sample(s);
+  fsi::Json k;
+  again.summarise(k);
+  const auto& by2 = std::get<std::vector<double>>(k.at("pressure_rel_error_by_level"));
+  ASSERT_EQ(by2.size(), 2u);
+  EXPECT_NEAR(by2[0], (3 * off_fine + (off_fine + 0.04)) / 4, 1e-12);
+  EXPECT_NEAR(by2[1], off_coarse, 1e-12);
 }
