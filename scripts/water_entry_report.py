@@ -25,8 +25,15 @@ import sys
 import numpy as np
 
 MODELS = ["fine", "multi", "adaptive", "coarse"]
-LABELS = {"fine": "fine (10 mm)", "multi": "multi-resolution (10/20/30 mm)",
-          "adaptive": "adaptive (30 mm, 10 mm near the cylinder)", "coarse": "coarse (30 mm)"}
+LABELS = {"fine": "fine", "multi": "multi-resolution", "adaptive": "adaptive",
+          "coarse": "coarse"}
+
+
+def label(m, fluid):
+    """The model's name and its particle spacings from the fluid's summary (mm)."""
+    sp = fluid.get("spacings_m") or []
+    mm = "/".join(f"{1000 * v:g}" for v in sp)
+    return f"{LABELS[m]} ({mm} mm)" if mm else LABELS[m]
 HERE = os.path.dirname(os.path.abspath(__file__))
 REF_DIR = os.path.normpath(os.path.join(HERE, "..", "reference", "water_entry"))
 REFS = [("BEM (Sun & Faltinsen 2006)", "sun2018_rho1000_BEM_SunFaltinsen.csv", 0),
@@ -190,10 +197,11 @@ def main():
     for m in MODELS:
         if m in runs:
             c, ls, lw, al = styles[m]
-            ax.plot(runs[m][0], runs[m][1], color=c, ls=ls, lw=lw, alpha=al, label=LABELS[m])
+            name = label(m, runs[m][3])
+            ax.plot(runs[m][0], runs[m][1], color=c, ls=ls, lw=lw, alpha=al, label=name)
             if m in local:
                 ax.plot(local[m][0], local[m][1], color=c, ls=":", lw=1.6,
-                        label=LABELS[m] + ", from the surface it met")
+                        label=name + ", from the surface it met")
     ax.plot(refs[0][1][:, 0], refs[0][1][:, 1], "ks", ms=5, mfc="none", label=refs[0][0])
     ax.plot(refs[1][1][:, 0], refs[1][1][:, 1], "b^", ms=4, mfc="none", label=refs[1][0])
     floor = None
