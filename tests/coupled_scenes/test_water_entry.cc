@@ -171,7 +171,7 @@ namespace {
 // The depth below the surface the cylinder met (fluid summary water_entry_surface) against the
 // time since it met it, from structure/water_entry.csv: (t, depth) in s and m.
 struct LocalCurve {
-  std::vector<double> t, d;
+  std::vector<std::array<double, 2>> pts;  // (t, depth), t increasing
   double level = 0;
 };
 LocalCurve local_curve(const std::string& dir) {
@@ -190,15 +190,11 @@ LocalCurve local_curve(const std::string& dir) {
   if (tc < 0 || dc < 0) return c;
   for (const auto& row : csv(we)) {
     const double t = row[tc] + shift;
-    if (t > 0 && (c.t.empty() || t > c.t.back())) c.t.push_back(t), c.d.push_back(row[dc] - offset);
+    if (t > 0 && (c.pts.empty() || t > c.pts.back()[0])) c.pts.push_back({t, row[dc] - offset});
   }
   return c;
 }
-double at(const LocalCurve& c, double t) {
-  std::vector<std::array<double, 2>> pts;
-  for (std::size_t k = 0; k < c.t.size(); ++k) pts.push_back({c.t[k], c.d[k]});
-  return interp(pts, t);
-}
+double at(const LocalCurve& c, double t) { return interp(c.pts, t); }
 }  // namespace
 
 TEST(WaterEntry, PlaneAdaptiveZoneFollowsTheFixedFineRegion) {
@@ -227,7 +223,7 @@ TEST(WaterEntry, PlaneAdaptiveZoneFollowsTheFixedFineRegion) {
   const double added = json_number(fa, "refinement_particles_added");
   std::printf("adaptive, coarsen 2: %g splits, %g merges, %g particles added, %g at the end\n",
               splits, json_number(fa, "refinement_merges"), added, json_number(fa, "n_particles"));
-  EXPECT_GT(splits, 20);
+  EXPECT_GT(splits, 20);  // the water under the path splits (33 at coarsen 2), not a stray few
   EXPECT_GT(added, 0);
   for (const std::string& d : {da, dm}) {
     const std::string ts = d + "/fluid/timeseries.csv";
@@ -238,9 +234,9 @@ TEST(WaterEntry, PlaneAdaptiveZoneFollowsTheFixedFineRegion) {
     EXPECT_EQ(rows.back()[in_col], 0.0) << d;
   }
   const LocalCurve a = local_curve(da), m = local_curve(dm);
-  ASSERT_GT(a.t.size(), 100u);
-  ASSERT_GT(m.t.size(), 100u);
-  const double D = 0.11, t_end = std::min(a.t.back(), m.t.back());
+  ASSERT_GT(a.pts.size(), 100u);
+  ASSERT_GT(m.pts.size(), 100u);
+  const double D = 0.11, t_end = std::min(a.pts.back()[0], m.pts.back()[0]);
   ASSERT_GT(t_end, 0.19);  // t sqrt(g/D) = 1.8 is 0.19 s after contact
   double s2 = 0;
   const int n = 200;
