@@ -67,10 +67,16 @@ void ParticleRefinement::set_body_cells(std::size_t k, const double* x, const do
   b.half.resize(n);
   double hmax = 0.0;
   std::array<double, 3> lo{1e300, 1e300, 1e300};
+  b.box_lo = {1e300, 1e300, 1e300}, b.box_hi = {-1e300, -1e300, -1e300};
   for (std::size_t c = 0; c < n; ++c) {
     b.half[c] = 0.5 * l[c];
     hmax = std::max(hmax, b.half[c]);
     lo[0] = std::min(lo[0], x[c]), lo[1] = std::min(lo[1], y[c]), lo[2] = std::min(lo[2], z[c]);
+    const double q[3] = {x[c], y[c], z[c]};
+    for (int a = 0; a < 3; ++a) {
+      b.box_lo[a] = std::min(b.box_lo[a], q[a] - b.half[c]);
+      b.box_hi[a] = std::max(b.box_hi[a], q[a] + b.half[c]);
+    }
   }
   // Buckets as wide as the farthest a cell can be from a point it holds (distance + band + half
   // a cell), so that the 3^d buckets about a point hold every cell that can.
@@ -102,9 +108,17 @@ bool ParticleRefinement::contains(std::size_t k, double x, double y, double z, d
   if (b.key.empty()) return false;
   const double reach = zone.distance + grow;
   const double p[3] = {x, y, z};
+  const bool plane = dim_.plane();
+  // Farther than the reach from the cells' bounding box: from every cell too (most particles).
+  double box2 = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    if (plane && a == 1) continue;
+    const double d = std::max({b.box_lo[a] - p[a], 0.0, p[a] - b.box_hi[a]});
+    box2 += d * d;
+  }
+  if (box2 > reach * reach) return false;
   std::int64_t c[3];
   for (int a = 0; a < 3; ++a) c[a] = static_cast<std::int64_t>(std::floor((p[a] - b.lo[a]) / b.h));
-  const bool plane = dim_.plane();
   for (std::int64_t dx = -1; dx <= 1; ++dx)
     for (std::int64_t dy = plane ? 0 : -1; dy <= (plane ? 0 : 1); ++dy)
       for (std::int64_t dz = -1; dz <= 1; ++dz) {
@@ -117,7 +131,8 @@ bool ParticleRefinement::contains(std::size_t k, double x, double y, double z, d
         for (auto e = r.first; e != r.second; ++e) {
           const std::size_t j = b.idx[e - b.key.begin()];
           const double ex = b.x[j] - x, ey = plane ? 0.0 : b.y[j] - y, ez = b.z[j] - z;
-          if (std::sqrt(ex * ex + ey * ey + ez * ez) - b.half[j] <= reach) return true;
+          const double r = reach + b.half[j];  // |e| - half <= reach, squared (both sides >= 0)
+          if (ex * ex + ey * ey + ez * ez <= r * r) return true;
         }
       }
   return false;

@@ -545,6 +545,9 @@ Scene build_scene(const fsi::CaseFile& cf) {
     if (nz > n_region_max) n_region_max = nz, region_max_key = k + ".spacing";
     size_check();
   }
+  prm.refinement_interval = static_cast<int>(cf.get_int("fluid.refinement_interval", 1));
+  cf.require(prm.refinement_interval >= 1, "fluid.refinement_interval",
+             "must be >= 1 (steps between refinement stages)");
   for (std::size_t z = 0; z < nzone; ++z) {
     const std::string k = "fluid.refinement_zone[" + std::to_string(z) + "].spacing";
     const double s = prm.refinement_zones[z].spacing;

@@ -779,8 +779,9 @@ void Solver::compute_number_density(double dt) {
 
 double Solver::step(double dt_limit) {
   if (!(dt_limit > 0)) throw std::invalid_argument("Solver::step: dt_limit must be > 0");
-  // Refinement (zones only): split and merge at x^n; the lists below are then rebuilt.
-  if (refinement_) refinement_stage();
+  // Refinement (zones only): split and merge at x^n, every refinement_interval steps; the
+  // lists below are then rebuilt if anything changed.
+  if (refinement_ && steps_ % prm_.refinement_interval == 0) refinement_stage();
   const std::size_t n = p_.size();
   dt_ = std::min(stable_dt(), dt_limit);
   const double dt = dt_;

@@ -89,6 +89,54 @@ TEST(DamBreakElastic, SurvivesTheImpactAndBendsThePlateIntoThePublishedBand) {
       EXPECT_NEAR(got[n][5 + d], sent[n][4 + d], 1e-9 * (1 + std::abs(sent[n][4 + d])));
 }
 
+// The adaptive model (cases/dam_break_elastic/adaptive.toml, issue 22) coarsened by 2: the whole
+// column at 16.2 mm, split into 8.11 mm particles within L/2 of the plate's cells wherever the
+// plate is, to t = 0.26 s, past the first peak. Checks that the zone follows the coupled
+// structure (splits as the surge comes, merges of what ran on beyond the band), that the water's
+// volume and mass survive every split and merge to round-off (the fluid summary's particles per
+// level against the initial lattice), that no particle goes through the plate, and that the
+// plate bends into the same band as the fixed model's (the seed scheme's test above).
+TEST(DamBreakElastic, AdaptiveZoneFollowsThePlateAndKeepsTheWater) {
+  const std::string dir = scene_dir("dam_break_elastic_adaptive");
+  Process p =
+      fsi_run(source("cases/dam_break_elastic/adaptive.toml"), dir, {"coarsen=2", "end_time=0.26"});
+  ASSERT_EQ(wait(p, 1700), 0) << slurp(p.log);
+  const std::string fsum = slurp(dir + "/fluid/summary.json");
+  EXPECT_TRUE(contains(fsum, "\"status\": \"ok\"")) << fsum;
+  EXPECT_TRUE(contains(fsum, "\"particles_through\": 0")) << fsum;
+  EXPECT_GT(json_number(fsum, "refinement_splits"), 100) << fsum;
+  EXPECT_GT(json_number(fsum, "refinement_merges"), 0) << fsum;
+  // Volume: 9 x 9 x 18 particles of 16.222 mm at the start; a split makes 8 of an eighth the
+  // volume, a merge the reverse, so fine l_f^3 + coarse l_c^3 is the initial volume exactly.
+  const double lf = json_number(fsum, "spacings_m", 0), lc = json_number(fsum, "spacings_m", 1);
+  ASSERT_NEAR(lc, 2 * lf, 1e-12);
+  const double nf = json_number(fsum, "particles_per_level", 0),
+               nc = json_number(fsum, "particles_per_level", 1);
+  EXPECT_GT(nf, 1000) << "the water at the plate is fine";
+  EXPECT_NEAR(nf * lf * lf * lf + nc * lc * lc * lc, 1458 * lc * lc * lc, 1e-12);
+  EXPECT_NEAR(nf + nc, json_number(fsum, "n_particles"), 0.5);
+  const double weight = 1458 * lc * lc * lc * 1000 * 9.8;  // printed to 10 digits: 1e-8 relative
+  EXPECT_NEAR(json_number(fsum, "water_weight_N"), weight, 1e-8 * weight);
+
+  const auto s = csv(dir + "/structure/timeseries.csv");
+  const int ux = column(dir + "/structure/timeseries.csv", "tip_ux");
+  ASSERT_GE(ux, 0);
+  ASSERT_GT(s.size(), 200u);
+  double peak = -1, t_peak = 0;
+  for (const auto& r : s) {
+    ASSERT_TRUE(std::isfinite(r[ux])) << "t = " << r[0];
+    if (r[ux] > peak) peak = r[ux], t_peak = r[0];
+  }
+  std::printf(
+      "dam_break_elastic adaptive, coarsen 2: tip_dx peak %.4f m at %.3f s, %g fine + %g "
+      "coarse particles at 0.26 s\n",
+      peak, t_peak, nf, nc);
+  EXPECT_GT(peak, 0.75 * 0.041);
+  EXPECT_LT(peak, 1.25 * 0.049);
+  EXPECT_GT(t_peak, 0.75 * 0.23);
+  EXPECT_LT(t_peak, 0.255);  // a maximum, not still rising at the end
+}
+
 // The probe behind the check above, on its own: a plate of 3 x 1 x 2 hexahedra (12 mm thick in
 // x), one particle that goes through it in x, one that dips into its face and comes back out,
 // one that cuts its top-left corner (in by the left face, out by the top: grazing, not

@@ -471,6 +471,96 @@ TEST(ParticleRefinement, ABlockCrossesAZoneIn3D) {
   EXPECT_LT(dv, 1e-9);
 }
 
+TEST(ParticleRefinement, StagedEveryFewStepsTheBlockStillCrossesAsOne) {
+  // fluid.refinement_interval = 4: the refinement stage runs only at steps 0, 4, 8, ... (the
+  // particle count changes at no other step), the block still splits and merges completely,
+  // each stage conserving mass and momentum, and moves as one.
+  const Dimension dim{2};
+  auto block =
+      crossing_block(dim, 10, RefinementZone::box({0.3, 0, -1}, {0.5, 0, 1}, 0.01, kBlockL));
+  // crossing_block builds with the default interval; the same block with 4.
+  const Particles start = block->particles();
+  SolverParams prm = block->params();
+  prm.refinement_interval = 4;
+  GhostCells none;
+  none.dim = dim;
+  Solver solver(prm, start, {}, none);
+  const Totals t0 = totals(solver.particles(), dim);
+  double dv = 0;
+  int changed_off_interval = 0, changed = 0;
+  while (solver.time() < 0.6) {
+    const std::int64_t step = solver.steps();
+    const auto before = solver.refinement_counts();
+    solver.step();
+    const auto after = solver.refinement_counts();
+    if (after.splits + after.merges != before.splits + before.merges) {
+      ++changed;
+      changed_off_interval += step % 4 != 0;
+    }
+    const auto& q = solver.particles();
+    for (std::size_t i = 0; i < q.size(); ++i)
+      dv = std::max(dv, std::hypot(q.vx[i] - kBlockU, q.vz[i]));
+  }
+  const auto& c = solver.refinement_counts();
+  EXPECT_GT(changed, 0);
+  EXPECT_EQ(changed_off_interval, 0);
+  EXPECT_EQ(c.splits, 100);
+  EXPECT_EQ(c.merges, 100);
+  const auto& q = solver.particles();
+  ASSERT_EQ(q.size(), 100u);
+  const Totals t1 = totals(q, dim);
+  EXPECT_NEAR(t1.mass / t0.mass, 1.0, 1e-14);
+  EXPECT_NEAR(t1.px / t0.px, 1.0, 1e-14);
+  EXPECT_LT(dv, 1e-9);
+}
+
+TEST(ParticleRefinement, AZoneFollowsABodyIn3D) {
+  // A zone of 10 mm within 30 mm of a 3D plate of hexahedra (12 x 60 x 40 mm, the dam-break
+  // plate's shape) in a 20 mm lattice: the stage splits exactly the particles within the
+  // distance of the plate's cells (centre less half the cell, brute force), the bounding-box
+  // cull and the buckets included.
+  const Dimension dim{3};
+  const double L = 0.02, s = 0.01, d = 0.03;
+  Particles p;
+  for (int a = 0; a < 12; ++a)
+    for (int b = 0; b < 8; ++b)
+      for (int c = 0; c < 8; ++c) p.add((a + 0.5) * L, (b + 0.5) * L, (c + 0.5) * L, L);
+  SolverParams prm;
+  prm.dimension = dim;
+  prm.gravity = {0, 0, 0};
+  RefinementZone z;
+  z.spacing = s, z.band = L, z.body = "plate", z.distance = d;
+  prm.refinement_zones.push_back(z);
+  GhostCells none;
+  none.dim = dim;
+  Solver solver(prm, p, {}, none);
+  std::vector<double> nodes;
+  std::vector<std::uint32_t> hexes;
+  box_hexahedra({0.117, 0.05, 0.0}, {0.012, 0.06, 0.04}, {3, 15, 10}, nodes, hexes);
+  const int b = solver.add_hex_body("plate", false, nodes, hexes);
+  const auto distance = [&](double x, double y, double zz) {
+    const auto& c = solver.cells();
+    double best = 1e300;
+    for (std::size_t k = 0; k < c.size(); ++k)
+      if (c.wall[k] == solver.body_wall(b))
+        best = std::min(best, std::sqrt((c.x[k] - x) * (c.x[k] - x) + (c.y[k] - y) * (c.y[k] - y) +
+                                        (c.z[k] - zz) * (c.z[k] - zz)) -
+                                  0.5 * c.l[k]);
+    return best;
+  };
+  std::int64_t expect_splits = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) expect_splits += distance(p.x[i], p.y[i], p.z[i]) <= d;
+  const auto c = solver.refinement_stage();
+  EXPECT_EQ(c.splits, expect_splits);
+  EXPECT_GT(c.splits, 20);
+  EXPECT_LT(c.splits, static_cast<std::int64_t>(p.size()) / 2);
+  const auto& q = solver.particles();
+  for (std::size_t i = 0; i < q.size(); ++i)
+    if (q.level[i] == 1) {
+      EXPECT_GT(distance(q.x[i], q.y[i], q.z[i]), d) << i;
+    }
+}
+
 TEST(ParticleRefinement, TheListsAfterAStageHoldEveryPair) {
   // Lists built, then a stage that splits particles in the middle of a coarse patch (new rows,
   // children within the old skin of where their parents were): every pair within
@@ -736,6 +826,23 @@ max = [0.2, 0.3]
   expect_key("min = [0.05, 0.05]\nmax = [0.15, 0.15]\nspacing = 0.01\nband = -0.01\n",
              "fluid.refinement_zone[0].band");
   expect_key("min = [0.05, 0.05]\nmax = [0.15, 0.15]\n", "fluid.refinement_zone[0].spacing");
+  // The stage's interval: a whole number of steps, at least 1.
+  for (const char* bad : {"0", "-2", "1.5"}) {
+    std::string e;
+    try {
+      std::string text = base;
+      text.replace(text.find("sound_speed"), 0, std::string("refinement_interval = ") + bad + "\n");
+      const auto cf = fsi::CaseFile::parse(
+          text +
+              "[[fluid.refinement_zone]]\nmin = [0.05, 0.05]\nmax = [0.15, 0.15]\nspacing = 0.01\n",
+          "zone.toml");
+      build_scene(cf);
+      cf.check_all_used();
+    } catch (const fsi::InputError& x) {
+      e = x.what();
+    }
+    EXPECT_NE(e.find("fluid.refinement_interval"), std::string::npos) << bad << ": " << e;
+  }
   // A zone that would hold more children than memory allows (1e8 here) is refused up front.
   expect_key("min = [0.05, 0.05]\nmax = [0.15, 0.15]\nspacing = 0.00001\n",
              "fluid.refinement_zone[0].spacing");

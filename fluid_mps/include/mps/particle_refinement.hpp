@@ -136,6 +136,9 @@ class ParticleRefinement {
     double h = 1.0;
     std::array<double, 3> lo{0, 0, 0};
     std::array<std::int64_t, 3> n{1, 1, 1};
+    // The cells' bounding box (each cell grown by its half size): a point farther than the
+    // reach from it is outside the zone without visiting a cell.
+    std::array<double, 3> box_lo{0, 0, 0}, box_hi{0, 0, 0};
   };
   std::vector<BodyCells> body_cells_;  // per zone (empty for boxes)
   std::vector<RefinementZone> zones_;

@@ -163,6 +163,12 @@ struct SolverParams {
   /// start), and every step begins with the refinement stage. Empty: the seed's fixed levels,
   /// and no stage at all.
   std::vector<RefinementZone> refinement_zones;
+  /// Steps between refinement stages (1: every step). A stage that splits or merges rebuilds
+  /// both candidate lists; staged every few steps, a flow that splits at every step keeps the
+  /// lists' reuse, and a particle splits at most this many steps late (at CFL 0.2 and |v| <=
+  /// c / 10, at most 0.02 l_min of travel per step). On steps_ (checkpointed): a restart stages
+  /// at the same steps.
+  int refinement_interval = 1;
   Vec3 domain_lo{-1e30, -1e30, -1e30}, domain_hi{1e30, 1e30, 1e30};  // leaving it is an error
 };
 
