@@ -188,17 +188,24 @@ Vec3 Solver::wall_force(int w) const {
 }
 
 double Solver::stable_dt() const {
-  // Acoustic + advective CFL and the viscous limit (GUIDE section 2), from the current state.
-  double vmax2 = 0.0;
+  // Acoustic + advective CFL and the viscous limit (GUIDE section 2), from the current state:
+  // the finest spacing a particle has now. With fixed levels that is the finest level's; with
+  // refinement zones, a zone's level holds no particle until water enters it, and until then
+  // the coarser water steps at its own limit (the water entry's column settles before the
+  // cylinder comes; a split at the stage before this call counts at once).
+  double vmax2 = 0.0, lp = 1e300;
   const std::size_t n = p_.size();
-#pragma omp parallel for reduction(max : vmax2) schedule(static)
-  for (std::size_t i = 0; i < n; ++i)
+#pragma omp parallel for reduction(max : vmax2) reduction(min : lp) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
     vmax2 = std::max(vmax2, p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
+    lp = std::min(lp, p_.l[i]);
+  }
+  const double l_step = n ? std::max(l_min_, lp) : l_min_;
   for (std::size_t c = 0; c < cells_.size(); ++c)
     vmax2 = std::max(vmax2, cells_.vx[c] * cells_.vx[c] + cells_.vy[c] * cells_.vy[c] +
                                 cells_.vz[c] * cells_.vz[c]);
-  double dt = prm_.cfl * l_min_ / (prm_.sound_speed + std::sqrt(vmax2));
-  if (prm_.viscosity > 0) dt = std::min(dt, prm_.viscous_number * l_min_ * l_min_ / prm_.viscosity);
+  double dt = prm_.cfl * l_step / (prm_.sound_speed + std::sqrt(vmax2));
+  if (prm_.viscosity > 0) dt = std::min(dt, prm_.viscous_number * l_step * l_step / prm_.viscosity);
   return std::min(dt, prm_.dt_max);
 }
 
