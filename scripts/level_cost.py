@@ -12,8 +12,9 @@ the share is the level's part of the pair work (a fine row's coarse neighbour co
 the solver evaluates its virtual points, Eq. 14-15, so the coarse-neighbour share is if anything
 larger in time).
 
-The bound: with a CFL step dt ~ l / c (c fixed: the weakly compressible sound speed), a level of
-spacing l could step l / l_min times longer, so its rows would be evaluated l_min / l as often.
+The bound: with a CFL step dt ~ l / c (c fixed: the weakly compressible sound speed), the run
+steps at the finest spacing present l_min (Solver::stable_dt); a level of spacing l could step
+l / l_min times longer, so its rows would be evaluated l_min / l as often.
 saving <= sum over levels of share_l (1 - l_min / l), before any cost of synchronising the levels
 (the fine particles next to coarse ones need the coarse state between the coarse steps).
 """
@@ -97,13 +98,6 @@ def main():
     import h5py
     fr, folder = frames(a.out)
     ref = radius_factor(folder)
-    # The run's finest level sets its step (a refinement zone's spacing is a level from the
-    # start, fluid_mps/README.md): from the summary, else the finest spacing in any frame.
-    spacings = []
-    summary = os.path.join(folder, "summary.json")
-    if os.path.exists(summary):
-        with open(summary) as f:
-            spacings = json.load(f).get("spacings_m") or []
     table = []
     print(f"r_e = {ref} max(l_i, l_j)")
     print(f"{'t (s)':>7} {'particles':>9}  per level (spacing mm: count, pair share)  bound")
@@ -116,7 +110,7 @@ def main():
         rows = row_lengths(x, l, ref)
         total = max(1, rows.sum())
         levels = sorted(set(np.round(l, 9)))
-        lmin = min(spacings) if spacings else levels[0]
+        lmin = levels[0]  # the step is the finest spacing present's (Solver::stable_dt)
         per, bound = [], 0.0
         for s in levels:
             m = np.isclose(l, s, rtol=1e-6)
@@ -128,8 +122,6 @@ def main():
         cols = "  ".join(f"{p['spacing_m'] * 1e3:.2f}: {p['particles']}, {p['pair_share']:.3f}"
                          for p in per)
         print(f"{t:7.3f} {len(l):9d}  {cols}  {bound:.3f}")
-    if table and not spacings:
-        print("(no summary.json: the finest spacing of each frame taken as the step's)")
     if table:
         mean = float(np.mean([r["multirate_saving_bound"] for r in table]))
         print(f"mean bound over the frames: {mean:.3f}")
