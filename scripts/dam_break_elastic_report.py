@@ -242,7 +242,9 @@ def plot_tip(run, ref, single, extra, path):
     ax.plot(ref["t"], ref["meduri"], "k--", lw=1.2, label="Meduri et al. 2018 (2D PFEM-FEM)")
     ax.plot(ref["t"], ref["ryzhakov"], "k:", lw=1.2, label="Ryzhakov et al. 2010 (2D)")
     n = run.fs.get("n_particles")
-    ax.plot(run.t, run.dx, "C0", lw=1.6, label=f"multi-resolution ({n} particles)")
+    # A run with refinement zones (issue 22) is the adaptive model; its count is the end's.
+    model = "adaptive" if run.fs.get("refinement_splits") is not None else "multi-resolution"
+    ax.plot(run.t, run.dx, "C0", lw=1.6, label=f"{model} ({n} particles)")
     if single is not None:
         ax.plot(single.t, single.dx, "C3", lw=1.2,
                 label=f"single-resolution ({single.fs.get('n_particles')} particles)")
