@@ -116,3 +116,43 @@ TEST(CoupledPlane, PlateDamBreakSendsTheForceThePlateApplies) {
   EXPECT_LT(tip_max, 0.1);  // a plate 0.08 m high
   EXPECT_GT(tip_min, -0.01);
 }
+
+// The 2D adaptive plate (cases/dam_break_elastic_2d/adaptive.toml, issue 22) at its own
+// resolution (L/dx = 36 in the zone) through the churning after the impact, to t = 0.7 s: with
+// the difference form at the level interface (the 2D enhanced default) this run blew up at
+// 0.56-0.57 s (a plate cell inverted by the fluid's forces); the case sets the symmetric form.
+// Checks that it runs through, no particle through the plate, the zone splits and merges, the
+// water's volume is kept (the particles per level against the initial 18 x 36 lattice), and the
+// first peak lies in the band as the 3D adaptive test asks.
+TEST(CoupledPlane, AdaptivePlateRunsThroughTheChurnAtTheSeedSpacings) {
+  const std::string dir = scene_dir("dam_break_elastic_2d_adaptive");
+  Process p = fsi_run(source("cases/dam_break_elastic_2d/adaptive.toml"), dir, {"end_time=0.7"});
+  ASSERT_EQ(wait(p, 900), 0) << slurp(p.log);
+  const std::string fs = slurp(dir + "/fluid/summary.json");
+  EXPECT_TRUE(contains(fs, "\"status\": \"ok\"")) << fs;
+  EXPECT_TRUE(contains(fs, "\"particles_through\": 0")) << fs;
+  EXPECT_GT(json_number(fs, "refinement_splits"), 100) << fs;
+  EXPECT_GT(json_number(fs, "refinement_merges"), 10) << fs;
+  const double lf = json_number(fs, "spacings_m", 0), lc = json_number(fs, "spacings_m", 1);
+  ASSERT_NEAR(lc, 2 * lf, 1e-12);
+  const double nf = json_number(fs, "particles_per_level", 0),
+               nc = json_number(fs, "particles_per_level", 1);
+  EXPECT_NEAR(nf * lf * lf + nc * lc * lc, 18 * 36 * lc * lc, 1e-12);
+  const std::string sts = dir + "/structure/timeseries.csv";
+  const int tip = column(sts, "tip_ux");
+  ASSERT_GE(tip, 0);
+  const auto s = csv(sts);
+  ASSERT_GT(s.size(), 600u);
+  EXPECT_NEAR(s.back()[0], 0.7, 1e-6);
+  double peak = -1, t_peak = 0;
+  for (const auto& r : s) {
+    ASSERT_TRUE(std::isfinite(r[tip])) << "t = " << r[0];
+    if (r[tip] > peak) peak = r[tip], t_peak = r[0];
+  }
+  std::printf("2D adaptive plate: tip_dx peak %.4f m at %.3f s; %g fine + %g coarse at 0.7 s\n",
+              peak, t_peak, nf, nc);
+  EXPECT_GT(peak, 0.75 * 0.041);
+  EXPECT_LT(peak, 1.25 * 0.049);
+  EXPECT_GT(t_peak, 0.75 * 0.23);
+  EXPECT_LT(t_peak, 0.3);
+}
