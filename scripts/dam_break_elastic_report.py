@@ -130,10 +130,16 @@ def rmse(t, y, tr, yr, t_max=1.0):
     return float(np.sqrt(np.mean(e * e))), int(m.sum()), [float(tr[m][0]), float(tr[m][-1])]
 
 
-def rmse_between(a, b, t_max=1.0):
-    """RMSE between two runs' tip_dx over their common range (at the rows of run a)."""
+# The phases of the scene for the comparison between runs: the impact and the first peak, the slow
+# return, the swing back after the wave reflected from the right wall returns.
+PHASES_S = ((0.0, 0.3), (0.3, 0.6), (0.6, 1.0))
+
+
+def rmse_between(a, b, t_max=1.0, t_min=None):
+    """RMSE between two runs' tip_dx over their common range (at the rows of run a), from t_min
+    (inclusive) to t_max (exclusive when t_min is given, so that phases do not share a row)."""
     hi = min(a.t[-1], b.t[-1], t_max)
-    m = a.t <= hi
+    m = a.t <= hi if t_min is None else (a.t >= t_min) & (a.t < hi)
     if m.sum() < 2:
         return float("nan"), [0.0, 0.0]
     e = a.dx[m] - np.interp(a.t[m], b.t, b.dx)
@@ -198,6 +204,9 @@ def summarise(run, ref, single, extra):
         s["single_run"] = os.path.abspath(single.out)
         s["tip_dx_rmse_vs_single_m"] = e
         s["tip_dx_rmse_vs_single_time_range_s"] = rng
+        s["tip_dx_rmse_vs_single_by_phase_m"] = {
+            f"{lo:g}-{hi:g} s": rmse_between(run, single, hi, lo)[0]
+            for lo, hi in PHASES_S if len(run.t) and min(run.t[-1], single.t[-1]) > lo}
         sp, spt = single.peak()
         s["single_tip_dx_peak_m"] = sp
         s["single_tip_dx_peak_time_s"] = spt
@@ -382,6 +391,9 @@ def main():
           f"{s['tip_dx_rmse_vs_reference_time_range_s'][0]:.2f}-"
           f"{s['tip_dx_rmse_vs_reference_time_range_s'][1]:.2f} s"
           + ("" if s["complete"] else f"  [run stopped at t = {s['t_end_s']:.3f} s]"))
+    if "tip_dx_rmse_vs_single_by_phase_m" in s:
+        print("vs single by phase: " + ", ".join(
+            f"{k} {v:.4f} m" for k, v in s["tip_dx_rmse_vs_single_by_phase_m"].items()))
     if "speed_up_vs_single" in s:
         print(f"vs single: RMSE {s['tip_dx_rmse_vs_single_m']:.4f} m, speed-up "
               f"{s['speed_up_vs_single']:.2f} wall, "
