@@ -37,4 +37,8 @@ add_test(NAME test_scene_table
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/scene_table.py --check)
 add_test(NAME test_case_keys_documented
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/case_keys.py --check)
-set_tests_properties(test_scene_table test_case_keys_documented PROPERTIES LABELS unit TIMEOUT 60)
+# scripts/level_cost.py (pair work per level) against brute force on a synthetic frame.
+add_test(NAME test_level_cost
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scripts/test_level_cost.py)
+set_tests_properties(test_scene_table test_case_keys_documented test_level_cost PROPERTIES
+  LABELS unit TIMEOUT 60)
