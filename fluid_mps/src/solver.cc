@@ -200,7 +200,7 @@ double Solver::stable_dt() const {
     vmax2 = std::max(vmax2, p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
     lp = std::min(lp, p_.l[i]);
   }
-  const double l_step = n ? std::max(l_min_, lp) : l_min_;
+  const double l_step = std::max(l_min_, lp);  // the constructor refuses a run without particles
   for (std::size_t c = 0; c < cells_.size(); ++c)
     vmax2 = std::max(vmax2, cells_.vx[c] * cells_.vx[c] + cells_.vy[c] * cells_.vy[c] +
                                 cells_.vz[c] * cells_.vz[c]);

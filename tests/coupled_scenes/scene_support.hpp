@@ -70,4 +70,21 @@ inline int column(const std::string& csv_path, const std::string& name) {
   return -1;
 }
 
+/// The largest value of a CSV column and its time (column 0), and the first time at which the
+/// column is not finite (NaN when it always is).
+struct ColumnPeak {
+  double value = -1e300, t = 0, first_non_finite_t = std::nan("");
+};
+inline ColumnPeak column_peak(const std::vector<std::vector<double>>& rows, int col) {
+  ColumnPeak pk;
+  for (const auto& r : rows) {
+    if (!std::isfinite(r[col])) {
+      if (std::isnan(pk.first_non_finite_t)) pk.first_non_finite_t = r[0];
+      continue;
+    }
+    if (r[col] > pk.value) pk.value = r[col], pk.t = r[0];
+  }
+  return pk;
+}
+
 }  // namespace fsi::scene_test

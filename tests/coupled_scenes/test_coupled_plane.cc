@@ -144,11 +144,9 @@ TEST(CoupledPlane, AdaptivePlateRunsThroughTheChurnAtTheSeedSpacings) {
   const auto s = csv(sts);
   ASSERT_GT(s.size(), 600u);
   EXPECT_NEAR(s.back()[0], 0.7, 1e-6);
-  double peak = -1, t_peak = 0;
-  for (const auto& r : s) {
-    ASSERT_TRUE(std::isfinite(r[tip])) << "t = " << r[0];
-    if (r[tip] > peak) peak = r[tip], t_peak = r[0];
-  }
+  const ColumnPeak pk = column_peak(s, tip);
+  ASSERT_TRUE(std::isnan(pk.first_non_finite_t)) << "t = " << pk.first_non_finite_t;
+  const double peak = pk.value, t_peak = pk.t;
   std::printf("2D adaptive plate: tip_dx peak %.4f m at %.3f s; %g fine + %g coarse at 0.7 s\n",
               peak, t_peak, nf, nc);
   EXPECT_GT(peak, 0.75 * 0.041);

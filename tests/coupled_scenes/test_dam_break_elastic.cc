@@ -60,11 +60,9 @@ TEST(DamBreakElastic, SurvivesTheImpactAndBendsThePlateIntoThePublishedBand) {
   const auto s = csv(sts);
   ASSERT_GT(s.size(), 250u);
   EXPECT_NEAR(s.back()[0], 0.3, 1e-9);
-  double peak = -1, t_peak = 0;
-  for (const auto& r : s) {
-    ASSERT_TRUE(std::isfinite(r[ux])) << "t = " << r[0];
-    if (r[ux] > peak) peak = r[ux], t_peak = r[0];
-  }
+  const ColumnPeak pk = column_peak(s, ux);
+  ASSERT_TRUE(std::isnan(pk.first_non_finite_t)) << "t = " << pk.first_non_finite_t;
+  const double peak = pk.value, t_peak = pk.t;
   // Before the water arrives (about 0.14 s at x = 2L) the plate stands still.
   for (const auto& r : s) {
     if (r[0] < 0.12) {
@@ -122,11 +120,9 @@ TEST(DamBreakElastic, AdaptiveZoneFollowsThePlateAndKeepsTheWater) {
   const int ux = column(dir + "/structure/timeseries.csv", "tip_ux");
   ASSERT_GE(ux, 0);
   ASSERT_GT(s.size(), 200u);
-  double peak = -1, t_peak = 0;
-  for (const auto& r : s) {
-    ASSERT_TRUE(std::isfinite(r[ux])) << "t = " << r[0];
-    if (r[ux] > peak) peak = r[ux], t_peak = r[0];
-  }
+  const ColumnPeak pk = column_peak(s, ux);
+  ASSERT_TRUE(std::isnan(pk.first_non_finite_t)) << "t = " << pk.first_non_finite_t;
+  const double peak = pk.value, t_peak = pk.t;
   std::printf(
       "dam_break_elastic adaptive, coarsen 2: tip_dx peak %.4f m at %.3f s, %g fine + %g "
       "coarse particles at 0.26 s\n",

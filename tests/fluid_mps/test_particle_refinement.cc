@@ -514,6 +514,21 @@ TEST(ParticleRefinement, StagedEveryFewStepsTheBlockStillCrossesAsOne) {
   EXPECT_LT(dv, 1e-9);
 }
 
+TEST(ParticleRefinement, TheStepIsTheFinestSpacingPresent) {
+  // A zone's level sets the time step only once a particle has it: the crossing block, still
+  // all coarse (20 mm) before the zone, steps at the coarse CFL limit; once its first particles
+  // split (10 mm) the step halves (c = 10 m/s dominates |v| = 1 m/s; no viscosity limit here).
+  const Dimension dim{2};
+  auto block =
+      crossing_block(dim, 10, RefinementZone::box({0.3, 0, -1}, {0.5, 0, 1}, 0.01, kBlockL));
+  Solver& solver = *block;
+  const double coarse = solver.stable_dt();
+  const double cfl = solver.params().cfl, c = solver.params().sound_speed;
+  EXPECT_NEAR(coarse, cfl * kBlockL / (c + kBlockU), 1e-12 * coarse);
+  while (solver.refinement_counts().splits == 0) solver.step();
+  EXPECT_NEAR(solver.stable_dt() / coarse, 0.5, 0.01);
+}
+
 TEST(ParticleRefinement, AZoneFollowsABodyIn3D) {
   // A zone of 10 mm within 30 mm of a 3D plate of hexahedra (12 x 60 x 40 mm, the dam-break
   // plate's shape) in a 20 mm lattice: the stage splits exactly the particles within the
