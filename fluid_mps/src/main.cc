@@ -3,6 +3,7 @@
 // over ZeroMQ when the case has a [structure] section or --endpoint is given (CouplingDriver:
 // the structure's interface hexahedra become a moving wall body, seed section 4.2). Reads one
 // TOML case file, writes frames, timeseries.csv, summary.json and case.resolved.toml into --out.
+#include <mpi.h>
 #include <omp.h>
 
 #include <signal.h>
@@ -12,6 +13,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <memory>
@@ -29,9 +31,11 @@
 #include "fsi/point_frames.hpp"
 #include "mps/draft_probe.hpp"
 #include "mps/entry_surface_probe.hpp"
+#include "mps/mpi_domain.hpp"
 #include "mps/probes.hpp"
 #include "mps/scene.hpp"
 #include "mps/scheme.hpp"
+#include "rank_crew.hpp"
 
 namespace {
 
@@ -214,6 +218,36 @@ int run(int argc, char** argv) {
   cf.mark_used("structure");
   if (!coupled) fsi::coupling::check_coupling_section(cf);  // typos there are refused too
   cf.check_all_used();
+
+  // ---- several ranks (mpirun -n N fluid_mps): the water in slabs, one per rank
+  // (mpi_domain.hpp); rank 0 runs everything below, the others follow it (rank_crew.hpp) ----
+  int ranks = 1;
+  {
+    int on = 0;
+    MPI_Initialized(&on);
+    if (on) MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  }
+  std::unique_ptr<mps::MpiDomain> domain;
+  std::unique_ptr<mps::RankCrew> crew;
+  if (ranks > 1) {
+    const std::string later =
+        " does not run on several ranks yet (run it without mpirun, or "
+        "with mpirun -n 1)";
+    if (coupled) throw fsi::InputError(cf.path() + ": a coupled run ([structure])" + later);
+    cf.require(!s.refining(), "fluid.refinement_zone", "refinement zones" + later);
+    cf.require(ckpt_dt == 0.0, "output.checkpoint_interval", "checkpoints" + later);
+    if (!cl.restart_dir.empty()) throw fsi::InputError("--restart" + later);
+    domain = std::make_unique<mps::MpiDomain>(MPI_COMM_WORLD, s);
+    crew = std::make_unique<mps::RankCrew>(*domain, scene, cpu_seconds);
+    if (domain->rank() != 0) return crew->follow();
+  }
+  // Output reads every particle: on several ranks, gathered into rank 0's solver first.
+  const auto with_all = [&](auto&& fn) {
+    if (crew)
+      crew->gathered(fn);
+    else
+      fn();
+  };
   fsi::CheckpointMeta ckpt_meta{"fluid_mps", fsi::restart_hash(cf), omp_get_max_threads(), 0, 0};
   // A restart reads (and so checks) its checkpoint before anything in the folder is touched.
   std::optional<fsi::State> restart;
@@ -315,7 +349,7 @@ int run(int argc, char** argv) {
       penetration_last = penetration->sample(s.particles(), s.body(driver->body()), s.time());
   };
   if (!restart) sample_penetration();
-  auto row = [&]() {
+  auto row_local = [&]() {
     std::vector<double> v = {s.time(), s.last_dt(), double(s.steps()), s.kinetic_energy()};
     if (hydro)
       for (double x : hydro->sample(s)) v.push_back(x);
@@ -331,6 +365,8 @@ int run(int argc, char** argv) {
     v.insert(v.end(), penetration_last.begin(), penetration_last.end());
     ts.row(v);
   };
+  auto row = [&]() { with_all(row_local); };
+  auto frame = [&]() { with_all([&]() { write_frames(frames, s); }); };
 
   // Wall forces averaged over the same window as the hydrostatic figures.
   std::vector<mps::Vec3> favg(walls.size(), {0, 0, 0});
@@ -349,7 +385,8 @@ int run(int argc, char** argv) {
   double wall_before = 0.0, cpu_before = 0.0;
   std::int64_t restarts = 0, checkpoints = 0;
   double checkpoint_s = 0.0, checkpoint_bytes = 0.0;
-  auto finish = [&](const std::string& status, double wall) {
+  std::int64_t n_total = 0;
+  auto finish_local = [&](const std::string& status, double wall) {
     wall += wall_before;
     summary.set("status", status);
     summary.set("wall_time_s", wall);
@@ -372,7 +409,8 @@ int run(int argc, char** argv) {
                               "rho_g_volume_N, water_weight_N, wall_faces_force_avg_N, "
                               "timeseries force_*) in N per metre of depth, volumes (volume_m3) "
                               "in m^2, energies (timeseries kinetic_energy) in J/m"));
-    summary.set("n_particles", static_cast<std::int64_t>(s.particles().size()));
+    n_total = static_cast<std::int64_t>(s.particles().size());  // every rank's, gathered
+    summary.set("n_particles", n_total);
     std::vector<double> per_level(s.spacings().size(), 0.0), n0, lam;
     for (auto lv : s.particles().level) per_level[lv] += 1;
     for (std::size_t L = 0; L < s.spacings().size(); ++L) {
@@ -449,6 +487,38 @@ int run(int argc, char** argv) {
       jc.set("bytes_received", static_cast<std::int64_t>(st.bytes_received));
       summary.set("coupling", jc);
     }
+    fsi::write_summary(cl.out_dir, summary);
+  };
+  auto finish = [&](const std::string& status, double wall) {
+    if (!crew) {
+      summary.set("ranks", static_cast<std::int64_t>(1));
+      finish_local(status, wall);
+      return;
+    }
+    // Several ranks: the costs are the sums over the ranks, each rank's beside them.
+    const mps::RankFigures rf = crew->figures();
+    with_all([&]() { finish_local(status, wall); });
+    double pairs = 0.0, cpu = 0.0;
+    for (double x : rf.pair_evaluations) pairs += x;
+    for (double x : rf.cpu_s) cpu += x;
+    summary.set("ranks", static_cast<std::int64_t>(ranks));
+    summary.set("cpu_time_s", cpu);
+    summary.set("pair_evaluations", static_cast<std::int64_t>(pairs));
+    summary.set("pair_evaluations_per_s", wall > 0 ? pairs / (wall + wall_before) : 0.0);
+    fsi::Json jr;
+    jr.set("decomposition", std::string("slabs along ") + "xyz"[domain->axis()] +
+                                ", cut at the quantiles of the particles' pair cost");
+    jr.set("cuts_m", domain->cuts());
+    jr.set("owned_particles", rf.owned);
+    jr.set("halo_particles", rf.halo);
+    jr.set("pair_evaluations", rf.pair_evaluations);
+    jr.set("pass_s", rf.pass_s);
+    jr.set("halo_refresh_s", rf.refresh_s);
+    jr.set("distribute_s", rf.distribute_s);
+    jr.set("cpu_time_s", rf.cpu_s);
+    jr.set("distributions", rf.distributions);
+    jr.set("migrated_particles", rf.migrated);
+    summary.set("per_rank", jr);
     fsi::write_summary(cl.out_dir, summary);
   };
 
@@ -543,7 +613,7 @@ int run(int argc, char** argv) {
     std::fprintf(stderr, "fluid_mps: restarted at t = %.9g s, step %lld\n", s.time(),
                  static_cast<long long>(s.steps()));
   } else {
-    write_frames(frames, s);
+    frame();
     write_cells(wall_frames, s);
     row();
   }
@@ -557,6 +627,8 @@ int run(int argc, char** argv) {
       scene.apply_motions(s.time());  // prescribed [[fluid.wall]] motions
       if (driver)
         driver->step();  // the structure's walls, one step of the current exchange window
+      else if (crew)
+        crew->step();  // every rank takes it
       else
         s.step();
       sample_draft();
@@ -574,10 +646,10 @@ int run(int argc, char** argv) {
         row();
         while (next_log <= s.time()) next_log += log_dt > 0 ? log_dt : 1e300;
       } else if (hydro && s.time() >= avg_from) {
-        hydro->sample(s);  // every step enters the averages
+        with_all([&]() { hydro->sample(s); });  // every step enters the averages
       }
       if ((frame_dt > 0 && s.time() >= next_frame) || last) {
-        write_frames(frames, s);
+        frame();
         if (moving || last) write_cells(wall_frames, s);
         while (next_frame <= s.time()) next_frame += frame_dt > 0 ? frame_dt : 1e300;
       }
@@ -602,13 +674,14 @@ int run(int argc, char** argv) {
     // Keep what was written readable: the last state as a frame, and a summary saying why; tell
     // the structure why we stop.
     if (driver) driver->fail(e.what());
-    write_frames(frames, s);
+    frame();
     finish(std::string("failed: ") + e.what(), fsi::wall_seconds() - t_start);
     throw;
   }
   finish("ok", fsi::wall_seconds() - t_start);
-  std::fprintf(stderr, "fluid_mps: %lld steps, %zu particles, %.1f s, %.3g pair evaluations/s\n",
-               static_cast<long long>(s.steps()), s.particles().size(),
+  if (crew) crew->ok();
+  std::fprintf(stderr, "fluid_mps: %lld steps, %lld particles, %.1f s, %.3g pair evaluations/s\n",
+               static_cast<long long>(s.steps()), static_cast<long long>(n_total),
                fsi::wall_seconds() - t_start,
                s.pair_evaluations() / std::max(1e-9, fsi::wall_seconds() - t_start));
   return 0;
@@ -616,4 +689,13 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return fsi::run_main("fluid_mps", run, argc, argv); }
+int main(int argc, char** argv) {
+  // Under mpirun (or srun) the run is split over the ranks (mpi_domain.hpp); started alone, no
+  // MPI at all.
+  const bool launched =
+      std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
+  if (launched) MPI_Init(&argc, &argv);
+  const int rc = fsi::run_main("fluid_mps", run, argc, argv);
+  if (launched) MPI_Finalize();
+  return rc;
+}

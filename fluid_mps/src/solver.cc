@@ -111,6 +111,29 @@ Solver::Solver(const SolverParams& params, Particles particles, std::vector<Wall
   reorder();
 }
 
+std::vector<HaloField> Solver::halo_fields(HaloStage stage) {
+  auto f = [](auto& v) { return HaloField{v.data(), sizeof(v[0])}; };
+  switch (stage) {
+    case HaloStage::Predicted:
+      return {f(p_.x), f(p_.y), f(p_.z), f(p_.vx), f(p_.vy), f(p_.vz)};
+    case HaloStage::Pressure: {
+      std::vector<HaloField> h = {f(p_.p), f(p_.n), f(p_.rho), f(p_.surface)};
+      // C_i (6 per row) where the corrected gradient keeps it: the pair term reads C_j.
+      if (corr_.size() == 6 * p_.size()) h.push_back({corr_.data(), 6 * sizeof(double)});
+      return h;
+    }
+    case HaloStage::Stepped:
+      return {f(p_.x), f(p_.y), f(p_.z), f(p_.vx), f(p_.vy), f(p_.vz), f(p_.rho)};
+  }
+  return {};
+}
+
+void Solver::particles_replaced() {
+  if (refinement_) throw std::logic_error("refinement zones on several ranks are not supported");
+  n_wall_.resize(p_.size(), 0.0);
+  lists_valid_ = false;
+}
+
 std::size_t Solver::refinement_waiting() const {
   if (!refinement_) return 0;
   std::size_t n = 0;
@@ -474,7 +497,7 @@ void Solver::ensure_lists(bool allow_reorder) {
   }
   // Sorting the particles renumbers them: the fluid list (whose entries are particles) is
   // rebuilt then anyway; a kept wall list only has its rows moved.
-  if (need_ff && allow_reorder && prm_.reorder_interval > 0 &&
+  if (need_ff && allow_reorder && !domain_ && prm_.reorder_interval > 0 &&
       steps_ - last_reorder_ >= prm_.reorder_interval) {
     const auto perm = reorder();
     last_reorder_ = steps_;
@@ -495,7 +518,7 @@ void Solver::ensure_lists(bool allow_reorder) {
 
 void Solver::viscosity_pass(std::vector<double>& ax, std::vector<double>& ay,
                             std::vector<double>& az) {
-  const std::size_t n = p_.size(), nl = spacing_.size();
+  const std::size_t n = p_.size(), nl = spacing_.size(), n_own = owned_rows();
   const double k = prm_.radius_factor, nu = prm_.viscosity, rho = prm_.density;
   const Dimension dim = prm_.dimension;
   const double d = dim.real();  // Eq. 7
@@ -503,9 +526,11 @@ void Solver::viscosity_pass(std::vector<double>& ax, std::vector<double>& ay,
   const int nt = omp_get_max_threads();
 #pragma omp parallel num_threads(nt)
   {
-    double* tf = thread_force_[omp_get_thread_num()].data();
+    double* const tf_own = thread_force_[omp_get_thread_num()].data();
+    double* const tf_halo = thread_sink_[omp_get_thread_num()].data();
 #pragma omp for schedule(dynamic, 256)
     for (std::size_t i = 0; i < n; ++i) {
+      double* const tf = i < n_own ? tf_own : tf_halo;  // domain.hpp: owners count the force
       const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], li = p_.l[i];
       const double ui = p_.vx[i], vi = p_.vy[i], wi = p_.vz[i];
       const int lev = p_.level[i];
@@ -566,7 +591,7 @@ void Solver::viscosity_pass(std::vector<double>& ax, std::vector<double>& ay,
 
 void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
                            std::vector<double>& gz) {
-  const std::size_t n = p_.size(), nl = spacing_.size();
+  const std::size_t n = p_.size(), nl = spacing_.size(), n_own = owned_rows();
   const double k = prm_.radius_factor, rho = prm_.density;
   const Dimension dim = prm_.dimension;
   const double d = dim.real();  // Eq. 6
@@ -587,9 +612,11 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
   };
 #pragma omp parallel num_threads(nt)
   {
-    double* tf = thread_force_[omp_get_thread_num()].data();
+    double* const tf_own = thread_force_[omp_get_thread_num()].data();
+    double* const tf_halo = thread_sink_[omp_get_thread_num()].data();
 #pragma omp for schedule(dynamic, 256)
     for (std::size_t i = 0; i < n; ++i) {
+      double* const tf = i < n_own ? tf_own : tf_halo;  // domain.hpp: owners count the force
       const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], li = p_.l[i];
       const int lev = p_.level[i];
       const double rei = k * li, rei2 = rei * rei, rfloor = prm_.r_floor_fraction * li;
@@ -754,11 +781,24 @@ unsigned Solver::wall_axes_of(std::size_t i, double rei2) const {
                            });
 }
 
+void Solver::reset_force_buffers() {
+  const int nt = omp_get_max_threads();
+  thread_force_.resize(nt);
+  for (auto& tf : thread_force_) tf.assign(3 * cells_.size(), 0.0);
+  // Halo rows' reactions go to the sink (domain.hpp); alone there are no halo rows, and the
+  // sink is only sized, never read.
+  thread_sink_.resize(nt);
+  for (auto& tf : thread_sink_) tf.assign(domain_ ? 3 * cells_.size() : 0, 0.0);
+}
+
 void Solver::reduce_cell_forces() {
   const std::size_t m = 3 * cells_.size();
   cell_force_.assign(m, 0.0);
   for (const auto& tf : thread_force_)
     for (std::size_t q = 0; q < m; ++q) cell_force_[q] += tf[q];
+  // Several ranks: each cell's force is the sum of its ranks' owned rows' reactions (the order
+  // of that sum is the reduction's: results agree with one rank to round-off, not bit for bit).
+  if (domain_) domain_->global_sum(cell_force_);
   for (auto& b : bodies_) b.hex->node_forces(cell_force_.data() + 3 * b.first, b.node_force);
 }
 
@@ -770,9 +810,7 @@ std::size_t Solver::number_density_pass() {
 
 std::size_t Solver::pressure_gradient_pass(std::vector<double>& gx, std::vector<double>& gy,
                                            std::vector<double>& gz) {
-  const int nt = omp_get_max_threads();
-  thread_force_.resize(nt);
-  for (auto& tf : thread_force_) tf.assign(3 * cells_.size(), 0.0);
+  reset_force_buffers();
   gx.resize(p_.size()), gy.resize(p_.size()), gz.resize(p_.size());
   pressure_pass(gx, gy, gz);  // the corrected form's C_i are the last density pass's
   reduce_cell_forces();       // Eq. 41 forces of this pass (cell_forces(), wall_force())
@@ -789,14 +827,15 @@ double Solver::step(double dt_limit) {
   // Refinement (zones only): split and merge at x^n, every refinement_interval steps; the
   // lists below are then rebuilt if anything changed.
   if (refinement_ && steps_ % prm_.refinement_interval == 0) refinement_stage();
+  // Several ranks (domain.hpp): migration and a new halo when a pair might be missed.
+  if (domain_) domain_->before_step(*this);
   const std::size_t n = p_.size();
   dt_ = std::min(stable_dt(), dt_limit);
+  if (domain_) dt_ = domain_->global_min(dt_);  // one step for all ranks
   const double dt = dt_;
   ensure_lists(true);
   const double t0 = fsi::wall_seconds();
-  const int nt = omp_get_max_threads();
-  thread_force_.resize(nt);
-  for (auto& tf : thread_force_) tf.assign(3 * cells_.size(), 0.0);
+  reset_force_buffers();
   std::vector<double> ax(n), ay(n), az(n);
 
   // Predictor: viscosity + gravity at x^n.
@@ -810,6 +849,7 @@ double Solver::step(double dt_limit) {
     p_.y[i] += dt * p_.vy[i];
     p_.z[i] += dt * p_.vz[i];
   }
+  if (domain_) domain_->refresh(*this, HaloStage::Predicted);
   pass_s_ += fsi::wall_seconds() - t0;
   std::int64_t evals = static_cast<std::int64_t>(ff_.pairs() + fw_.pairs());
   // The passes at x* need the lists to hold there too (no reordering inside a step).
@@ -817,6 +857,7 @@ double Solver::step(double dt_limit) {
   const double t1 = fsi::wall_seconds();
   // Pressure from n* at x* (Eq. 9, 10, 16, 33), or from the continuity density advanced by dt.
   density_pass(dt);
+  if (domain_) domain_->refresh(*this, HaloStage::Pressure);
   // Corrector: pressure gradient at x*.
   pressure_pass(ax, ay, az);
   const double inv_rho = 1.0 / prm_.density;
@@ -834,6 +875,7 @@ double Solver::step(double dt_limit) {
   shifting_pass(dt, ax, ay, az);  // ax.. hold <grad P>_i
   wall_collision_pass(dt);
   settle(dt);
+  if (domain_) domain_->refresh(*this, HaloStage::Stepped);
   reduce_cell_forces();
   pass_s_ += fsi::wall_seconds() - t1;
   evals += 2 * static_cast<std::int64_t>(ff_.pairs() + fw_.pairs());
@@ -860,15 +902,15 @@ void Solver::check_state() const {
   if (bad < n) {
     msg << "non-finite state (NaN or Inf) at particle " << p_.id[bad] << " at t = " << t_
         << " s, step " << steps_ << " (try a smaller fluid.cfl or a larger fluid.sound_speed)";
-    throw fsi::RunError(msg.str());
-  }
-  if (out < n) {
+  } else if (out < n) {
     msg << "particle " << p_.id[out] << " left the domain at t = " << t_ << " s, step " << steps_
         << ": position (" << p_.x[out] << ", " << p_.y[out] << ", " << p_.z[out] << ") outside ["
         << prm_.domain_lo[0] << ", " << prm_.domain_hi[0] << "] x [" << prm_.domain_lo[1] << ", "
         << prm_.domain_hi[1] << "] x [" << prm_.domain_lo[2] << ", " << prm_.domain_hi[2] << "]";
-    throw fsi::RunError(msg.str());
   }
+  // Several ranks: all of them stop together, with the first failing rank's message.
+  if (domain_) domain_->agree(msg.str());
+  if (!msg.str().empty()) throw fsi::RunError(msg.str());
 }
 
 void Solver::settle(double dt) {

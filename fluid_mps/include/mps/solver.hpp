@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "mps/dimension.hpp"
+#include "mps/domain.hpp"
 #include "mps/ghost_cells.hpp"
 #include "mps/hex_body.hpp"
 #include "mps/kernel.hpp"
@@ -274,6 +275,20 @@ class Solver {
   std::size_t pressure_gradient_pass(std::vector<double>& gx, std::vector<double>& gy,
                                      std::vector<double>& gz);
 
+  // ---- several processes (domain.hpp, mpi_domain.hpp) ----
+  /// Runs this solver as one rank's part of a decomposition (null: alone). Rows [0,
+  /// owned_rows()) are then this rank's, the rest halo copies; step() calls the domain's
+  /// collectives (every rank steps together), reorders nothing (the domain orders the rows when
+  /// it migrates) and sums the Eq. 41 forces of owned rows over the ranks.
+  void set_domain(Domain* d) { domain_ = d; }
+  Domain* domain() const { return domain_; }
+  std::size_t owned_rows() const { return domain_ ? domain_->owned() : p_.size(); }
+  /// The per-particle arrays a halo refresh at `stage` copies (domain.hpp).
+  std::vector<HaloField> halo_fields(HaloStage stage);
+  /// After a domain replaced the particle rows: the per-particle scratch follows the count and
+  /// both candidate lists are rebuilt at the next ensure_lists.
+  void particles_replaced();
+
   // ---- checkpoint and restart (checkpoint.cc) ----
   /// Everything the next step reads, under "fluid/": the particles in their current order, time,
   /// step, the candidate lists with the positions they were built at and the reordering clock
@@ -376,6 +391,10 @@ class Solver {
   void ensure_lists(bool allow_reorder);
   double t_ = 0.0, dt_ = 0.0;
   std::int64_t steps_ = 0, pair_evals_ = 0;
+  Domain* domain_ = nullptr;  // set_domain: one rank of several (null: alone)
+  /// Per thread, where halo rows put their Eq. 41 reactions (discarded: the owner's count).
+  std::vector<std::vector<double>> thread_sink_;
+  void reset_force_buffers();
   double pass_s_ = 0.0, list_s_ = 0.0;
 };
 
