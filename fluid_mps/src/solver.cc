@@ -351,7 +351,7 @@ void Solver::refresh_moving_points() {
 }
 
 void Solver::build_wall_candidates() {
-  const std::size_t n = p_.size(), nl = spacing_.size();
+  const std::size_t n = p_.size(), nl = spacing_.size(), n_own = owned_rows();
   if (cells_.size() == 0) {
     fw_.start.assign(n + 1, 0);
     fw_.idx.clear();
@@ -371,16 +371,23 @@ void Solver::build_wall_candidates() {
   for (std::size_t L = 0; L < nl; ++L)
     wall_targets_[L] = {targets(static_grids_[L], static_begin_[L]),
                         targets(moving_grids_[L], moving_begin_[L])};
-  build_candidates(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n, p_.level.data(),
+  build_candidates(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n_own, p_.level.data(),
                    wall_targets_, prm_.radius_factor, skin_, false, fw_);
+  fw_.start.resize(n + 1, fw_.start.back());  // halo rows: none (domain.hpp)
 }
 
 void Solver::build_fluid_list() {
   const std::size_t n = p_.size();
   fluid_grids_.build(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n, prm_.radius_factor,
                      skin_);
-  build_candidates(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n, p_.x.data(), p_.y.data(),
-                   p_.z.data(), p_.l.data(), fluid_grids_, prm_.radius_factor, skin_, true, ff_);
+  // Several ranks (domain.hpp): only owned rows search; a halo row (every particle is a
+  // target) has no candidates, so the passes leave it at once and its owner's values arrive by
+  // the refresh. Its Eq. 41 reactions are then zero too: the cells' forces are the owners'.
+  const std::size_t n_own = owned_rows();
+  build_candidates(p_.x.data(), p_.y.data(), p_.z.data(), p_.l.data(), n_own, p_.x.data(),
+                   p_.y.data(), p_.z.data(), p_.l.data(), fluid_grids_, prm_.radius_factor, skin_,
+                   true, ff_);
+  ff_.start.resize(n + 1, ff_.start.back());
   bx_ = p_.x;
   by_ = p_.y;
   bz_ = p_.z;
@@ -518,7 +525,7 @@ void Solver::ensure_lists(bool allow_reorder) {
 
 void Solver::viscosity_pass(std::vector<double>& ax, std::vector<double>& ay,
                             std::vector<double>& az) {
-  const std::size_t n = p_.size(), nl = spacing_.size(), n_own = owned_rows();
+  const std::size_t n = p_.size(), nl = spacing_.size();
   const double k = prm_.radius_factor, nu = prm_.viscosity, rho = prm_.density;
   const Dimension dim = prm_.dimension;
   const double d = dim.real();  // Eq. 7
@@ -526,11 +533,9 @@ void Solver::viscosity_pass(std::vector<double>& ax, std::vector<double>& ay,
   const int nt = omp_get_max_threads();
 #pragma omp parallel num_threads(nt)
   {
-    double* const tf_own = thread_force_[omp_get_thread_num()].data();
-    double* const tf_halo = thread_sink_[omp_get_thread_num()].data();
+    double* tf = thread_force_[omp_get_thread_num()].data();
 #pragma omp for schedule(dynamic, 256)
     for (std::size_t i = 0; i < n; ++i) {
-      double* const tf = i < n_own ? tf_own : tf_halo;  // domain.hpp: owners count the force
       const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], li = p_.l[i];
       const double ui = p_.vx[i], vi = p_.vy[i], wi = p_.vz[i];
       const int lev = p_.level[i];
@@ -591,7 +596,7 @@ void Solver::viscosity_pass(std::vector<double>& ax, std::vector<double>& ay,
 
 void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
                            std::vector<double>& gz) {
-  const std::size_t n = p_.size(), nl = spacing_.size(), n_own = owned_rows();
+  const std::size_t n = p_.size(), nl = spacing_.size();
   const double k = prm_.radius_factor, rho = prm_.density;
   const Dimension dim = prm_.dimension;
   const double d = dim.real();  // Eq. 6
@@ -612,11 +617,9 @@ void Solver::pressure_pass(std::vector<double>& gx, std::vector<double>& gy,
   };
 #pragma omp parallel num_threads(nt)
   {
-    double* const tf_own = thread_force_[omp_get_thread_num()].data();
-    double* const tf_halo = thread_sink_[omp_get_thread_num()].data();
+    double* tf = thread_force_[omp_get_thread_num()].data();
 #pragma omp for schedule(dynamic, 256)
     for (std::size_t i = 0; i < n; ++i) {
-      double* const tf = i < n_own ? tf_own : tf_halo;  // domain.hpp: owners count the force
       const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], li = p_.l[i];
       const int lev = p_.level[i];
       const double rei = k * li, rei2 = rei * rei, rfloor = prm_.r_floor_fraction * li;
@@ -785,10 +788,6 @@ void Solver::reset_force_buffers() {
   const int nt = omp_get_max_threads();
   thread_force_.resize(nt);
   for (auto& tf : thread_force_) tf.assign(3 * cells_.size(), 0.0);
-  // Halo rows' reactions go to the sink (domain.hpp); alone there are no halo rows, and the
-  // sink is only sized, never read.
-  thread_sink_.resize(nt);
-  for (auto& tf : thread_sink_) tf.assign(domain_ ? 3 * cells_.size() : 0, 0.0);
 }
 
 void Solver::reduce_cell_forces() {

@@ -29,7 +29,7 @@ namespace mps {
 
 std::size_t Solver::wall_collision_pass(double dt) {
   if (prm_.collision_distance <= 0.0 || cells_.size() == 0) return 0;
-  const std::size_t n = p_.size(), n_own = owned_rows();
+  const std::size_t n = p_.size();
   const double alpha = prm_.collision_distance, e1 = 1.0 + prm_.restitution;
   const double rho = prm_.density;
   // Bodies' cells come after the static ones (add_hex_body): with collision_static_only the
@@ -38,11 +38,9 @@ std::size_t Solver::wall_collision_pass(double dt) {
   std::size_t hits = 0;
 #pragma omp parallel reduction(+ : hits)
   {
-    double* const tf_own = thread_force_[omp_get_thread_num()].data();
-    double* const tf_halo = thread_sink_[omp_get_thread_num()].data();
+    double* tf = thread_force_[omp_get_thread_num()].data();
 #pragma omp for schedule(dynamic, 256)
     for (std::size_t i = 0; i < n; ++i) {
-      double* const tf = i < n_own ? tf_own : tf_halo;  // domain.hpp: owners count the force
       if (prm_.collision_surface_only && !p_.surface[i]) continue;
       const double li = p_.l[i];
       // Contact normal and wall velocity: overlap-weighted over the points in contact.
@@ -68,7 +66,7 @@ std::size_t Solver::wall_collision_pass(double dt) {
       if (un >= 0.0) continue;  // leaving or sliding: nothing to stop
       const double dv = -e1 * un;
       p_.vx[i] += dv * nx, p_.vy[i] += dv * ny, p_.vz[i] += dv * nz;
-      hits += i < n_own;  // halo rows are their owners' hits
+      ++hits;
       // The reaction, minus the particle's momentum change per unit time, shared by the same
       // weights as above (the particle is moved only after this loop).
       const double f = prm_.dimension.mass(rho, li) * dv / (dt * ws);

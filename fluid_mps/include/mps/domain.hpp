@@ -2,11 +2,12 @@
 // decomposition (mpi_domain.hpp implements it over MPI; a run on one process has none).
 //
 // Owner computes, halo copies: a rank's Solver holds its own particles in rows [0, owned()) and,
-// after them, copies of the other ranks' particles within the halo width (k l_max plus a skin,
-// mpi_domain.hpp). Every pass runs over all rows, so that no pass needs to know about ranks; a
-// halo row's own result is wrong near the halo's outer edge (its neighbourhood is cut), and is
-// overwritten by the owner's value at the next refresh, before any owned row reads it. The
-// Eq. 41 wall forces come from owned rows only and are summed over the ranks.
+// after them, copies of the other ranks' particles within the halo width (k l_max plus a
+// margin, mpi_domain.hpp). Only owned rows search for candidates: a halo row has an empty row
+// in both candidate lists, so every pass runs over all rows without knowing about ranks, and
+// passes through a halo row at once; its fields take the owner's values at the next refresh,
+// before any owned row reads them. The Eq. 41 wall forces thus come from owned rows only, and
+// are summed over the ranks.
 #pragma once
 
 #include <cstddef>

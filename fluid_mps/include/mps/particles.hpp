@@ -8,10 +8,10 @@
 namespace mps {
 
 struct Particles {
-  std::vector<double> x, y, z;        // position (m)
-  std::vector<double> vx, vy, vz;     // velocity (m/s)
-  std::vector<double> p;              // pressure (Pa), Eq. 10
-  std::vector<double> n;              // particle number density n* (Eq. 16 + Eq. 33)
+  std::vector<double> x, y, z;     // position (m)
+  std::vector<double> vx, vy, vz;  // velocity (m/s)
+  std::vector<double> p;           // pressure (Pa), Eq. 10
+  std::vector<double> n;           // particle number density n* (Eq. 16 + Eq. 33)
   /// Density (kg/m^3) evolved by the continuity equation (SolverParams::DensityModel::
   /// Continuity); 0 until the solver sets it to the reference density. Unused by the seed's
   /// summation (Eq. 16), where n*/n0 plays its part.

@@ -392,8 +392,6 @@ class Solver {
   double t_ = 0.0, dt_ = 0.0;
   std::int64_t steps_ = 0, pair_evals_ = 0;
   Domain* domain_ = nullptr;  // set_domain: one rank of several (null: alone)
-  /// Per thread, where halo rows put their Eq. 41 reactions (discarded: the owner's count).
-  std::vector<std::vector<double>> thread_sink_;
   void reset_force_buffers();
   double pass_s_ = 0.0, list_s_ = 0.0;
 };
