@@ -231,8 +231,7 @@ int run(int argc, char** argv) {
   std::unique_ptr<mps::RankCrew> crew;
   if (ranks > 1) {
     const std::string later =
-        " does not run on several ranks yet (run it without mpirun, or "
-        "with mpirun -n 1)";
+        ": not on several ranks yet (run without mpirun, or with mpirun -n 1)";
     if (coupled) throw fsi::InputError(cf.path() + ": a coupled run ([structure])" + later);
     cf.require(!s.refining(), "fluid.refinement_zone", "refinement zones" + later);
     cf.require(ckpt_dt == 0.0, "output.checkpoint_interval", "checkpoints" + later);
@@ -694,8 +693,25 @@ int main(int argc, char** argv) {
   // MPI at all.
   const bool launched =
       std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
-  if (launched) MPI_Init(&argc, &argv);
-  const int rc = fsi::run_main("fluid_mps", run, argc, argv);
+  int rank = 0;
+  if (launched) {
+    MPI_Init(&argc, &argv);
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  }
+  int rc = 0;
+  if (rank == 0) {
+    rc = fsi::run_main("fluid_mps", run, argc, argv);
+  } else {
+    // The case's errors are every rank's, and rank 0 reports them once; a failure of this
+    // rank's own (rank_crew.cc) prints itself and aborts the job.
+    try {
+      rc = run(argc, argv);
+    } catch (const fsi::InputError&) {
+      rc = 2;
+    } catch (const std::exception&) {
+      rc = 1;
+    }
+  }
   if (launched) MPI_Finalize();
   return rc;
 }

@@ -61,3 +61,23 @@ add_dependencies(test_fluid_plane_scenes fluid_mps)
 fsi_add_gtest(test_fluid_checkpoint SOURCES test_checkpoint.cc
   LIBS fsi_point_frames PkgConfig::HDF5S LABELS integration)
 add_dependencies(test_fluid_checkpoint fluid_mps)
+# Several MPI ranks (issue 21, mpi_domain.hpp): in-process under mpirun -n 2 and -n 3, the
+# coarsened 3D dam break decomposed against the same run alone, migration bookkeeping, a NaN on
+# one rank (about 20 s of CPU each).
+add_executable(test_fluid_mpi_domain test_mpi_domain.cc)
+target_link_libraries(test_fluid_mpi_domain PRIVATE fluid_mps_mpi GTest::gtest)
+target_compile_definitions(test_fluid_mpi_domain PRIVATE FSI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+fsi_warnings(test_fluid_mpi_domain)
+foreach(n 2 3)
+  add_test(NAME test_fluid_mpi_domain_${n}
+    COMMAND ${MPIEXEC_EXECUTABLE} -n ${n} --oversubscribe $<TARGET_FILE:test_fluid_mpi_domain>
+    WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+  set_tests_properties(test_fluid_mpi_domain_${n} PROPERTIES LABELS integration TIMEOUT 600
+    ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+endforeach()
+# `mpirun -n N fluid_mps` (issue 21): the dam break on 1, 2, 3 ranks, a killed rank, refusals
+# (about 60 s of CPU).
+fsi_add_gtest(test_fluid_ranks SOURCES test_fluid_ranks.cc LABELS integration TIMEOUT 900)
+add_dependencies(test_fluid_ranks fluid_mps)
+set_tests_properties(test_fluid_ranks PROPERTIES
+  ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
