@@ -31,7 +31,7 @@ namespace {
 
 const char* kHelp =
     R"(usage: fsi run CASE.toml [--out DIR] [--set key=value ...] [--transport ipc|tcp]
-                [--endpoint URL] [--restart]
+                [--endpoint URL] [--restart] [--ranks N]
 
 Starts the processes a scene needs and watches them:
   [fluid] present                     fluid_mps
@@ -56,6 +56,9 @@ options:
   --transport T      ipc (default: a fresh ipc:// socket in $TMPDIR) or tcp (a free 127.0.0.1 port)
   --endpoint URL     use this ZeroMQ endpoint instead (the fluid binds it)
   --restart          continue the run in DIR from its checkpoints (docs/running.md)
+  --ranks N          the fluid on N MPI ranks: mpirun -n N fluid_mps (fluid_mps/README.md,
+                     "Several ranks"); the structure stays one process. mpirun is taken from
+                     $FSI_MPIRUN, else /usr/bin/mpirun; $FSI_MPIRUN_ARGS adds its options
 
 environment (tests, other solvers):
   FSI_FLUID_EXE, FSI_STRUCTURE_EXE    executable to start in place of fluid_mps / the structure
@@ -206,8 +209,8 @@ int run(int argc, char** argv) {
       restart = true;
     else
       args.push_back(argv[i]);
-  CommandLine cl =
-      parse_command_line(static_cast<int>(args.size()), args.data(), {"--transport", "--endpoint"});
+  CommandLine cl = parse_command_line(static_cast<int>(args.size()), args.data(),
+                                      {"--transport", "--endpoint", "--ranks"});
   if (cl.help) {
     std::fputs(kHelp, stdout);
     return 0;
@@ -231,6 +234,26 @@ int run(int argc, char** argv) {
                                      : "a structure needs a fluid to couple with"));
   const std::string dir = self_dir();
   const std::string fluid_exe = find_exe(dir, "fluid_mps", "FSI_FLUID_EXE");
+  // --ranks N: the fluid under mpirun (the structure stays one process; fluid_mps's rank 0
+  // speaks the protocol).
+  int ranks = 1;
+  std::string mpirun;
+  if (cl.opts.count("--ranks")) {
+    const std::string r = cl.opts.at("--ranks");
+    char* end = nullptr;
+    const long n = std::strtol(r.c_str(), &end, 10);
+    if (r.empty() || *end || n < 1 || n > 4096)
+      throw InputError("--ranks " + r + ": must be a whole number of ranks, 1 to 4096");
+    ranks = static_cast<int>(n);
+    if (ranks > 1) {
+      const char* e = std::getenv("FSI_MPIRUN");
+      mpirun = e && *e ? e : "/usr/bin/mpirun";
+      if (access(mpirun.c_str(), X_OK) != 0)
+        throw InputError("--ranks " + r + ": " + mpirun +
+                         " is not an executable file (install openmpi-bin: scripts/setup, or "
+                         "set FSI_MPIRUN)");
+    }
+  }
   std::string structure_exe;
   if (!solver.empty())
     structure_exe =
@@ -272,7 +295,12 @@ int run(int argc, char** argv) {
   write_file_atomic(cl.out_dir + "/case.resolved.toml", c.resolved_toml());
   auto args_for = [&](const std::string& exe, const std::string& out, const char* extra_env,
                       const std::vector<std::string>& restart_args) {
-    std::vector<std::string> a = {exe, cl.case_path, "--out", out};
+    std::vector<std::string> a;
+    if (exe == fluid_exe && ranks > 1) {
+      a = {mpirun, "-n", std::to_string(ranks)};
+      for (auto& w : split_words("FSI_MPIRUN_ARGS")) a.push_back(w);
+    }
+    a.insert(a.end(), {exe, cl.case_path, "--out", out});
     a.insert(a.end(), restart_args.begin(), restart_args.end());
     for (const auto& o : cl.overrides) a.push_back("--set"), a.push_back(o);
     if (!endpoint.empty()) a.push_back("--endpoint"), a.push_back(endpoint);

@@ -179,7 +179,7 @@ void CouplingDriver::step() {
   // Never past end_time: the last window ends on it (on the endpoint's clock, T^n + sum dt_j,
   // which both sides compute identically).
   const double left = end_ - (ep_->time() + tau);
-  const double dt = s_.step(left);
+  const double dt = step_ ? step_(left) : s_.step(left);
   // The structure's nodes' forces: in 2D each plane node's pair of extruded nodes summed (N/m).
   window_->add(dt,
                plane_ ? fold_node_forces(s_.body_node_forces(body_)) : s_.body_node_forces(body_));

@@ -59,6 +59,11 @@ class CouplingDriver {
   void fail(const std::string& why) noexcept;
 
   int body() const { return body_; }
+  /// The structure's interface as hexahedra of the body's nodes (2D: the extruded quadrilaterals).
+  const std::vector<std::uint32_t>& wall_cells() const { return wall_cells_; }
+  /// Takes the fluid's steps in place of Solver::step (several ranks: RankCrew::step, which
+  /// gives every rank the body's state first).
+  void set_stepper(std::function<double(double)> step) { step_ = std::move(step); }
   std::uint64_t exchanges() const { return ep_->step(); }
   const fsi::coupling::FluidEndpoint& endpoint() const { return *ep_; }
   const fsi::coupling::InterfaceLayout& layout() const { return layout_; }
@@ -90,6 +95,7 @@ class CouplingDriver {
  private:
   void receive(double window_dt);
   std::function<bool(bool)> want_;
+  std::function<double(double)> step_;  // empty: s_.step
   bool due_ = false;
   const fsi::State* resume_ = nullptr;
   std::uint64_t ep_resume_step_ = 0;

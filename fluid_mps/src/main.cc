@@ -232,7 +232,6 @@ int run(int argc, char** argv) {
   if (ranks > 1) {
     const std::string later =
         ": not on several ranks yet (run without mpirun, or with mpirun -n 1)";
-    if (coupled) throw fsi::InputError(cf.path() + ": a coupled run ([structure])" + later);
     cf.require(!s.refining(), "fluid.refinement_zone", "refinement zones" + later);
     cf.require(ckpt_dt == 0.0, "output.checkpoint_interval", "checkpoints" + later);
     if (!cl.restart_dir.empty()) throw fsi::InputError("--restart" + later);
@@ -280,7 +279,15 @@ int run(int argc, char** argv) {
         });
     try {
       if (restart) driver->resume_from(*restart);
-      driver->connect();
+      if (crew) {
+        // Every particle on rank 0 while the structure's cells are checked against them; then
+        // every rank takes the structure as a body and its state before each step.
+        crew->gathered([&]() { driver->connect(); });
+        crew->add_body(driver->body(), icond == "no_slip", driver->wall_cells());
+        driver->set_stepper([&crew](double limit) { return crew->step(limit); });
+      } else {
+        driver->connect();
+      }
     } catch (const std::exception& e) {
       // The structure learns why at once; the summary says why there is no run.
       driver->fail(e.what());
@@ -335,19 +342,19 @@ int run(int argc, char** argv) {
       draft_last = draft->sample(s.particles(), s.body(driver->body()).positions(), s.time(),
                                  s.params().density * gnorm);
   };
-  if (!restart) sample_draft();  // a restart has the samples of its checkpoint
+  if (!restart) with_all(sample_draft);  // a restart has the samples of its checkpoint
   std::vector<double> entry_last;
   auto sample_entry = [&]() {
     if (entry)
       entry_last = entry->sample(s.particles(), s.body(driver->body()).positions(), s.time());
   };
-  if (!restart) sample_entry();
+  if (!restart) with_all(sample_entry);
   std::vector<double> penetration_last;
   auto sample_penetration = [&]() {
     if (penetration)
       penetration_last = penetration->sample(s.particles(), s.body(driver->body()), s.time());
   };
-  if (!restart) sample_penetration();
+  if (!restart) with_all(sample_penetration);
   auto row_local = [&]() {
     std::vector<double> v = {s.time(), s.last_dt(), double(s.steps()), s.kinetic_energy()};
     if (hydro)
@@ -630,9 +637,12 @@ int run(int argc, char** argv) {
         crew->step();  // every rank takes it
       else
         s.step();
-      sample_draft();
-      sample_entry();
-      sample_penetration();
+      if (draft || entry || penetration)
+        with_all([&]() {
+          sample_draft();
+          sample_entry();
+          sample_penetration();
+        });
       if (s.time() >= avg_from) {
         for (std::size_t w = 0; w < walls.size(); ++w) {
           const auto f = s.wall_force(static_cast<int>(w));

@@ -16,9 +16,43 @@ RankCrew::~RankCrew() {
   if (d_.rank() == 0) command(kExit, double(status_));
 }
 
-void RankCrew::step(double dt_limit) {
+void RankCrew::share(std::vector<double>& v) {
+  long long n = static_cast<long long>(v.size());
+  MPI_Bcast(&n, 1, MPI_LONG_LONG, 0, d_.comm());
+  v.resize(n);
+  MPI_Bcast(v.data(), static_cast<int>(n), MPI_DOUBLE, 0, d_.comm());
+}
+
+void RankCrew::share(std::vector<std::uint32_t>& v) {
+  long long n = static_cast<long long>(v.size());
+  MPI_Bcast(&n, 1, MPI_LONG_LONG, 0, d_.comm());
+  v.resize(n);
+  MPI_Bcast(v.data(), static_cast<int>(n), MPI_UINT32_T, 0, d_.comm());
+}
+
+void RankCrew::share_bodies() {
+  Solver& s = *scene_.solver;
+  for (std::size_t b = 0; b < s.bodies(); ++b) {
+    const HexBody& hb = s.body(static_cast<int>(b));
+    std::vector<double> x = hb.positions(), v = hb.velocities(), a = hb.accelerations();
+    share(x), share(v), share(a);
+    if (d_.rank() != 0) s.set_body_state(static_cast<int>(b), x, v, a);
+  }
+}
+
+double RankCrew::step(double dt_limit) {
   command(kStep, dt_limit);
-  scene_.solver->step(dt_limit);
+  share_bodies();
+  return scene_.solver->step(dt_limit);
+}
+
+void RankCrew::add_body(int body, bool no_slip, const std::vector<std::uint32_t>& hexes) {
+  command(kAddBody, no_slip ? 1.0 : 0.0);
+  Solver& s = *scene_.solver;
+  std::vector<double> x = s.body(body).positions();
+  std::vector<std::uint32_t> h = hexes;
+  share(x), share(h);
+  share_bodies();
 }
 
 RankFigures RankCrew::figures() {
@@ -50,9 +84,18 @@ int RankCrew::follow() {
     try {
       switch (what) {
         case kStep:
-          scene_.apply_motions(s.time());
+          share_bodies();  // the prescribed motions and the structure, as rank 0 has them
           s.step(msg[1]);
           break;
+        case kAddBody: {
+          std::vector<double> x;
+          std::vector<std::uint32_t> h;
+          share(x), share(h);
+          s.add_hex_body("structure", msg[1] != 0.0, x, h);
+          share_bodies();
+          s.compute_number_density();  // n and the surface flags with the body (frame 0)
+          break;
+        }
         case kGather:
           d_.gather(s);  // rank 0 collects; this rank's rows stay
           break;

@@ -33,8 +33,12 @@ class RankCrew {
   int follow();
 
   // ---- rank 0 ----
-  /// Every rank takes the same step (the prescribed motions at the current time first).
-  void step(double dt_limit = std::numeric_limits<double>::infinity());
+  /// Every rank takes the same step, with rank 0's state of every moving body (its prescribed
+  /// motion, or the structure's interface that rank 0 received); returns dt.
+  double step(double dt_limit = std::numeric_limits<double>::infinity());
+  /// Every rank adds the body rank 0 added (a coupled run's structure, after the handshake), at
+  /// rank 0's state, and evaluates the number density with it (frame 0).
+  void add_body(int body, bool no_slip, const std::vector<std::uint32_t>& hexes);
   /// Runs fn with every rank's particles in rank 0's solver (MpiDomain::gather).
   template <class F>
   void gathered(F&& fn) {
@@ -52,9 +56,13 @@ class RankCrew {
   void ok() { status_ = 0; }
 
  private:
-  enum : int { kStep = 1, kGather = 2, kFigures = 3, kExit = 4 };
+  enum : int { kStep = 1, kGather = 2, kFigures = 3, kExit = 4, kAddBody = 5 };
   void command(int what, double arg);
   RankFigures collect();
+  /// Rank 0's vector v (sized there) on every rank.
+  void share(std::vector<double>& v);
+  void share(std::vector<std::uint32_t>& v);
+  void share_bodies();  // every body's positions, velocities, accelerations from rank 0
   MpiDomain& d_;
   Scene& scene_;
   double (*cpu_)();

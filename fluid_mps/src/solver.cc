@@ -122,6 +122,7 @@ std::vector<HaloField> Solver::halo_fields(HaloStage stage) {
       if (corr_.size() == 6 * p_.size()) h.push_back({corr_.data(), 6 * sizeof(double)});
       return h;
     }
+    case HaloStage::Corrected:
     case HaloStage::Stepped:
       return {f(p_.x), f(p_.y), f(p_.z), f(p_.vx), f(p_.vy), f(p_.vz), f(p_.rho)};
   }
@@ -871,6 +872,9 @@ double Solver::step(double dt_limit) {
     p_.y[i] += dt * duy;
     p_.z[i] += dt * duz;
   }
+  // Shifting reads its neighbours' x^{n+1} (the free surface's normal): theirs, not the halo's x*.
+  if (domain_ && prm_.shifting != SolverParams::Shifting::None)
+    domain_->refresh(*this, HaloStage::Corrected);
   shifting_pass(dt, ax, ay, az);  // ax.. hold <grad P>_i
   wall_collision_pass(dt);
   settle(dt);

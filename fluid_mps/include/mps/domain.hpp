@@ -23,7 +23,8 @@ class Solver;
 enum class HaloStage {
   Predicted,  // after the predictor: x*, u* (the density pass reads x_j, u_j)
   Pressure,   // after the density pass: P, n*, the surface flag, rho, C_i (the gradient reads them)
-  Stepped,    // after the corrector, shifting, collisions: x^{n+1}, u^{n+1}, rho (the next step)
+  Corrected,  // after the corrector, before shifting (which reads x_j): x^{n+1}, u^{n+1}, rho
+  Stepped,    // after shifting and collisions: x^{n+1}, u^{n+1}, rho (the next step reads them)
 };
 
 /// One per-particle array of the solver that a halo refresh copies: `bytes` per row.
