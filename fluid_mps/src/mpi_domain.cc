@@ -316,6 +316,12 @@ void MpiDomain::global_sum(std::vector<double>& v) {
   MPI_Allreduce(MPI_IN_PLACE, v.data(), static_cast<int>(v.size()), MPI_DOUBLE, MPI_SUM, comm_);
 }
 
+bool MpiDomain::any(bool b) {
+  int v = b ? 1 : 0;
+  MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT, MPI_MAX, comm_);
+  return v != 0;
+}
+
 void MpiDomain::agree(const std::string& error) {
   int first = error.empty() ? size_ : rank_;
   MPI_Allreduce(MPI_IN_PLACE, &first, 1, MPI_INT, MPI_MIN, comm_);

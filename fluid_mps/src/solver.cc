@@ -497,6 +497,9 @@ void Solver::ensure_lists(bool allow_reorder) {
     const double dc = cells_.size() ? max_cell_shift() : 0.0;
     need_ff = !(2.0 * dp < skin_);
     need_fw = !(dw + dc < skin_);
+    // Several ranks: every rank rebuilds when any must, so that all of them (and a run alone,
+    // whose largest displacements are the same) rebuild at the same steps.
+    if (domain_) need_ff = domain_->any(need_ff), need_fw = domain_->any(need_fw);
     if (!need_ff && !need_fw) {
       // The lists still hold, but the passes must see moving cells where they are now.
       if (cells_dirty_) refresh_moving_points();

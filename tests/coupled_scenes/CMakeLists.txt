@@ -73,3 +73,12 @@ if(TARGET fluid_mps AND TARGET structure_rigid AND TARGET fsi)
     add_dependencies(test_checkpoint_coupled structure_fem)
   endif()
 endif()
+# Issue 21: coupled runs with the fluid on 2 and 3 MPI ranks (fsi run --ranks N), the 2D plate
+# against one rank, a killed fluid rank (about 90 s of CPU).
+if(TARGET fluid_mps AND TARGET structure_fem AND TARGET fsi)
+  fsi_add_gtest(test_coupled_ranks
+    SOURCES test_coupled_ranks.cc
+    LIBS fsi_runtime
+    LABELS integration TIMEOUT 900)
+  add_dependencies(test_coupled_ranks fluid_mps structure_fem fsi)
+endif()

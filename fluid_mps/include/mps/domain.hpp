@@ -47,6 +47,8 @@ class Domain {
   /// Reductions over the ranks (collective).
   virtual double global_min(double v) = 0;
   virtual void global_sum(std::vector<double>& v) = 0;
+  /// Whether `b` holds on any rank.
+  virtual bool any(bool b) = 0;
   /// Collective: throws fsi::RunError on every rank when any rank's `error` is not empty (the
   /// first such rank's message, with its number), so that a NaN on one rank ends them all
   /// through the same error path.

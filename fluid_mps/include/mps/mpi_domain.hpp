@@ -56,6 +56,7 @@ class MpiDomain final : public Domain {
   void refresh(Solver& s, HaloStage stage) override;
   double global_min(double v) override;
   void global_sum(std::vector<double>& v) override;
+  bool any(bool b) override;
   void agree(const std::string& error) override;
 
   /// Collective: rank 0's solver holds every rank's owned particles (ordered by id) until
