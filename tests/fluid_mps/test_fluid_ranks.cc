@@ -128,6 +128,31 @@ TEST(FluidRanks, TwoAndThreeRanksRunTheDamBreakAsOneRankDoes) {
   EXPECT_GT(front.back(), front.front() + 0.1);
 }
 
+TEST(FluidRanks, OneRankIsTheRunAloneAndRanksTakeThreads) {
+  // mpirun -n 1: no decomposition at all, the run alone bit for bit; 2 ranks x 2 OpenMP threads
+  // (hybrid): as 2 ranks x 1 thread, within the same bounds as above against the run alone.
+  const std::string alone = out_dir("ranks_alone"), one = out_dir("ranks_n1"),
+                    hybrid = out_dir("ranks_hybrid");
+  auto pa = start({bin("fluid_mps"), kCase, "--out", alone, "--set", "coarsen=2", "--set",
+                   "end_time=0.1", "--set", "output.frame_interval=0.05"},
+                  alone + ".log");
+  ASSERT_EQ(wait(pa, 600), 0) << slurp(alone + ".log");
+  auto p1 = start(mpirun(1, dam_break(one, 0.1)), one + ".log");
+  ASSERT_EQ(wait(p1, 600), 0) << slurp(one + ".log");
+  EXPECT_EQ(slurp(one + "/timeseries.csv"), slurp(alone + "/timeseries.csv"));
+  EXPECT_EQ(mps_test::json_number(slurp(one + "/summary.json"), "ranks"), 1);
+  setenv("OMP_NUM_THREADS", "2", 1);
+  auto ph = start(mpirun(2, dam_break(hybrid, 0.1)), hybrid + ".log");
+  const int rc = wait(ph, 600);
+  setenv("OMP_NUM_THREADS", "1", 1);
+  ASSERT_EQ(rc, 0) << slurp(hybrid + ".log");
+  const std::string s = slurp(hybrid + "/summary.json");
+  EXPECT_EQ(mps_test::json_number(s, "ranks"), 2);
+  EXPECT_EQ(mps_test::json_number(s, "threads"), 2);
+  EXPECT_LT(max_diff(column(hybrid, "front_x"), column(alone, "front_x")), 1e-6);
+  EXPECT_LT(max_diff(column(hybrid, "kinetic_energy"), column(alone, "kinetic_energy")), 1e-6);
+}
+
 TEST(FluidRanks, AKilledRankEndsTheRun) {
   const std::string dir = out_dir("ranks_killed");
   auto p = start(mpirun(2, dam_break(dir, 5.0)), dir + ".log");
