@@ -232,7 +232,6 @@ int run(int argc, char** argv) {
   if (ranks > 1) {
     const std::string later =
         ": not on several ranks yet (run without mpirun, or with mpirun -n 1)";
-    cf.require(!s.refining(), "fluid.refinement_zone", "refinement zones" + later);
     cf.require(ckpt_dt == 0.0, "output.checkpoint_interval", "checkpoints" + later);
     if (!cl.restart_dir.empty()) throw fsi::InputError("--restart" + later);
     domain = std::make_unique<mps::MpiDomain>(MPI_COMM_WORLD, s);
@@ -524,6 +523,16 @@ int run(int argc, char** argv) {
     jr.set("cpu_time_s", rf.cpu_s);
     jr.set("distributions", rf.distributions);
     jr.set("migrated_particles", rf.migrated);
+    if (s.refining()) {  // the stages of every rank
+      double sp = 0, me = 0, ad = 0;
+      for (std::size_t r = 0; r < rf.splits.size(); ++r)
+        sp += rf.splits[r], me += rf.merges[r], ad += rf.added[r];
+      summary.set("refinement_splits", static_cast<std::int64_t>(sp));
+      summary.set("refinement_merges", static_cast<std::int64_t>(me));
+      summary.set("refinement_particles_added", static_cast<std::int64_t>(ad));
+      jr.set("refinement_splits", rf.splits);
+      jr.set("refinement_merges", rf.merges);
+    }
     summary.set("per_rank", jr);
     fsi::write_summary(cl.out_dir, summary);
   };

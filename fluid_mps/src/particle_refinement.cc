@@ -319,12 +319,20 @@ bool ParticleRefinement::find_group(const Particles& p, std::size_t i, int targe
   return false;
 }
 
+bool ParticleRefinement::has_work(const Particles& p, std::size_t rows) const {
+  for (std::size_t i = 0; i < rows; ++i) {
+    if (split_level(p.x[i], p.y[i], p.z[i], p.level[i]) != p.level[i]) return true;
+    if (merge_candidate(p, i)) return true;
+  }
+  return false;
+}
+
 RefinementCounts ParticleRefinement::apply(Particles& p, const std::array<double, 3>& g,
-                                           std::int64_t& next_id) const {
+                                           std::int64_t& next_id, bool splits, bool merges) const {
   RefinementCounts cnt;
   // Splits: particles inside a zone that wants them finer (children are appended and already
   // at the zone's level, so they are not visited again).
-  const std::size_t n0 = p.size();
+  const std::size_t n0 = splits ? p.size() : 0;
   for (std::size_t i = 0; i < n0; ++i) {
     const int want = split_level(p.x[i], p.y[i], p.z[i], p.level[i]);
     if (want == p.level[i]) continue;
@@ -333,6 +341,7 @@ RefinementCounts ParticleRefinement::apply(Particles& p, const std::array<double
     ++cnt.splits;
     cnt.children += static_cast<std::int64_t>(p.size() - before) + 1;
   }
+  if (!merges) return cnt;
   // Merge candidates: fine particles beyond the bands of every zone that wants them fine.
   const std::size_t n = p.size();
   std::vector<int> target_of(n, -1);

@@ -72,6 +72,10 @@ RankFigures RankCrew::collect() {
   f.cpu_s = d_.gather_values(cpu_());
   f.distributions = d_.gather_values(double(d_.distributions()));
   f.migrated = d_.gather_values(double(d_.migrated()));
+  const auto& rc = s.refinement_counts();
+  f.splits = d_.gather_values(double(rc.splits));
+  f.merges = d_.gather_values(double(rc.merges));
+  f.added = d_.gather_values(double(rc.net()));
   return f;
 }
 

@@ -17,6 +17,7 @@ namespace mps {
 struct RankFigures {
   std::vector<double> owned, halo, pair_evaluations, pass_s, refresh_s, distribute_s, cpu_s,
       distributions, migrated;
+  std::vector<double> splits, merges, added;  // refinement zones: each rank's stages
 };
 
 class RankCrew {

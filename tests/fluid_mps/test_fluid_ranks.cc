@@ -153,6 +153,40 @@ TEST(FluidRanks, OneRankIsTheRunAloneAndRanksTakeThreads) {
   EXPECT_LT(max_diff(column(hybrid, "kinetic_energy"), column(alone, "kinetic_energy")), 1e-6);
 }
 
+TEST(FluidRanks, RefinementZonesRunOnRanks) {
+  // The 2D tank with a refinement zone (cases/hydrostatic_2d/tank_zone.toml, coarsen 4, 1 s):
+  // on 2 and 3 ranks the same splits and merges as alone (summed over the ranks in
+  // summary.json), the same particles and weight, the same bottom pressure and energy.
+  const std::string zone = source("cases/hydrostatic_2d/tank_zone.toml");
+  const auto args = [&](const std::string& out) {
+    return std::vector<std::string>{zone,        "--out", out,           "--set",
+                                    "coarsen=4", "--set", "end_time=1.0"};
+  };
+  const std::string alone = out_dir("ranks_zone_1");
+  std::vector<std::string> a = {bin("fluid_mps")};
+  for (const auto& x : args(alone)) a.push_back(x);
+  auto p = start(a, alone + ".log");
+  ASSERT_EQ(wait(p, 600), 0) << slurp(alone + ".log");
+  const std::string s1 = slurp(alone + "/summary.json");
+  ASSERT_GT(mps_test::json_number(s1, "refinement_splits"), 0) << s1;
+  for (int n : {2, 3}) {
+    SCOPED_TRACE(std::to_string(n) + " ranks");
+    const std::string dir = out_dir("ranks_zone_" + std::to_string(n));
+    auto q = start(mpirun(n, args(dir)), dir + ".log");
+    ASSERT_EQ(wait(q, 600), 0) << slurp(dir + ".log");
+    const std::string s = slurp(dir + "/summary.json");
+    for (const char* k : {"n_particles", "refinement_splits", "refinement_merges",
+                          "refinement_particles_added", "steps"})
+      EXPECT_EQ(mps_test::json_number(s, k), mps_test::json_number(s1, k)) << k;
+    EXPECT_NEAR(mps_test::json_number(s, "water_weight_N"),
+                mps_test::json_number(s1, "water_weight_N"), 1e-9);
+    EXPECT_LT(max_diff(column(dir, "bottom_pressure_rel_error"),
+                       column(alone, "bottom_pressure_rel_error")),
+              1e-9);
+    EXPECT_LT(max_diff(column(dir, "kinetic_energy"), column(alone, "kinetic_energy")), 1e-8);
+  }
+}
+
 TEST(FluidRanks, AKilledRankEndsTheRun) {
   const std::string dir = out_dir("ranks_killed");
   auto p = start(mpirun(2, dam_break(dir, 5.0)), dir + ".log");

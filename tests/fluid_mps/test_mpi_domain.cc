@@ -14,6 +14,7 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -153,6 +154,83 @@ TEST(MpiDomain, ANanOnOneRankStopsEveryRankNamingIt) {
   MPI_Allreduce(MPI_IN_PLACE, any, 2, MPI_INT, MPI_MAX, d.comm());
   EXPECT_EQ(all[0], 1) << "a rank went on";
   EXPECT_EQ(-all[1], any[1]) << "the ranks' messages differ";
+}
+
+TEST(MpiDomain, AZoneSplitsAndMergesABlockOnEveryRank) {
+  // Refinement zones on several ranks: a free 2D block of water (10 x 10 particles of 20 mm, no
+  // walls, no gravity, the continuity density) translating at 1 m/s through a zone of 10 mm
+  // (x in 0.3-0.5 m), as test_fluid_particle_refinement's block alone. Each rank splits and
+  // merges its own particles; every step the ranks together hold the particles the run alone
+  // holds, with the total mass and momentum to round-off and every id once; at the end every
+  // particle is coarse again (100 splits, 100 merges over the ranks) and the block moves as one.
+  using namespace mps;
+  const Dimension dim{2};
+  const double l = 0.02, u = 1.0;
+  Particles p;
+  for (int a = 0; a < 10; ++a)
+    for (int c = 0; c < 10; ++c) {
+      p.add((a + 0.5) * l, 0.0, (c + 0.5) * l, l);
+      p.vx.back() = u;
+    }
+  SolverParams prm;
+  prm.dimension = dim;
+  prm.gravity = {0, 0, 0};
+  prm.sound_speed = 10.0;
+  prm.density_model = SolverParams::DensityModel::Continuity;
+  prm.refinement_zones.push_back(RefinementZone::box({0.3, 0, -1}, {0.5, 0, 1}, 0.01, l));
+  GhostCells none;
+  none.dim = dim;
+  Solver alone(prm, p, {}, none), s(prm, p, {}, none);
+  MpiDomain d(MPI_COMM_WORLD, s);
+  const auto sums = [&](const Solver& q, std::size_t rows) {
+    std::array<double, 3> m{0, 0, 0};  // mass, x momentum, |v - U| max
+    for (std::size_t i = 0; i < rows; ++i) {
+      const double mi = dim.mass(1000.0, q.particles().l[i]);
+      m[0] += mi, m[1] += mi * q.particles().vx[i];
+      m[2] = std::max(m[2], std::hypot(q.particles().vx[i] - u, q.particles().vz[i]));
+    }
+    return m;
+  };
+  const auto m0 = sums(alone, alone.particles().size());
+  int bad_count = 0, bad_ids = 0;
+  double dm = 0.0, dp = 0.0, dv = 0.0;
+  long long most = 0;
+  while (alone.time() < 0.6) {
+    alone.step();
+    s.step();
+    long long own = static_cast<long long>(d.owned());
+    MPI_Allreduce(MPI_IN_PLACE, &own, 1, MPI_LONG_LONG, MPI_SUM, d.comm());
+    most = std::max(most, own);
+    bad_count += own != static_cast<long long>(alone.particles().size());
+    auto m = sums(s, d.owned());
+    MPI_Allreduce(MPI_IN_PLACE, m.data(), 2, MPI_DOUBLE, MPI_SUM, d.comm());
+    MPI_Allreduce(MPI_IN_PLACE, &m[2], 1, MPI_DOUBLE, MPI_MAX, d.comm());
+    dm = std::max(dm, std::fabs(m[0] / m0[0] - 1.0));
+    dp = std::max(dp, std::fabs(m[1] / m0[1] - 1.0));
+    dv = std::max(dv, m[2]);
+    if (s.steps() % 20 == 0) {
+      d.gather(s);
+      if (d.rank() == 0) {
+        std::vector<std::int64_t> ids = s.particles().id;
+        std::sort(ids.begin(), ids.end());
+        bad_ids += std::adjacent_find(ids.begin(), ids.end()) != ids.end();
+      }
+      d.restore(s);
+    }
+  }
+  long long counts[2] = {s.refinement_counts().splits, s.refinement_counts().merges};
+  MPI_Allreduce(MPI_IN_PLACE, counts, 2, MPI_LONG_LONG, MPI_SUM, d.comm());
+  if (d.rank() == 0)
+    std::printf("block: up to %lld particles, mass %.2g, momentum %.2g, |v - U| %.2g\n", most, dm,
+                dp, dv);
+  EXPECT_EQ(bad_count, 0) << "steps where the ranks held another count than the run alone";
+  EXPECT_EQ(bad_ids, 0) << "an id held twice";
+  EXPECT_EQ(most, 400);  // every parent split into 4 at once
+  EXPECT_EQ(counts[0], 100);
+  EXPECT_EQ(counts[1], 100);
+  EXPECT_LT(dm, 1e-14);
+  EXPECT_LT(dp, 1e-13);
+  EXPECT_LT(dv, 1e-9);
 }
 
 int main(int argc, char** argv) {

@@ -42,6 +42,17 @@ class Domain {
   /// rebuilds the halo when a particle may have moved far enough for a pair to be missed (then
   /// calls Solver::particles_replaced()). Collective.
   virtual void before_step(Solver& s) = 0;
+  /// Refinement zones: the stage splits and merges owned particles only, so it drops the halo
+  /// first (rows [0, owned()) stay) and redistributes after (every row is then this rank's,
+  /// some of them maybe another rank's slab's). Both collective.
+  virtual void drop_halo(Solver& s) = 0;
+  virtual void redistribute(Solver& s) = 0;
+  /// Moves the rows flagged in `move` (of rows [0, owned()), the halo dropped) to the first
+  /// rank, appended there in id order. Collective; the first rank is the one that returns true.
+  virtual bool move_to_first(Solver& s, const std::vector<std::uint8_t>& move) = 0;
+  /// The sum of `v` over the ranks before this one, and (total) over all: a refinement stage's
+  /// new ids, numbered rank after rank, so that ids stay unique and compact (probes index by id).
+  virtual long long exclusive_prefix(long long v, long long& total) = 0;
   /// Copies the owners' values of the stage's fields into the halo rows. Collective.
   virtual void refresh(Solver& s, HaloStage stage) = 0;
   /// Reductions over the ranks (collective).

@@ -53,6 +53,10 @@ class MpiDomain final : public Domain {
 
   std::size_t owned() const override { return owned_; }
   void before_step(Solver& s) override;
+  void drop_halo(Solver& s) override;
+  void redistribute(Solver& s) override { distribute(s, false); }
+  long long exclusive_prefix(long long v, long long& total) override;
+  bool move_to_first(Solver& s, const std::vector<std::uint8_t>& move) override;
   void refresh(Solver& s, HaloStage stage) override;
   double global_min(double v) override;
   void global_sum(std::vector<double>& v) override;

@@ -116,7 +116,19 @@ class ParticleRefinement {
 
   /// One refinement stage over all particles: the splits, then the merges, then the removed
   /// particles compacted away (the others keep their order). Returns what it did.
-  RefinementCounts apply(Particles& p, const std::array<double, 3>& g, std::int64_t& next_id) const;
+  /// `splits` / `merges` false leave that part out (several ranks: each splits its own
+  /// particles, the merges of every rank's candidates are made on one, so that a family split by
+  /// a slab's cut still merges).
+  RefinementCounts apply(Particles& p, const std::array<double, 3>& g, std::int64_t& next_id,
+                         bool splits = true, bool merges = true) const;
+  /// Whether particle i may merge now (finer than its home, beyond every band that wants it so).
+  bool merge_candidate(const Particles& p, std::size_t i) const {
+    return p.home[i] > p.level[i] &&
+           merge_level(p.x[i], p.y[i], p.z[i], p.level[i], p.home[i]) != p.level[i];
+  }
+  /// Whether apply() could change any of rows [0, rows): a particle to split, or one that could
+  /// merge (several ranks: a stage with nothing to do on any rank leaves the halo as it is).
+  bool has_work(const Particles& p, std::size_t rows) const;
 
   /// m of a split or merge between a finer level f and a coarser level c (l_c = m l_f).
   int ratio(int fine, int coarse) const { return ratio_[fine * nl_ + coarse]; }
