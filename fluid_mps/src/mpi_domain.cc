@@ -398,10 +398,15 @@ void MpiDomain::agree(const std::string& error) {
 }
 
 void MpiDomain::gather(Solver& s) {
-  const Particles& p = s.particles();
+  // Called before every frame, timeseries row and probe sample (the water-entry and
+  // penetration probes sample every step): rank 0's own rows stay, the others' are appended in
+  // rank order (the order of a frame does not matter to its readers).
+  Particles& p = s.particles();
   std::vector<double> mine;
-  mine.reserve(owned_ * kRecord);
-  for (std::size_t i = 0; i < owned_; ++i) pack(p, i, mine);
+  if (rank_ != 0) {
+    mine.reserve(owned_ * kRecord);
+    for (std::size_t i = 0; i < owned_; ++i) pack(p, i, mine);
+  }
   int n = static_cast<int>(mine.size());
   std::vector<int> counts(rank_ == 0 ? size_ : 0), displ(rank_ == 0 ? size_ : 0);
   MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_);
@@ -414,15 +419,11 @@ void MpiDomain::gather(Solver& s) {
   MPI_Gatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), displ.data(), MPI_DOUBLE, 0,
               comm_);
   if (rank_ != 0) return;
-  Particles full;
-  for (std::size_t k = 0; k < all.size(); k += kRecord) append(full, &all[k]);
-  std::vector<std::int32_t> order(full.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(),
-            [&](std::int32_t a, std::int32_t b) { return full.id[a] < full.id[b]; });
-  full.permute(order);
-  saved_ = std::move(s.particles());
-  s.particles() = std::move(full);
+  saved_ = p;  // rank 0's rows, halo included, as restore() puts them back
+  std::vector<std::int32_t> own(owned_);
+  std::iota(own.begin(), own.end(), 0);
+  p.permute(own);
+  for (std::size_t k = 0; k < all.size(); k += kRecord) append(p, &all[k]);
   gathered_ = true;
 }
 

@@ -14,7 +14,7 @@
 //   stay exact on each rank.
 // - Ghost cells and bodies are on every rank (the walls are small beside the water); each
 //   cell's Eq. 41 force is the sum over the ranks of their owned particles' reactions.
-// - Output: gather() collects every rank's owned particles, ordered by id, into rank 0's
+// - Output: gather() collects every rank's owned particles (in rank order) into rank 0's
 //   solver for the frames, probes and summary, and restore() puts rank 0's own rows back.
 #pragma once
 
@@ -63,8 +63,8 @@ class MpiDomain final : public Domain {
   bool any(bool b) override;
   void agree(const std::string& error) override;
 
-  /// Collective: rank 0's solver holds every rank's owned particles (ordered by id) until
-  /// restore(); the other ranks' solvers are untouched.
+  /// Collective: rank 0's solver holds every rank's owned particles (its own first, then the
+  /// others' in rank order) until restore(); the other ranks' solvers are untouched.
   void gather(Solver& s);
   void restore(Solver& s);
   /// Collective: `v` of every rank, on rank 0 (empty elsewhere).
