@@ -142,18 +142,15 @@ void MpiDomain::draw_cuts(const Particles& p, const std::vector<double>& cost) {
   ++rebalances_;
 }
 
-void MpiDomain::drop_halo(Solver& s) {
-  std::vector<std::int32_t> keep(owned_);
-  std::iota(keep.begin(), keep.end(), 0);
-  s.particles().permute(keep);
+void MpiDomain::redistribute(Solver& s) {
+  owned_ = s.particles().size();
   halo_ = 0;
+  distribute(s, false);
 }
 
 void MpiDomain::distribute(Solver& s, bool first) {
   const double t0 = MPI_Wtime();
   Particles& p = s.particles();
-  // After a refinement stage every row is this rank's (drop_halo, then splits and merges).
-  if (halo_ == 0) owned_ = p.size();
   // Each owned particle's cost: its rows in the candidate lists of the last build (fluid and
   // wall pairs), or 1 before the first build.
   std::vector<double> cost(owned_, 1.0);
@@ -326,18 +323,10 @@ void MpiDomain::global_sum(std::vector<double>& v) {
   MPI_Allreduce(MPI_IN_PLACE, v.data(), static_cast<int>(v.size()), MPI_DOUBLE, MPI_SUM, comm_);
 }
 
-bool MpiDomain::move_to_first(Solver& s, const std::vector<std::uint8_t>& move) {
-  Particles& p = s.particles();
+Particles MpiDomain::copy_to_first(const Particles& p, const std::vector<std::uint8_t>& flags) {
   std::vector<double> out;
-  std::vector<std::int32_t> stay;
-  if (rank_ != 0) {  // rank 0's own flagged rows are already where they go
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      if (i < move.size() && move[i])
-        pack(p, i, out);
-      else
-        stay.push_back(static_cast<std::int32_t>(i));
-    }
-  }
+  for (std::size_t i = 0; i < flags.size() && i < p.size(); ++i)
+    if (flags[i]) pack(p, i, out);
   int n = static_cast<int>(out.size());
   std::vector<int> counts(rank_ == 0 ? size_ : 0), displ(rank_ == 0 ? size_ : 0);
   MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_);
@@ -349,25 +338,17 @@ bool MpiDomain::move_to_first(Solver& s, const std::vector<std::uint8_t>& move) 
   }
   MPI_Gatherv(out.data(), n, MPI_DOUBLE, all.data(), counts.data(), displ.data(), MPI_DOUBLE, 0,
               comm_);
-  if (rank_ == 0) {
-    // The other ranks' rows follow rank 0's own, in id order.
-    Particles in;
-    for (std::size_t k = 0; k < all.size(); k += kRecord) append(in, &all[k]);
-    std::vector<std::int32_t> order(in.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(),
-              [&](std::int32_t a, std::int32_t b) { return in.id[a] < in.id[b]; });
-    for (const auto k : order) {
-      std::vector<double> r;
-      pack(in, k, r);
-      append(p, r.data());
-    }
-  } else {
-    p.permute(stay);
-  }
-  owned_ = p.size();
-  halo_ = 0;
-  return rank_ == 0;
+  Particles got;
+  for (std::size_t k = 0; k < all.size(); k += kRecord) append(got, &all[k]);
+  return got;
+}
+
+std::vector<std::int64_t> MpiDomain::share_ids(std::vector<std::int64_t> ids) {
+  long long n = static_cast<long long>(ids.size());
+  MPI_Bcast(&n, 1, MPI_LONG_LONG, 0, comm_);
+  ids.resize(n);
+  MPI_Bcast(ids.data(), static_cast<int>(n), MPI_INT64_T, 0, comm_);
+  return ids;
 }
 
 long long MpiDomain::exclusive_prefix(long long v, long long& total) {

@@ -328,11 +328,12 @@ bool ParticleRefinement::has_work(const Particles& p, std::size_t rows) const {
 }
 
 RefinementCounts ParticleRefinement::apply(Particles& p, const std::array<double, 3>& g,
-                                           std::int64_t& next_id, bool splits, bool merges) const {
+                                           std::int64_t& next_id, bool splits, bool merges,
+                                           std::size_t split_rows) const {
   RefinementCounts cnt;
   // Splits: particles inside a zone that wants them finer (children are appended and already
   // at the zone's level, so they are not visited again).
-  const std::size_t n0 = splits ? p.size() : 0;
+  const std::size_t n0 = splits ? std::min(split_rows, p.size()) : 0;
   for (std::size_t i = 0; i < n0; ++i) {
     const int want = split_level(p.x[i], p.y[i], p.z[i], p.level[i]);
     if (want == p.level[i]) continue;

@@ -165,30 +165,9 @@ RefinementCounts Solver::refinement_stage() {
     refinement_->set_body_cells(k, &cells_.x[c0], &cells_.y[c0], &cells_.z[c0], &cells_.l[c0],
                                 found->hex->cells());
   }
-  // Several ranks: each splits and merges its own particles (merge groups form within a rank),
-  // then the rows are distributed again (children may lie in another rank's slab, and every
-  // halo needs the new rows; the distribution rebuilds the lists).
-  if (domain_) {
-    if (!domain_->any(refinement_->has_work(p_, owned_rows()))) return {};
-    domain_->drop_halo(*this);
-  }
-  const std::int64_t first_new = next_id_;  // the same on every rank
-  RefinementCounts c = refinement_->apply(p_, gravity_now(), next_id_, true, !domain_);
-  if (domain_) {
-    // This rank's new ids follow those of the ranks before it: unique and compact.
-    long long total = 0;
-    const long long before = domain_->exclusive_prefix(next_id_ - first_new, total);
-    for (auto& id : p_.id)
-      if (id >= first_new) id += before;
-    next_id_ = first_new + total;
-    // The merges on the first rank, with every rank's candidates (a family that a cut split
-    // still merges), then every row back to its slab.
-    std::vector<std::uint8_t> move(p_.size());
-    for (std::size_t i = 0; i < p_.size(); ++i) move[i] = refinement_->merge_candidate(p_, i);
-    if (domain_->move_to_first(*this, move))
-      c += refinement_->apply(p_, gravity_now(), next_id_, false, true);
-    domain_->redistribute(*this);
-  }
+  // Several ranks: refinement_on_ranks.cc.
+  if (domain_) return refinement_stage_on_ranks();
+  const RefinementCounts c = refinement_->apply(p_, gravity_now(), next_id_);
   if (c.splits == 0 && c.merges == 0) return c;
   refined_ += c;
   n_wall_.resize(p_.size(), 0.0);

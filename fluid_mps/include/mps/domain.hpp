@@ -11,8 +11,11 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
+
+#include "mps/particles.hpp"
 
 namespace mps {
 
@@ -42,14 +45,15 @@ class Domain {
   /// rebuilds the halo when a particle may have moved far enough for a pair to be missed (then
   /// calls Solver::particles_replaced()). Collective.
   virtual void before_step(Solver& s) = 0;
-  /// Refinement zones: the stage splits and merges owned particles only, so it drops the halo
-  /// first (rows [0, owned()) stay) and redistributes after (every row is then this rank's,
-  /// some of them maybe another rank's slab's). Both collective.
-  virtual void drop_halo(Solver& s) = 0;
+  /// Refinement zones (Solver::refinement_stage_on_ranks): copies of the rows flagged in `flags`
+  /// on the first rank (its own first, then every other rank's in rank order; empty elsewhere);
+  /// the first rank's `ids` on every rank; whether this is the first rank; and, once the caller
+  /// has changed the rows (every row is then this rank's: no halo), a new distribution.
+  /// Collective, all but first().
+  virtual Particles copy_to_first(const Particles& p, const std::vector<std::uint8_t>& flags) = 0;
+  virtual std::vector<std::int64_t> share_ids(std::vector<std::int64_t> ids) = 0;
+  virtual bool first() const = 0;
   virtual void redistribute(Solver& s) = 0;
-  /// Moves the rows flagged in `move` (of rows [0, owned()), the halo dropped) to the first
-  /// rank, appended there in id order. Collective; the first rank is the one that returns true.
-  virtual bool move_to_first(Solver& s, const std::vector<std::uint8_t>& move) = 0;
   /// The sum of `v` over the ranks before this one, and (total) over all: a refinement stage's
   /// new ids, numbered rank after rank, so that ids stay unique and compact (probes index by id).
   virtual long long exclusive_prefix(long long v, long long& total) = 0;

@@ -53,10 +53,11 @@ class MpiDomain final : public Domain {
 
   std::size_t owned() const override { return owned_; }
   void before_step(Solver& s) override;
-  void drop_halo(Solver& s) override;
-  void redistribute(Solver& s) override { distribute(s, false); }
+  Particles copy_to_first(const Particles& p, const std::vector<std::uint8_t>& flags) override;
+  std::vector<std::int64_t> share_ids(std::vector<std::int64_t> ids) override;
+  bool first() const override { return rank_ == 0; }
+  void redistribute(Solver& s) override;
   long long exclusive_prefix(long long v, long long& total) override;
-  bool move_to_first(Solver& s, const std::vector<std::uint8_t>& move) override;
   void refresh(Solver& s, HaloStage stage) override;
   double global_min(double v) override;
   void global_sum(std::vector<double>& v) override;

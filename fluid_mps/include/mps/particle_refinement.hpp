@@ -119,8 +119,10 @@ class ParticleRefinement {
   /// `splits` / `merges` false leave that part out (several ranks: each splits its own
   /// particles, the merges of every rank's candidates are made on one, so that a family split by
   /// a slab's cut still merges).
+  /// `split_rows`: only rows [0, split_rows) may split (several ranks: the owned ones).
   RefinementCounts apply(Particles& p, const std::array<double, 3>& g, std::int64_t& next_id,
-                         bool splits = true, bool merges = true) const;
+                         bool splits = true, bool merges = true,
+                         std::size_t split_rows = static_cast<std::size_t>(-1)) const;
   /// Whether particle i may merge now (finer than its home, beyond every band that wants it so).
   bool merge_candidate(const Particles& p, std::size_t i) const {
     return p.home[i] > p.level[i] &&

@@ -324,8 +324,10 @@ class Solver {
   std::size_t wall_collision_pass(double dt);
   void settle(double dt);                           // SolverParams::settle_time
   std::unique_ptr<ParticleRefinement> refinement_;  // null without zones
-  RefinementCounts refined_;                        // summed over the run
-  std::int64_t next_id_ = 0;                        // id of the next particle a split makes
+  /// The refinement stage of one rank of several (refinement_on_ranks.cc).
+  RefinementCounts refinement_stage_on_ranks();
+  RefinementCounts refined_;  // summed over the run
+  std::int64_t next_id_ = 0;  // id of the next particle a split makes
   void check_state() const;
   /// Sorts the particles by bucket cell; returns the permutation (new k = old perm[k]).
   std::vector<std::int32_t> reorder();
