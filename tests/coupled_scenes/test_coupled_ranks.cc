@@ -10,7 +10,8 @@
 //     alone by 0.0013 m RMS over the 0.3 s and 2 % in the peak; 2 and 3 ranks differ by
 //     0.0014 m RMS and 0.08 % (measured, fluid_mps/README.md "Several ranks"). Bounds: the peak
 //     within 3 % and 2 ms, the RMS difference within 0.003 m;
-//   - a fluid rank killed mid-run ends the structure and fsi with a non-zero exit.
+//   - a fluid rank killed mid-run ends the structure and fsi with a non-zero exit;
+//   - a rank count that is not a whole number from 1 is refused (exit 2, naming it).
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -100,4 +101,15 @@ TEST(CoupledRanks, AKilledFluidRankEndsTheRun) {
   EXPECT_NE(rc, 0) << slurp(p.log);
   EXPECT_NE(rc, -1) << "fsi did not end after a fluid rank died: " << slurp(p.log);
   EXPECT_TRUE(contains(slurp(p.log), "signal 9")) << slurp(p.log);
+}
+
+TEST(CoupledRanks, ABadRankCountIsRefused) {
+  for (const std::string bad : {"0", "two", "-3"}) {
+    const std::string dir = scene_dir("ranks_bad_" + bad);
+    Process p = start({bin("fsi"), "run", source("cases/dam_break_elastic_2d/multi.toml"), "--out",
+                       dir, "--ranks", bad},
+                      dir + ".log");
+    EXPECT_EQ(wait(p, 60), 2) << slurp(p.log);
+    EXPECT_TRUE(contains(slurp(p.log), "--ranks " + bad)) << slurp(p.log);
+  }
 }
