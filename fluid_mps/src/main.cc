@@ -227,6 +227,13 @@ int run(int argc, char** argv) {
     MPI_Initialized(&on);
     if (on) MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   }
+  // Ctrl-C / SIGTERM (mpirun passes them to every rank): noted, and acted on by rank 0 between
+  // two steps; the other ranks go on following it to the end (so that the summary is written).
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
   std::unique_ptr<mps::MpiDomain> domain;
   std::unique_ptr<mps::RankCrew> crew;
   if (ranks > 1) {
@@ -537,11 +544,6 @@ int run(int argc, char** argv) {
     fsi::write_summary(cl.out_dir, summary);
   };
 
-  struct sigaction sa {};
-  sa.sa_handler = on_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
   fsi::Progress progress("fluid_mps", scene.end_time);
   double next_frame = frame_dt, next_log = log_dt;
   const double t_start = fsi::wall_seconds();
@@ -556,7 +558,8 @@ int run(int argc, char** argv) {
   // last window for the final state (as alone: --restart with a later end_time continues it).
   if (driver)
     driver->set_checkpoint_request([&](bool last) {
-      return s.time() >= next_ckpt || (last && ckpt_dt > 0) || (!last && g_stop_signal.load() != 0);
+      return s.time() >= next_ckpt || (last && ckpt_dt > 0) ||
+             (!last && g_stop_signal.load() != 0 && !crew);
     });
   auto save_checkpoint = [&]() {
     const double t0 = fsi::wall_seconds();
@@ -634,9 +637,10 @@ int run(int argc, char** argv) {
   }
   try {
     while (running()) {
-      if (const int sig = g_stop_signal.load(); sig && !driver) {
-        // The state between two steps is complete: a final checkpoint to continue from.
-        save_checkpoint();
+      if (const int sig = g_stop_signal.load(); sig && (!driver || crew)) {
+        // The state between two steps is complete: a final checkpoint to continue from (not on
+        // several ranks: no checkpoints there yet; coupled, the structure is told why).
+        if (!crew) save_checkpoint();
         throw fsi::RunError(std::string("stopped by ") + strsignal(sig));
       }
       scene.apply_motions(s.time());  // prescribed [[fluid.wall]] motions

@@ -209,6 +209,22 @@ TEST(FluidRanks, AKilledRankEndsTheRun) {
   EXPECT_TRUE(ranks_of(p.pid).empty());
 }
 
+TEST(FluidRanks, SigtermStopsEveryRankAndKeepsTheSummary) {
+  // mpirun passes SIGTERM to every rank: rank 0 stops between two steps and writes the summary
+  // and a last frame, the others follow it to the end.
+  const std::string dir = out_dir("ranks_sigterm");
+  auto p = start(mpirun(2, dam_break(dir, 5.0)), dir + ".log");
+  for (int k = 0; k < 600 && lines(dir + "/timeseries.csv").size() < 5; ++k) sleep_s(0.1);
+  ASSERT_GE(lines(dir + "/timeseries.csv").size(), 5u) << slurp(dir + ".log");
+  kill(p.pid, SIGTERM);
+  const int rc = wait(p, 120);
+  EXPECT_NE(rc, 0);
+  EXPECT_NE(rc, -1) << "the ranks did not stop: " << slurp(dir + ".log");
+  const std::string s = slurp(dir + "/summary.json");
+  EXPECT_NE(s.find("stopped by"), std::string::npos) << s;
+  EXPECT_EQ(mps_test::json_number(s, "ranks"), 2);
+}
+
 TEST(FluidRanks, WhatDoesNotRunOnSeveralRanksYetIsRefused) {
   const std::string dir = out_dir("ranks_refused");
   auto args = dam_break(dir, 0.1);
