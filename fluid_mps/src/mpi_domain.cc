@@ -66,6 +66,25 @@ std::vector<double> all_to_all(MPI_Comm comm, const std::vector<std::vector<doub
   return recv;
 }
 
+// Every rank's `out`, concatenated in rank order, on rank 0 (empty elsewhere).
+std::vector<double> gather_to_first(MPI_Comm comm, const std::vector<double>& out) {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  int n = static_cast<int>(out.size());
+  std::vector<int> counts(rank == 0 ? size : 0), displ(rank == 0 ? size : 0);
+  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
+  std::vector<double> all;
+  if (rank == 0) {
+    int total = 0;
+    for (int r = 0; r < size; ++r) displ[r] = total, total += counts[r];
+    all.resize(total);
+  }
+  MPI_Gatherv(out.data(), n, MPI_DOUBLE, all.data(), counts.data(), displ.data(), MPI_DOUBLE, 0,
+              comm);
+  return all;
+}
+
 }  // namespace
 
 MpiDomain::MpiDomain(MPI_Comm comm, Solver& s, MpiDomainOptions opt) : opt_(opt) {
@@ -327,17 +346,7 @@ Particles MpiDomain::copy_to_first(const Particles& p, const std::vector<std::ui
   std::vector<double> out;
   for (std::size_t i = 0; i < flags.size() && i < p.size(); ++i)
     if (flags[i]) pack(p, i, out);
-  int n = static_cast<int>(out.size());
-  std::vector<int> counts(rank_ == 0 ? size_ : 0), displ(rank_ == 0 ? size_ : 0);
-  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_);
-  std::vector<double> all;
-  if (rank_ == 0) {
-    int total = 0;
-    for (int r = 0; r < size_; ++r) displ[r] = total, total += counts[r];
-    all.resize(total);
-  }
-  MPI_Gatherv(out.data(), n, MPI_DOUBLE, all.data(), counts.data(), displ.data(), MPI_DOUBLE, 0,
-              comm_);
+  const std::vector<double> all = gather_to_first(comm_, out);
   Particles got;
   for (std::size_t k = 0; k < all.size(); k += kRecord) append(got, &all[k]);
   return got;
@@ -388,17 +397,7 @@ void MpiDomain::gather(Solver& s) {
     mine.reserve(owned_ * kRecord);
     for (std::size_t i = 0; i < owned_; ++i) pack(p, i, mine);
   }
-  int n = static_cast<int>(mine.size());
-  std::vector<int> counts(rank_ == 0 ? size_ : 0), displ(rank_ == 0 ? size_ : 0);
-  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_);
-  std::vector<double> all;
-  if (rank_ == 0) {
-    int total = 0;
-    for (int r = 0; r < size_; ++r) displ[r] = total, total += counts[r];
-    all.resize(total);
-  }
-  MPI_Gatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), displ.data(), MPI_DOUBLE, 0,
-              comm_);
+  const std::vector<double> all = gather_to_first(comm_, mine);
   if (rank_ != 0) return;
   saved_ = p;  // rank 0's rows, halo included, as restore() puts them back
   std::vector<std::int32_t> own(owned_);
