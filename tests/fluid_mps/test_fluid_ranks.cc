@@ -40,6 +40,13 @@ std::vector<std::string> dam_break(const std::string& out, double end_time) {
           "output.frame_interval=0.05"};
 }
 
+// fluid_mps alone (no mpirun) with `args`.
+std::vector<std::string> alone_run(const std::vector<std::string>& args) {
+  std::vector<std::string> a = {bin("fluid_mps")};
+  a.insert(a.end(), args.begin(), args.end());
+  return a;
+}
+
 // The column of timeseries.csv named `name`.
 std::vector<double> column(const std::string& dir, const std::string& name) {
   const auto ls = lines(dir + "/timeseries.csv");
@@ -93,9 +100,7 @@ std::vector<pid_t> ranks_of(pid_t parent) {
 
 TEST(FluidRanks, TwoAndThreeRanksRunTheDamBreakAsOneRankDoes) {
   const std::string one = out_dir("ranks_1"), two = out_dir("ranks_2"), three = out_dir("ranks_3");
-  auto p1 = start({bin("fluid_mps"), kCase, "--out", one, "--set", "coarsen=2", "--set",
-                   "end_time=0.2", "--set", "output.frame_interval=0.05"},
-                  one + ".log");
+  auto p1 = start(alone_run(dam_break(one, 0.2)), one + ".log");
   ASSERT_EQ(wait(p1, 600), 0) << slurp(one + ".log");
   auto p2 = start(mpirun(2, dam_break(two, 0.2)), two + ".log");
   ASSERT_EQ(wait(p2, 600), 0) << slurp(two + ".log");
@@ -133,9 +138,7 @@ TEST(FluidRanks, OneRankIsTheRunAloneAndRanksTakeThreads) {
   // (hybrid): as 2 ranks x 1 thread, within the same bounds as above against the run alone.
   const std::string alone = out_dir("ranks_alone"), one = out_dir("ranks_n1"),
                     hybrid = out_dir("ranks_hybrid");
-  auto pa = start({bin("fluid_mps"), kCase, "--out", alone, "--set", "coarsen=2", "--set",
-                   "end_time=0.1", "--set", "output.frame_interval=0.05"},
-                  alone + ".log");
+  auto pa = start(alone_run(dam_break(alone, 0.1)), alone + ".log");
   ASSERT_EQ(wait(pa, 600), 0) << slurp(alone + ".log");
   auto p1 = start(mpirun(1, dam_break(one, 0.1)), one + ".log");
   ASSERT_EQ(wait(p1, 600), 0) << slurp(one + ".log");
@@ -163,9 +166,7 @@ TEST(FluidRanks, RefinementZonesRunOnRanks) {
                                     "coarsen=4", "--set", "end_time=1.0"};
   };
   const std::string alone = out_dir("ranks_zone_1");
-  std::vector<std::string> a = {bin("fluid_mps")};
-  for (const auto& x : args(alone)) a.push_back(x);
-  auto p = start(a, alone + ".log");
+  auto p = start(alone_run(args(alone)), alone + ".log");
   ASSERT_EQ(wait(p, 600), 0) << slurp(alone + ".log");
   const std::string s1 = slurp(alone + "/summary.json");
   ASSERT_GT(mps_test::json_number(s1, "refinement_splits"), 0) << s1;
