@@ -7,7 +7,7 @@
 add_library(fluid_mps_core STATIC
   src/kernel.cc src/particles.cc src/point_grid.cc src/neighbor_list.cc src/ghost_cells.cc
   src/shapes.cc src/hex_body.cc src/plane_body.cc src/solver.cc src/scene.cc src/probes.cc src/draft_probe.cc src/entry_surface_probe.cc
-  src/wall_collision.cc src/density_pass.cc src/particle_shifting.cc src/scheme.cc
+  src/wall_collision.cc src/density_pass.cc src/density_gradient.cc src/particle_shifting.cc src/scheme.cc
   src/checkpoint.cc src/particle_refinement.cc src/refinement_on_ranks.cc)
 target_include_directories(fluid_mps_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fluid_mps_core PUBLIC fsi_runtime OpenMP::OpenMP_CXX)

@@ -10,10 +10,12 @@
 //        <lap f>_i   = (2 d / (lambda0 n0)) sum_j (f_j - f_i) w_ij          (Eq. 7's Laplacian),
 //    the second term the density diffusion of delta-SPH (Molteni & Colagrossi 2009) in the MPS
 //    Laplacian (as in Jandaghian & Shakibaeinia 2020), with the pair's hydrostatic difference
-//    rho_0 g.r_ij / c^2 taken out for the Fourtakas et al. (2019) form. A coarser neighbour j
-//    enters through its virtual points (Eq. 14-15) with rho_jvir = rho_j + rho_0 g.o / c^2,
-//    the hydrostatic correction of Eq. 19-20, so the diffusion's pair term is the same for each
-//    of them. Ghost cells carry the wall's own velocity into the divergence (a particle moving
+//    rho_0 g.r_ij / c^2 taken out for the Fourtakas et al. (2019) form, or the pair's linear
+//    part (<grad rho>_i + <grad rho>_j) / 2 . r_ij for the Antuono et al. (2010) form (the
+//    renormalised gradient of density_gradient.cc). A coarser neighbour j enters through its
+//    virtual points (Eq. 14-15) with rho_jvir = rho_j + G_j.o, G_j = rho_0 g / c^2 (the
+//    hydrostatic correction of Eq. 19-20) or <grad rho>_j, so the pair term of a virtual point
+//    is psi + (G_j - G_i) / 2 . o, the same for each of them but with Antuono's. Ghost cells carry the wall's own velocity into the divergence (a particle moving
 //    into a wall compresses, the continuity form's wall repulsion) and nothing into the
 //    diffusion: their density is the particle's extrapolated hydrostatically (the Hydrostatic
 //    wall pressure), whose Fourtakas difference is zero (a zero-flux wall);
@@ -38,6 +40,7 @@ using detail::wall_point;
 void Solver::density_pass(double dt) {
   const bool field = prm_.density_model == SolverParams::DensityModel::Continuity ||
                      prm_.shifting != SolverParams::Shifting::None;
+  if (prm_.density_diffusion == SolverParams::DensityDiffusion::Antuono) density_gradient_pass();
   if (prm_.gradient_correction)
     field ? density_pass_impl<true, true>(dt) : density_pass_impl<true, false>(dt);
   else
@@ -61,6 +64,11 @@ void Solver::density_pass_impl(double dt) {
   const double hx = hydro ? prm_.density * g[0] / c2 : 0.0,
                hy = hydro ? prm_.density * g[1] / c2 : 0.0,
                hz = hydro ? prm_.density * g[2] / c2 : 0.0;
+  // Antuono: each particle's own <grad rho> (density_gradient_pass) in place of h.
+  const double* G =
+      prm_.density_diffusion == SolverParams::DensityDiffusion::Antuono && kField
+          ? rho_grad_.data()
+          : nullptr;
   if (kCorrect) corr_.resize(6 * n);
   const bool consistency = prm_.shifting == SolverParams::Shifting::Consistency;
   if (kField) {
@@ -74,6 +82,8 @@ void Solver::density_pass_impl(double dt) {
     const double rei = k * li, rei2 = rei * rei, rfloor = prm_.r_floor_fraction * li;
     [[maybe_unused]] const double ui = p_.vx[i], vi = p_.vy[i], wi = p_.vz[i];
     [[maybe_unused]] const double rhoi = p_.rho[i];
+    [[maybe_unused]] const double gix = G ? G[3 * i] : hx, giy = G ? G[3 * i + 1] : hy,
+                                  giz = G ? G[3 * i + 2] : hz;
     double ni = 0.0;
     double m[6] = {0, 0, 0, 0, 0, 0};
     double div = 0.0, lap = 0.0, cx = 0.0, cy = 0.0, cz = 0.0;  // kField sums
@@ -86,9 +96,17 @@ void Solver::density_pass_impl(double dt) {
       const double dx = p_.x[j] - xi, dy = p_.y[j] - yi, dz = p_.z[j] - zi;
       const std::size_t pr = lev * nl + p_.level[j];
       [[maybe_unused]] double du = 0, dv = 0, dw = 0, psi = 0;
+      [[maybe_unused]] double ox = 0, oy = 0, oz = 0;  // (G_j - G_i) / 2, Antuono only
       if constexpr (kField) {
         du = p_.vx[j] - ui, dv = p_.vy[j] - vi, dw = p_.vz[j] - wi;
-        psi = p_.rho[j] - rhoi - (hx * dx + hy * dy + hz * dz);
+        if (G) {
+          const double gjx = G[3 * j], gjy = G[3 * j + 1], gjz = G[3 * j + 2];
+          psi = p_.rho[j] - rhoi -
+                0.5 * ((gix + gjx) * dx + (giy + gjy) * dy + (giz + gjz) * dz);
+          ox = 0.5 * (gjx - gix), oy = 0.5 * (gjy - giy), oz = 0.5 * (gjz - giz);
+        } else {
+          psi = p_.rho[j] - rhoi - (hx * dx + hy * dy + hz * dz);
+        }
       }
       if (split_m_[pr] == 1) {  // Eq. 13
         const double r2 = dx * dx + dy * dy + dz * dz;
@@ -117,7 +135,8 @@ void Solver::density_pass_impl(double dt) {
           if constexpr (kField) {
             const double wr = w / (r * r);
             div += (du * ex + dv * ey + dw * ez) * wr;
-            lap += psi * w;  // rho_jvir - rho_i - rho_0 g.(r_ij + o) / c^2 = psi for every o
+            // rho_jvir - rho_i - (G_i + G_j) / 2 . (r_ij + o): psi for every o but Antuono's.
+            lap += (psi + ox * o[0] + oy * o[1] + oz * o[2]) * w;
             const double ws = consistency ? wr : detail::shift_weight(r, rei) * vf;
             cx += ex * ws, cy += ey * ws, cz += ez * ws;
           }

@@ -240,6 +240,9 @@ int run(int argc, char** argv) {
     const std::string later =
         ": not on several ranks yet (run without mpirun, or with mpirun -n 1)";
     cf.require(ckpt_dt == 0.0, "output.checkpoint_interval", "checkpoints" + later);
+    // Its gradient sweep reads the neighbours' <grad rho>, which the halo does not carry.
+    cf.require(s.params().density_diffusion != mps::SolverParams::DensityDiffusion::Antuono,
+               "fluid.density_diffusion", "\"antuono\"" + later);
     if (!cl.restart_dir.empty()) throw fsi::InputError("--restart" + later);
     domain = std::make_unique<mps::MpiDomain>(MPI_COMM_WORLD, s);
     crew = std::make_unique<mps::RankCrew>(*domain, scene, cpu_seconds);

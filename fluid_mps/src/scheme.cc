@@ -38,9 +38,10 @@ void read_fluid_scheme(const fsi::CaseFile& cf, SolverParams& prm) {
   prm.density_model = dm == "continuity" ? SolverParams::DensityModel::Continuity
                                          : SolverParams::DensityModel::Summation;
   const std::string dd = choice(cf, "fluid.density_diffusion", enh ? "fourtakas" : "none",
-                                {"none", "molteni", "fourtakas"});
+                                {"none", "molteni", "fourtakas", "antuono"});
   prm.density_diffusion = dd == "fourtakas" ? SolverParams::DensityDiffusion::Fourtakas
                           : dd == "molteni" ? SolverParams::DensityDiffusion::Molteni
+                          : dd == "antuono" ? SolverParams::DensityDiffusion::Antuono
                                             : SolverParams::DensityDiffusion::None;
   cf.require(dd == "none" || dm == "continuity", "fluid.density_diffusion",
              "\"" + dd + "\" diffuses the continuity density: needs fluid.density_model = " +

@@ -108,6 +108,39 @@ TEST(DensityDiffusion, FourtakasLeavesAHydrostaticFieldAloneMolteniDoesNot) {
   EXPECT_GT(molteni, 1e-3 * step);  // printed: 0.77 % of it per 1e-4 s
 }
 
+TEST(DensityDiffusion, AntuonoLeavesAnyLinearFieldAloneOnAJitteredBlock) {
+  // A jittered cube at rest without gravity whose density varies linearly along x (not a
+  // hydrostatic field): the Antuono form's pair term psi_ij = rho_j - rho_i - (G_i + G_j)/2 . r_ij
+  // vanishes with the renormalised gradient wherever the neighbourhood is not thin, the
+  // Fourtakas form (which removes rho_0 g.r / c^2 only, zero here) diffuses it. The rate of
+  // change of rho is the diffusion alone (u = 0).
+  double change[2] = {0, 0};
+  const char* forms[2] = {"antuono", "fourtakas"};
+  const double slope = 5.0;  // kg/m^3 per m
+  for (int f = 0; f < 2; ++f) {
+    auto sc = scene(block_case(0.24, "density_model = \"continuity\""),
+                    {std::string("fluid.density_diffusion=") + forms[f]});
+    Solver& s = *sc.solver;
+    auto& p = s.particles();
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-0.003, 0.003);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      p.x[i] += u(rng), p.y[i] += u(rng), p.z[i] += u(rng);
+      p.rho[i] = kRho + slope * p.x[i];
+    }
+    const std::vector<double> before = p.rho;
+    s.compute_number_density(1e-4);
+    for (std::size_t i = 0; i < p.size(); ++i)
+      change[f] = std::max(change[f], std::fabs(p.rho[i] - before[i]));
+  }
+  // Scale: the field's step between two particles, slope l = 0.1 kg/m^3.
+  const double step = slope * 0.02;
+  std::printf("linear field, largest change in 1e-4 s: Antuono %.3g, Fourtakas %.3g kg/m^3\n",
+              change[0], change[1]);
+  EXPECT_LT(change[0], 1e-9 * step);
+  EXPECT_GT(change[1], 1e-4 * step);
+}
+
 TEST(WallNormalTerms, SideWallSupportDoesNotDependOnTheOffsetFromTheCells) {
   // The tank's water at rest with its hydrostatic pressure, every particle moved down by 2 mm
   // (a tenth of the spacing) against the wall's cells: the particles along the side walls but

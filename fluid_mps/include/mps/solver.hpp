@@ -141,8 +141,10 @@ struct SolverParams {
   /// Laplacian of Eq. 7 (density_pass.cc). Molteni: rho_H = 0 (Molteni & Colagrossi 2009: does
   /// not vanish on a hydrostatic field, so a tank at rest creeps); Fourtakas: the hydrostatic
   /// difference rho_0 g.(x_j - x_i) / c^2 of each pair removed (Fourtakas et al. 2019), so a
-  /// tank at rest feels none.
-  enum class DensityDiffusion { None, Molteni, Fourtakas };
+  /// tank at rest feels none; Antuono: the pair's linear part (<grad rho>_i + <grad rho>_j) / 2
+  /// . r_ij removed with the renormalised gradient (Antuono et al. 2010; density_gradient.cc),
+  /// zero for every linear field.
+  enum class DensityDiffusion { None, Molteni, Fourtakas, Antuono };
   DensityDiffusion density_diffusion = DensityDiffusion::None;
   double diffusion_delta = 0.1;  // delta (dimensionless; delta-SPH's 0.1)
   /// Particle shifting after the corrector (particle_shifting.cc): dr_i = -A l_i (|u_i| +
@@ -313,6 +315,8 @@ class Solver {
   /// density diffusion and <grad C>_i (continuity density, shifting).
   template <bool kCorrect, bool kField>
   void density_pass_impl(double dt);
+  /// <grad rho>_i renormalised, into rho_grad_ (density_gradient.cc; the Antuono diffusion).
+  void density_gradient_pass();
   /// Shifts the particles by the <grad C>_i of the last density pass (particle_shifting.cc);
   /// gx.. is <grad P>_i, for the continuity density's Taylor correction.
   void shifting_pass(double dt, const std::vector<double>& gx, const std::vector<double>& gy,
@@ -365,6 +369,7 @@ class Solver {
   std::vector<double> n_wall_;
   std::vector<double> rho_next_;  // continuity density after this step (density_pass_impl)
   std::vector<double> grad_c_;    // 3 per particle: <grad C>_i of the last density pass
+  std::vector<double> rho_grad_;  // 3 per particle: <grad rho>_i (density_gradient_pass)
   double max_shift_ = 0.0;        // largest shift of any particle so far (m)
   std::vector<double> shift_;     // 3 per particle: this step's shift (shifting_pass)
   double shift_norm_ = 1.0;       // m0 of <grad C> (pass_kernels.hpp shift_weight)
