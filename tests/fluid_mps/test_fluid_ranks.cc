@@ -235,4 +235,13 @@ TEST(FluidRanks, WhatDoesNotRunOnSeveralRanksYetIsRefused) {
   const std::string log = slurp(dir + ".log");
   EXPECT_NE(log.find("output.checkpoint_interval"), std::string::npos) << log;
   EXPECT_NE(log.find("several ranks"), std::string::npos) << log;
+  // The Antuono diffusion reads its neighbours' density gradient, which the halo does not carry.
+  auto args2 = dam_break(dir + "_antuono", 0.1);
+  args2.insert(args2.end(), {"--set", "fluid.density_model=continuity", "--set",
+                             "fluid.density_diffusion=antuono"});
+  auto p2 = start(mpirun(2, args2), dir + "_antuono.log");
+  EXPECT_EQ(wait(p2, 120), 2);
+  const std::string log2 = slurp(dir + "_antuono.log");
+  EXPECT_NE(log2.find("fluid.density_diffusion"), std::string::npos) << log2;
+  EXPECT_NE(log2.find("several ranks"), std::string::npos) << log2;
 }
