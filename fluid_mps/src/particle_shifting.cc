@@ -19,23 +19,13 @@
 // particle itself included: Lind et al. 2012's free-surface zone) only the part tangential to
 // the surface is kept, dr_t = (I - n n) dr with n = -<grad C> / |<grad C>|. |dr| is capped at
 // shifting_max l_i.
-// The continuity density (fluid.shifting_density):
-//  - "advect": a field sampled by the particle: moved by dr it is corrected to first order,
-//    rho_i += dr.<grad rho>_i with <grad rho>_i = <grad P>_i / c^2 from the corrector pass (a
-//    hydrostatic column keeps its density profile when a particle shifts vertically). The
-//    shift's own divergence is not seen: where the shifts converge the particles pack closer
-//    while their density stays, and a tank at rest, shifted at the floor speed for seconds,
-//    loses volume (the 0.3 m tank: its surface 5.7 mm lower from 2 to 10 s, fluid_mps/README.md);
-//  - "volume": the particle keeps its mass and its volume follows the shift, rho_i -= rho_i
-//    <div dr>_i with Eq. 6's divergence over the same points as the velocity's (density_pass.cc;
-//    a wall point does not move), so that packing closer compresses;
-//  - "both": the two terms together.
+// The continuity density is a field carried by the particle: moved by dr it is corrected to
+// first order, rho_i += dr.<grad rho>_i with <grad rho>_i = <grad P>_i / c^2 from the corrector
+// pass (a hydrostatic column keeps its density profile when a particle shifts vertically).
 #include <algorithm>
 #include <cmath>
 
-#include "mps/domain.hpp"
 #include "mps/solver.hpp"
-#include "pass_kernels.hpp"
 
 namespace mps {
 
@@ -82,71 +72,13 @@ void Solver::shifting_pass(double dt, const std::vector<double>& gx, const std::
     dmax = std::max(dmax, std::min(d, dcap));
     shift_[3 * i] = dx, shift_[3 * i + 1] = dy, shift_[3 * i + 2] = dz;
   }
-  using SD = SolverParams::ShiftingDensity;
-  const bool advect = prm_.shifting_density != SD::Volume;
-  const bool volume = continuity && prm_.shifting_density != SD::Advect;
-  if (volume) {  // before anything moves; on several ranks the halo rows' shifts from their owners
-    if (domain_) domain_->refresh(*this, HaloStage::Shifted);
-    shift_divergence(shift_, shift_div_);
-  }
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     const double dx = shift_[3 * i], dy = shift_[3 * i + 1], dz = shift_[3 * i + 2];
     p_.x[i] += dx, p_.y[i] += dy, p_.z[i] += dz;
-    if (continuity && advect) p_.rho[i] += (dx * gx[i] + dy * gy[i] + dz * gz[i]) * inv_c2;
-    if (volume) p_.rho[i] -= p_.rho[i] * shift_div_[i];
+    if (continuity) p_.rho[i] += (dx * gx[i] + dy * gy[i] + dz * gz[i]) * inv_c2;
   }
   max_shift_ = std::max(max_shift_, dmax);
-}
-
-void Solver::shift_divergence(const std::vector<double>& dr, std::vector<double>& out) const {
-  const std::size_t n = p_.size(), nl = spacing_.size();
-  const double k = prm_.radius_factor, d = prm_.dimension.real();
-  const bool normal_terms = prm_.wall_normal_terms;
-  out.resize(n);
-#pragma omp parallel for schedule(dynamic, 256)
-  for (std::size_t i = 0; i < n; ++i) {
-    const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], li = p_.l[i];
-    const double si = dr[3 * i], ti = dr[3 * i + 1], ui = dr[3 * i + 2];
-    const int lev = p_.level[i];
-    const double rei = k * li, rei2 = rei * rei, rfloor = prm_.r_floor_fraction * li;
-    double div = 0.0;
-    for (auto q = ff_.start[i]; q < ff_.start[i + 1]; ++q) {
-      const std::int32_t j = ff_.idx[q];
-      const double dx = p_.x[j] - xi, dy = p_.y[j] - yi, dz = p_.z[j] - zi;
-      const double ds = dr[3 * j] - si, dt = dr[3 * j + 1] - ti, du = dr[3 * j + 2] - ui;
-      const std::size_t pr = lev * nl + p_.level[j];
-      if (split_m_[pr] == 1) {  // Eq. 13
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        if (r2 >= rei2) continue;
-        const double r = std::max(std::sqrt(r2), rfloor);
-        div += (ds * dx + dt * dy + du * dz) * (rei / r - 1.0) * vol_ratio_[pr] / (r * r);
-      } else {  // Eq. 14-15: each virtual point moves with its particle
-        const double vf = vol_ratio_[pr] / static_cast<double>(split_off_[pr].size());
-        for (const auto& o : split_off_[pr]) {
-          const double ex = dx + o[0], ey = dy + o[1], ez = dz + o[2];
-          const double r2 = ex * ex + ey * ey + ez * ez;
-          if (r2 >= rei2) continue;
-          const double r = std::max(std::sqrt(r2), rfloor);
-          div += (ds * ex + dt * ey + du * ez) * (rei / r - 1.0) * vf / (r * r);
-        }
-      }
-    }
-    // The walls do not move: the particle's own shift against them, along the vector the
-    // velocity divergence masks (density_pass.cc).
-    const unsigned keep = normal_terms ? wall_axes_of(i, rei2) : 7u;
-    const double inv_vi = 1.0 / prm_.dimension.volume(li);
-    for (auto q = fw_.start[i]; q < fw_.start[i + 1]; ++q) {
-      const std::int32_t pt = fw_.idx[q];
-      detail::wall_point(wpts_.x[pt] - xi, wpts_.y[pt] - yi, wpts_.z[pt] - zi, rei, rfloor,
-                         wpts_.volume[pt] * inv_vi,
-                         [&](double ex, double ey, double ez, double inv_r2, double w) {
-                           if (normal_terms) detail::mask_axes(keep, ex, ey, ez);
-                           div -= (si * ex + ti * ey + ui * ez) * w * inv_r2;
-                         });
-    }
-    out[i] = d / n0_[lev] * div;
-  }
 }
 
 }  // namespace mps

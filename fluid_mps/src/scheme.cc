@@ -54,11 +54,6 @@ void read_fluid_scheme(const fsi::CaseFile& cf, SolverParams& prm) {
   prm.shifting = sh == "lind"          ? SolverParams::Shifting::Lind
                  : sh == "consistency" ? SolverParams::Shifting::Consistency
                                        : SolverParams::Shifting::None;
-  const std::string sd =
-      choice(cf, "fluid.shifting_density", "advect", {"advect", "volume", "both"});
-  prm.shifting_density = sd == "volume" ? SolverParams::ShiftingDensity::Volume
-                         : sd == "both" ? SolverParams::ShiftingDensity::Both
-                                        : SolverParams::ShiftingDensity::Advect;
   prm.shifting_coefficient = cf.get_double("fluid.shifting_coefficient", 2.0);
   cf.require(prm.shifting_coefficient > 0.0 && prm.shifting_coefficient <= 20.0,
              "fluid.shifting_coefficient", "must lie in (0, 20] (Skillen et al. 2013: 1-6)");

@@ -125,8 +125,6 @@ std::vector<HaloField> Solver::halo_fields(HaloStage stage) {
     case HaloStage::Corrected:
     case HaloStage::Stepped:
       return {f(p_.x), f(p_.y), f(p_.z), f(p_.vx), f(p_.vy), f(p_.vz), f(p_.rho)};
-    case HaloStage::Shifted:
-      return {{shift_.data(), 3 * sizeof(double)}};
   }
   return {};
 }

@@ -141,57 +141,6 @@ TEST(DensityDiffusion, AntuonoLeavesAnyLinearFieldAloneOnAJitteredBlock) {
   EXPECT_GT(change[1], 1e-4 * step);
 }
 
-TEST(ShiftingDensity, TheShiftsDivergenceIsExactForALinearFieldAndWallsCompress) {
-  // The divergence that fluid.shifting_density = "volume" takes from the continuity density:
-  // (a) a uniform contraction dr = -e (x - x_c) of a cube without walls: <div dr> = -3 e in the
-  // interior on the lattice, as the velocity's; (b) the tank's water all shifted down by e:
-  // nothing in the interior (zero to round-off) and compression (< 0) in the layer next to the
-  // floor, which does not move.
-  {
-    auto sc = scene(block_case(0.3, "density_model = \"continuity\""));
-    Solver& s = *sc.solver;
-    const auto& p = s.particles();
-    s.compute_number_density();
-    const double e = 1e-3, c = 0.15;
-    std::vector<double> dr(3 * p.size()), div;
-    for (std::size_t i = 0; i < p.size(); ++i)
-      dr[3 * i] = -e * (p.x[i] - c), dr[3 * i + 1] = -e * (p.y[i] - c),
-              dr[3 * i + 2] = -e * (p.z[i] - c);
-    s.shift_divergence(dr, div);
-    int checked = 0;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      if (std::fabs(p.x[i] - c) > 0.05 || std::fabs(p.y[i] - c) > 0.05 ||
-          std::fabs(p.z[i] - c) > 0.05)
-        continue;
-      EXPECT_NEAR(div[i], -3.0 * e, 1e-9 * e);
-      ++checked;
-    }
-    EXPECT_GT(checked, 20);
-  }
-  {
-    auto sc = scene(tank_case("density_model = \"continuity\""));
-    Solver& s = *sc.solver;
-    const auto& p = s.particles();
-    s.compute_number_density();
-    const double e = 1e-4;
-    std::vector<double> dr(3 * p.size(), 0.0), div;
-    for (std::size_t i = 0; i < p.size(); ++i) dr[3 * i + 2] = -e;
-    s.shift_divergence(dr, div);
-    double bottom = 0.0, interior = 0.0;
-    int nb = 0;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      if (p.z[i] < 0.015) bottom += div[i], ++nb;
-      const bool inside = p.z[i] > 0.07 && p.x[i] > 0.07 && p.x[i] < 0.23;
-      if (inside) interior = std::max(interior, std::fabs(div[i]));
-    }
-    bottom /= nb;
-    std::printf("uniform shift down by %g m: bottom layer <div dr> %.3g, interior at most %.3g\n",
-                e, bottom, interior);
-    EXPECT_LT(bottom, -0.1 * e / 0.02);  // compression of the order of e / l
-    EXPECT_LT(interior, 1e-12);
-  }
-}
-
 TEST(WallNormalTerms, SideWallSupportDoesNotDependOnTheOffsetFromTheCells) {
   // The tank's water at rest with its hydrostatic pressure, every particle moved down by 2 mm
   // (a tenth of the spacing) against the wall's cells: the particles along the side walls but

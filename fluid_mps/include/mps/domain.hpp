@@ -28,7 +28,6 @@ enum class HaloStage {
   Pressure,   // after the density pass: P, n*, the surface flag, rho, C_i (the gradient reads them)
   Corrected,  // after the corrector, before shifting (which reads x_j): x^{n+1}, u^{n+1}, rho
   Stepped,    // after shifting and collisions: x^{n+1}, u^{n+1}, rho (the next step reads them)
-  Shifted,    // the shifts dr, before they move anything (fluid.shifting_density "volume")
 };
 
 /// One per-particle array of the solver that a halo refresh copies: `bytes` per row.

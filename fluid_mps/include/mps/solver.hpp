@@ -154,11 +154,6 @@ struct SolverParams {
   /// the zero-order error of Eq. 6, (d / n0) sum r_ij w_ij / r_ij^2 over the gradient's own
   /// neighbours and wall points, the vector that multiplies P_i in the pressure gradient.
   enum class Shifting { None, Lind, Consistency };
-  /// What a shift does to the continuity density (particle_shifting.cc): Advect, rho_i +=
-  /// dr.<grad rho>_i (a field sampled where the particle goes); Volume, rho_i -= rho_i <div dr>_i
-  /// (its mass kept, its volume following the shifts); Both.
-  enum class ShiftingDensity { Advect, Volume, Both };
-  ShiftingDensity shifting_density = ShiftingDensity::Advect;
   Shifting shifting = Shifting::None;
   double shifting_coefficient = 2.0;  // A
   double shifting_max = 0.1;          // |dr| <= shifting_max l_i per step
@@ -212,10 +207,6 @@ class Solver {
   /// Number density (fluid + wall) at the current positions, without moving anything (tests);
   /// dt > 0 also advances the continuity density by dt at the current velocities.
   void compute_number_density(double dt = 0.0);
-  /// <div dr>_i of displacements dr (3 per particle) with Eq. 6's divergence over the points of
-  /// the lists (fluid, virtual, wall points; walls do not move), as the continuity density's
-  /// ShiftingDensity::Volume reads it (particle_shifting.cc). Lists as of the last step.
-  void shift_divergence(const std::vector<double>& dr, std::vector<double>& out) const;
 
   // ---- results ----
   const Particles& particles() const { return p_; }
@@ -381,7 +372,6 @@ class Solver {
   std::vector<double> rho_grad_;  // 3 per particle: <grad rho>_i (density_gradient_pass)
   double max_shift_ = 0.0;        // largest shift of any particle so far (m)
   std::vector<double> shift_;     // 3 per particle: this step's shift (shifting_pass)
-  std::vector<double> shift_div_;  // <div dr>_i of this step's shifts (shift_divergence)
   double shift_norm_ = 1.0;       // m0 of <grad C> (pass_kernels.hpp shift_weight)
   std::vector<double> corr_;  // 6 per particle: C_i (xx, yy, zz, xy, xz, yz), gradient_correction
   std::vector<double> cell_force_;  // 3 per cell
