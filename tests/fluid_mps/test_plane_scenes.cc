@@ -17,7 +17,7 @@ const std::string kBin = FSI_BINARY_DIR;
 
 struct Tank {
   std::string json;
-  double bottom, floor_over_rho_g_h_w, tank_over_weight;
+  double bottom, rms, floor_over_rho_g_h_w, tank_over_weight;
 };
 
 // Runs a hydrostatic_2d case and reads its figures: the bottom layer's pressure error, the floor's
@@ -33,13 +33,15 @@ Tank run_tank(const std::string& file, const std::string& sets, const std::strin
   const double rho_g = 1000.0 * 9.8, W = 1.0;  // the case files' water box is 1 m wide
   const double H = mps_test::json_number(t.json, "water_depth_m");
   t.bottom = mps_test::json_number(t.json, "bottom_pressure_rel_error");
+  t.rms = mps_test::json_number(t.json, "pressure_rms_rel_error");
   const double floor_z = mps_test::json_array_item(t.json, "wall_faces_force_avg_N", "z+", 2) +
                          mps_test::json_array_item(t.json, "wall_faces_force_avg_N", "other", 2);
   t.floor_over_rho_g_h_w = -floor_z / (rho_g * H * W);
   t.tank_over_weight = -mps_test::json_array_item(t.json, "tank", "force_avg_N", 2) /
                        mps_test::json_number(t.json, "water_weight_N");
-  std::printf("%s: H %.3f m, bottom %+.2f %%, floor / (rho g H W) %.4f, tank / weight %.4f\n",
-              tag.c_str(), H, 100 * t.bottom, t.floor_over_rho_g_h_w, t.tank_over_weight);
+  std::printf(
+      "%s: H %.3f m, bottom %+.2f %%, RMS %.2f %%, floor / (rho g H W) %.4f, tank / weight %.4f\n",
+      tag.c_str(), H, 100 * t.bottom, 100 * t.rms, t.floor_over_rho_g_h_w, t.tank_over_weight);
   return t;
 }
 
@@ -65,15 +67,27 @@ constexpr double kBottom = 0.05, kFloor = 0.03, kWeight = 0.01;
 }  // namespace
 
 TEST(PlaneHydrostatic, SingleResolutionTankAt40mm) {
-  // tank.toml at coarsen 4: 625 particles of 40 mm, 2 s (about 4 s of CPU).
+  // tank.toml at coarsen 4: 625 particles of 40 mm, 2 s (about 3 s of CPU), with the scheme it
+  // ships with (enhanced) and with the seed's. The enhanced one must meet issue 16's targets for
+  // the hydrostatic tanks, the bottom within 1 % and the RMS within 3 % of rho g H (measured
+  // -0.51 %, 0.95 %; at 20 and 10 mm -0.87 / -1.20 %, 1.12 / 1.24 %, cases/hydrostatic_2d/README.md),
+  // and scatter at most half the seed scheme's (measured 9.5 x less); the seed one the bounds
+  // above.
   const auto t = run_tank("tank.toml", "--set coarsen=4", "tank_c4");
-  EXPECT_NE(t.json.find("\"dimension\": 2"), std::string::npos);
-  EXPECT_NE(t.json.find("per_metre_of_depth"), std::string::npos);  // forces per metre of depth
-  EXPECT_DOUBLE_EQ(mps_test::json_number(t.json, "water_weight_N"), 9800.0);  // rho g 1 m^2
-  EXPECT_LT(std::fabs(t.bottom), kBottom);
-  EXPECT_LT(std::fabs(t.floor_over_rho_g_h_w - 1.0), kFloor);
-  EXPECT_LT(std::fabs(t.tank_over_weight - 1.0), kWeight);
-  EXPECT_EQ(mps_test::json_array_item(t.json, "tank", "force_avg_N", 1), 0.0);  // in the plane
+  const auto s = run_tank("tank.toml", "--set coarsen=4 --set fluid.scheme=seed", "tank_c4_seed");
+  EXPECT_NE(t.json.find("\"scheme\": \"enhanced\""), std::string::npos) << t.json;
+  for (const Tank* k : {&t, &s}) {
+    EXPECT_NE(k->json.find("\"dimension\": 2"), std::string::npos);
+    EXPECT_NE(k->json.find("per_metre_of_depth"), std::string::npos);  // forces per metre of depth
+    EXPECT_DOUBLE_EQ(mps_test::json_number(k->json, "water_weight_N"), 9800.0);  // rho g 1 m^2
+    EXPECT_LT(std::fabs(k->bottom), kBottom);
+    EXPECT_LT(std::fabs(k->floor_over_rho_g_h_w - 1.0), kFloor);
+    EXPECT_LT(std::fabs(k->tank_over_weight - 1.0), kWeight);
+    EXPECT_EQ(mps_test::json_array_item(k->json, "tank", "force_avg_N", 1), 0.0);  // in the plane
+  }
+  EXPECT_LT(std::fabs(t.bottom), 0.01);
+  EXPECT_LT(t.rms, 0.03);
+  EXPECT_LT(2.0 * t.rms, s.rms);
 }
 
 TEST(PlaneHydrostatic, ThreeLevelTankAt20_30_40mm) {
