@@ -15,10 +15,11 @@
 //    renormalised gradient of density_gradient.cc). A coarser neighbour j enters through its
 //    virtual points (Eq. 14-15) with rho_jvir = rho_j + G_j.o, G_j = rho_0 g / c^2 (the
 //    hydrostatic correction of Eq. 19-20) or <grad rho>_j, so the pair term of a virtual point
-//    is psi + (G_j - G_i) / 2 . o, the same for each of them but with Antuono's. Ghost cells carry the wall's own velocity into the divergence (a particle moving
-//    into a wall compresses, the continuity form's wall repulsion) and nothing into the
-//    diffusion: their density is the particle's extrapolated hydrostatically (the Hydrostatic
-//    wall pressure), whose Fourtakas difference is zero (a zero-flux wall);
+//    is psi + (G_j - G_i) / 2 . o, the same for each of them but with Antuono's. Ghost cells
+//    carry the wall's own velocity into the divergence (a particle moving into a wall
+//    compresses, the continuity form's wall repulsion) and nothing into the diffusion: their
+//    density is the particle's extrapolated hydrostatically (the Hydrostatic wall pressure), whose
+//    Fourtakas difference is zero (a zero-flux wall);
 //  - the corrective matrix C_i = M_i^-1 of the corrected gradient over the same points;
 //  - the shifting vector s_i: <grad C>_i with the smooth weight of pass_kernels.hpp's
 //    shift_weight over fluid and wall points ("lind"), or the zero-order error of the pressure
@@ -65,10 +66,9 @@ void Solver::density_pass_impl(double dt) {
                hy = hydro ? prm_.density * g[1] / c2 : 0.0,
                hz = hydro ? prm_.density * g[2] / c2 : 0.0;
   // Antuono: each particle's own <grad rho> (density_gradient_pass) in place of h.
-  const double* G =
-      prm_.density_diffusion == SolverParams::DensityDiffusion::Antuono && kField
-          ? rho_grad_.data()
-          : nullptr;
+  const double* G = prm_.density_diffusion == SolverParams::DensityDiffusion::Antuono && kField
+                        ? rho_grad_.data()
+                        : nullptr;
   if (kCorrect) corr_.resize(6 * n);
   const bool consistency = prm_.shifting == SolverParams::Shifting::Consistency;
   if (kField) {
@@ -101,8 +101,7 @@ void Solver::density_pass_impl(double dt) {
         du = p_.vx[j] - ui, dv = p_.vy[j] - vi, dw = p_.vz[j] - wi;
         if (G) {
           const double gjx = G[3 * j], gjy = G[3 * j + 1], gjz = G[3 * j + 2];
-          psi = p_.rho[j] - rhoi -
-                0.5 * ((gix + gjx) * dx + (giy + gjy) * dy + (giz + gjz) * dz);
+          psi = p_.rho[j] - rhoi - 0.5 * ((gix + gjx) * dx + (giy + gjy) * dy + (giz + gjz) * dz);
           ox = 0.5 * (gjx - gix), oy = 0.5 * (gjy - giy), oz = 0.5 * (gjz - giz);
         } else {
           psi = p_.rho[j] - rhoi - (hx * dx + hy * dy + hz * dz);
