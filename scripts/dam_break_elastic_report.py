@@ -252,7 +252,9 @@ def plot_tip(run, ref, single, extra, path):
     ax.plot(ref["t"], ref["ryzhakov"], "k:", lw=1.2, label="Ryzhakov et al. 2010 (2D)")
     n = run.fs.get("n_particles")
     # A run with refinement zones (issue 22) is the adaptive model; its count is the end's.
-    model = "adaptive" if run.fs.get("refinement_splits") is not None else "multi-resolution"
+    levels = run.fs.get("particles_per_level") or []
+    model = ("adaptive" if run.fs.get("refinement_splits") is not None else
+             "multi-resolution" if len(levels) > 1 else "single-resolution")
     ax.plot(run.t, run.dx, "C0", lw=1.6, label=f"{model} ({n} particles)")
     if single is not None:
         ax.plot(single.t, single.dx, "C3", lw=1.2,
