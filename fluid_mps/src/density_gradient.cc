@@ -13,9 +13,10 @@
 // centre with its volume ratio: M_i is built over the same points, so the gradient stays exact
 // for a linear field whatever points it uses. Where M_i is near singular (a splash with a few
 // neighbours) the hydrostatic gradient rho_0 g / c^2 stands in, i.e. the Fourtakas form there.
-#include <omp.h>
+#include <algorithm>
+#include <cmath>
 
-#include "pass_kernels.hpp"
+#include "mps/solver.hpp"
 
 namespace mps {
 
@@ -47,8 +48,9 @@ void Solver::density_gradient_pass() {
       bx += f * dx, by += f * dy, bz += f * dz;
     }
     // M^-1 b by cofactors (as the corrective matrix of density_pass.cc; in 2D the y row and
-    // column are the identity's). The determinant is compared with the lattice's, whose M is
-    // (n0 / d) I times the sums' scale: below a tenth of it the neighbourhood is too thin.
+    // column are the identity's). The determinant is compared with that of an isotropic M of
+    // the same trace (so the test does not depend on the kernel's scale): below a tenth of it
+    // the neighbourhood is too one-sided for a gradient.
     const double a = m[0], b = plane ? 1.0 : m[1], c = m[2], d = m[3], e = m[4], f = m[5];
     const double c00 = b * c - f * f, c11 = a * c - e * e, c22 = a * b - d * d;
     const double c01 = e * f - d * c, c02 = d * f - b * e, c12 = d * e - a * f;

@@ -69,9 +69,9 @@ constexpr double kBottom = 0.05, kFloor = 0.03, kWeight = 0.01;
 TEST(PlaneHydrostatic, SingleResolutionTankAt40mm) {
   // tank.toml at coarsen 4: 625 particles of 40 mm, 2 s (about 3 s of CPU), with the scheme it
   // ships with (enhanced) and with the seed's. The enhanced one must meet issue 16's targets for
-  // the hydrostatic tanks, the bottom within 1 % and the RMS within 3 % of rho g H (measured
-  // -0.51 %, 0.95 %; at 20 and 10 mm -0.87 / -1.20 %, 1.12 / 1.24 %,
-  // cases/hydrostatic_2d/README.md), and scatter at most half the seed scheme's (measured 9.5 x
+  // the hydrostatic tanks, the bottom within 1 % and the RMS within 3 % of rho g H (printed:
+  // -0.51 %, 0.95 %; the 20 and 10 mm runs in cases/hydrostatic_2d/README.md), and scatter at
+  // most half the seed scheme's, the least that says the scheme changed it (printed: 9.5 x
   // less); the seed one the bounds above.
   const auto t = run_tank("tank.toml", "--set coarsen=4", "tank_c4");
   const auto s = run_tank("tank.toml", "--set coarsen=4 --set fluid.scheme=seed", "tank_c4_seed");
