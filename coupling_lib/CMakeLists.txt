@@ -42,6 +42,7 @@ fsi_warnings(fsi_point_frames)
 add_library(fsi_coupling_objects OBJECT
   src/coupling/settings.cc src/coupling/channel.cc src/coupling/layout.cc
   src/coupling/force_window.cc src/coupling/structure_endpoint.cc src/coupling/fluid_endpoint.cc
+  src/coupling/window_iteration.cc
   src/coupling/c_api.cc)
 target_include_directories(fsi_coupling_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${CMAKE_CURRENT_BINARY_DIR}/include)

@@ -187,6 +187,7 @@ int body(int argc, char** argv) {
     // ---- handshake ----
     coupling::StructureEndpoint ep(settings, "structure_rigid", motion->max_substep(),
                                    cl.out_dir + "/coupling_trace.csv");
+    ep.set_can_repeat(true);  // the motion's state is a few numbers: kept at every window start
     if (restart)
       ep.resume(static_cast<std::uint64_t>(restart->integer("rigid/step")),
                 restart->real("rigid/time"));
@@ -277,13 +278,45 @@ int body(int argc, char** argv) {
     }
     motion->nodes(offsets, x, v);
     if (!restart) row(0.0, 0);
+    // The implicit scheme (PROTOCOL.md "Implicit windows"): a state sent may be answered by a
+    // repeat of its window, so its row and frame wait until the fluid moves on (the next
+    // window's first forces, or its goodbye); the motion's state at each window's start is
+    // kept to go back to.
+    const bool implicit = settings.scheme == coupling::Scheme::implicit;
+    std::vector<double> window_start, f_next(f.size());
+    bool pending = false;  // implicit: the state last sent awaits the fluid's verdict
+    std::uint32_t pending_steps = 0;
+    double pending_t = 0, window_t = 0;  // window_t: the start of the window being advanced
+    auto commit = [&]() {                // the state last sent is final
+      row(pending_t, pending_steps);
+      max_force = std::max(max_force, F.norm());
+      progress.update(static_cast<std::int64_t>(ep.step()), pending_t);
+      pending = false;
+    };
     try {
       for (;;) {
         const double t = ep.time();
-        if (t >= next_frame) frame(t), next_frame += frame_dt;
+        if (!implicit && t >= next_frame) frame(t), next_frame += frame_dt;
         ep.send_state(x, v);
         double dt = 0;
-        if (!ep.receive_forces(f, dt)) break;
+        if (implicit) {
+          const bool more = ep.receive_forces(f_next, dt);
+          if (!more || !ep.window_repeated()) {
+            if (pending) commit();
+            if (t >= next_frame) frame(t), next_frame += frame_dt;
+          }
+          if (!more) break;
+          if (ep.window_repeated()) {
+            motion->set_state(window_start);
+            motion->nodes(offsets, x, v);  // the lever arms below: the window's start pose
+          } else {
+            window_start = motion->state();
+            window_t = t;
+          }
+          f.swap(f_next);
+        } else if (!ep.receive_forces(f, dt)) {
+          break;
+        }
         // Total fluid force and moment about the reference point, summed in node order (the
         // order in which the fluid sums what it sends, so the totals agree bit for bit).
         F.setZero();
@@ -294,12 +327,17 @@ int body(int argc, char** argv) {
           F += fi;
           T += (Eigen::Vector3d(x[i], x[i + 1], x[i + 2]) - p).cross(fi);
         }
-        max_force = std::max(max_force, F.norm());
-        motion->advance(t, dt, F, T);
+        if (!implicit) max_force = std::max(max_force, F.norm());
+        // A repeated window starts from the same pose and time (restored above).
+        motion->advance(implicit ? window_t : t, dt, F, T);
         motion->nodes(offsets, x, v);
         if (!motion->point().allFinite() || !motion->point_velocity().allFinite() ||
             !motion->omega().allFinite())
           throw RunError("non-finite rigid-body state at t = " + std::to_string(ep.time()));
+        if (implicit) {
+          pending = true, pending_steps = ep.fluid_steps_last(), pending_t = ep.time();
+          continue;
+        }
         row(ep.time(), ep.fluid_steps_last());
         progress.update(static_cast<std::int64_t>(ep.step()), ep.time());
         if (ep.checkpoint_requested()) save_checkpoint();

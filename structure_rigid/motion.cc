@@ -43,7 +43,8 @@ MassProperties mass_properties(const VoxelBody& body, double density,
 // ---- free ----
 
 FreeMotion::FreeMotion(const FreeMotionParams& p) : prm_(p) {
-  p_ = p0_ = p.point;
+  p_ = p.point;
+  p0_ = p.spring_origin;
   vp_ = p.initial_velocity;
   com_offset_ = p.mass.com - p.point;
 }
@@ -205,6 +206,11 @@ std::unique_ptr<Motion> read_motion(const CaseFile& c, const VoxelBody& body,
       c.require(!p.free_translation[0] && !p.free_translation[1] && !p.free_translation[2],
                 "structure.free_dofs", "a body on a pivot (structure.pivot) cannot translate");
     p.stiffness = vec3(c.get_vector("structure.stiffness", 3, {0, 0, 0}));
+    const std::vector<double> here{point[0], point[1], point[2]};
+    p.spring_origin = vector_of("structure.spring_origin", PlaneVector::point, &here);
+    c.require(p.spring_origin.allFinite(), "structure.spring_origin", "must be finite");
+    c.require(!c.has("structure.spring_origin") || p.stiffness.maxCoeff() > 0,
+              "structure.spring_origin", "needs a spring (structure.stiffness > 0)");
     p.damping = vec3(c.get_vector("structure.damping", 3, {0, 0, 0}));
     c.require(p.stiffness.minCoeff() >= 0, "structure.stiffness", "must be >= 0");
     c.require(p.damping.minCoeff() >= 0, "structure.damping", "must be >= 0");

@@ -68,7 +68,11 @@ struct FreeMotionParams {
   Eigen::Vector3d gravity{0, 0, -9.8};
   bool free_translation[3] = {false, false, false};
   bool free_rotation[3] = {false, false, false};
-  Eigen::Vector3d stiffness = Eigen::Vector3d::Zero();  // N/m per axis, towards the initial point
+  Eigen::Vector3d stiffness = Eigen::Vector3d::Zero();  // N/m per axis, towards spring_origin
+  /// Where the spring is relaxed: the reference point's position at which it pulls with no
+  /// force (default: the initial point). Set apart from it, the spring carries a preload, e.g.
+  /// the weight of a water column on a piston that starts at its equilibrium.
+  Eigen::Vector3d spring_origin = Eigen::Vector3d::Zero();
   Eigen::Vector3d damping = Eigen::Vector3d::Zero();    // N s/m per axis
   double max_substep = 0;                               // s, 0 = one step per window
   /// Velocity of the reference point at t = 0 (m/s): a body that enters the scene already moving,
@@ -88,7 +92,7 @@ class FreeMotion : public Motion {
   Eigen::Vector3d acceleration(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
                                const Eigen::Vector3d& F) const;
   FreeMotionParams prm_;
-  Eigen::Vector3d p0_, com_offset_;  // initial point; centre of mass - pivot, body frame
+  Eigen::Vector3d p0_, com_offset_;  // spring origin; centre of mass - pivot, body frame
   long substeps_ = 0;
 };
 

@@ -7,6 +7,7 @@
 
 #include "fsi/error.hpp"
 #include "fsi/output.hpp"
+#include "fsi/state.hpp"
 #include "mps/plane_body.hpp"
 
 namespace mps {
@@ -20,6 +21,15 @@ CouplingDriver::~CouplingDriver() {
 }
 
 void CouplingDriver::connect() {
+  if (settings_.scheme == fsi::coupling::Scheme::implicit) {
+    // Each repeat restores the solver's state in memory; on several ranks that state is spread
+    // over the processes (not yet restored there).
+    if (s_.domain())
+      throw fsi::InputError(
+          "coupling.scheme = \"implicit\" runs on one rank (the fluid's window restore is not "
+          "distributed yet): drop --ranks, or use coupling.scheme = \"staggered\"");
+    iteration_ = std::make_unique<fsi::coupling::WindowIteration>(settings_);
+  }
   ep_ = std::make_unique<fsi::coupling::FluidEndpoint>(settings_, "fluid_mps", s_.stable_dt(),
                                                        out_dir_ + "/coupling_trace.csv");
   if (resume_) ep_->resume(ep_resume_step_, ep_resume_time_);
@@ -172,6 +182,7 @@ void CouplingDriver::refuse_particles_inside() const {
 
 void CouplingDriver::step() {
   if (done_) throw fsi::RunError("CouplingDriver::step after the end of the run");
+  if (iteration_) return step_implicit();
   // Walls at x^n moving with v^n during the window (PROTOCOL.md "Time stepping").
   const double tau = window_->dt();
   for (std::size_t i = 0; i < x_.size(); ++i) xj_[i] = x_[i] + v_[i] * tau;
@@ -202,6 +213,129 @@ void CouplingDriver::step() {
   receive(window_dt);
   due_ = checkpoint && !ended_by_structure_;
   exchange_s_ += fsi::wall_seconds() - t0;
+}
+
+// ---- the implicit scheme (PROTOCOL.md "Implicit windows") ----
+
+void CouplingDriver::implicit_pass(double window, const std::vector<double>& x_end) {
+  // The path of constant acceleration from x^n, v^n at the window's start to x_end at its end:
+  // x(tau) = x^n + v^n tau + a tau^2 / 2 with a = 2 (x_end - x^n - v^n T) / T^2, so that the
+  // walls' velocity and acceleration (SolverParams::wall_acceleration) come from the assumed
+  // positions alone: the iteration's unknown is x_end, nothing else.
+  const std::size_t n3 = x_.size();
+  std::vector<double> acc(n3), vel(n3);
+  for (std::size_t i = 0; i < n3; ++i)
+    acc[i] = 2.0 * (x_end[i] - x_[i] - v_[i] * window) / (window * window);
+  const int k = settings_.exchange_every;
+  double tau = 0.0;
+  while (window - tau > 1e-12 * window) {
+    // Steps of window / k (fewer and shorter only where the CFL limit falls inside the window);
+    // each sees the walls where they are at its end, as the particles' x* (Eq. 6-10).
+    const double target = std::min(window / k, window - tau);
+    const double te = tau + target;
+    for (std::size_t i = 0; i < n3; ++i) {
+      xj_[i] = x_[i] + v_[i] * te + 0.5 * acc[i] * te * te;
+      vel[i] = v_[i] + acc[i] * te;
+    }
+    s_.set_body_state(body_, wall_values(xj_, true), wall_values(vel, false),
+                      wall_values(acc, false));
+    const double dt = s_.step(window - tau - target < 1e-12 * window ? window - tau : target);
+    window_->add(
+        dt, plane_ ? fold_node_forces(s_.body_node_forces(body_)) : s_.body_node_forces(body_));
+    tau += dt;
+  }
+}
+
+void CouplingDriver::step_implicit() {
+  // The window's length: exchange_every steps of the stable dt at its start, the last window
+  // ending on end_time. Every pass of the window keeps it (the structure checks).
+  const double left = end_ - ep_->time();
+  double window = settings_.exchange_every * s_.stable_dt();
+  if (window >= left * (1 - 1e-9)) window = left;
+  fsi::State start;  // the solver at the window's start: every pass begins from it
+  s_.save_state(start);
+  iteration_->start_window(x_);
+  // The first pass assumes the structure keeps its last acceleration (the backward difference
+  // of the last window, a_): x^n + v^n T + a T^2 / 2.
+  std::vector<double> xk(x_.size());
+  for (std::size_t i = 0; i < x_.size(); ++i)
+    xk[i] = x_[i] + v_[i] * window + (a_.empty() ? 0.0 : 0.5 * a_[i] * window * window);
+  bool converged = false;
+  for (;;) {
+    if (iteration_->iterations() > 0) {
+      s_.load_state(start);
+      ep_->repeat_window();
+    }
+    implicit_pass(window, xk);
+    const std::vector<double> mean = window_->mean();
+    const std::uint32_t steps = window_->steps();
+    const double t0 = fsi::wall_seconds();  // the exchange alone (the structure's pass within)
+    ep_->send_forces(window, mean, steps, false);
+    window_->reset();
+    const bool answered = ep_->receive_state(xt_, vt_);
+    exchange_s_ += fsi::wall_seconds() - t0;
+    if (!answered) {  // the structure ended the run
+      done_ = ended_by_structure_ = true;
+      return;
+    }
+    ++passes_;
+    converged = iteration_->converged(xk, xt_);
+    if (converged || iteration_->iterations() >= settings_.max_iterations) {
+      double total[3] = {0, 0, 0};
+      for (std::size_t i = 0; i < mean.size(); ++i) total[i % 3] += mean[i];
+      std::fprintf(sent_, "%llu,%.17g,%.17g,%u,%.17g,%.17g,%.17g\n",
+                   static_cast<unsigned long long>(ep_->step() - 1), ep_->time() - window, window,
+                   steps, total[0], total[1], total[2]);
+      std::fflush(sent_);
+      break;
+    }
+    xk = iteration_->next(xk, xt_);
+  }
+  ++windows_;
+  max_passes_ = std::max<std::int64_t>(max_passes_, iteration_->iterations());
+  residual_sum_ += iteration_->residual();
+  residual_max_ = std::max(residual_max_, iteration_->residual());
+  iteration_->end_window();
+  if (!converged) {
+    ++unconverged_;
+    if (settings_.stop_on_divergence) {
+      char msg[320];
+      std::snprintf(msg, sizeof msg,
+                    "coupling window %llu (t = %.9g s) did not converge in %d passes: residual "
+                    "%.3g > coupling.tolerance = %.3g (coupling.on_divergence = \"stop\")",
+                    static_cast<unsigned long long>(ep_->step() - 1), ep_->time() - window,
+                    iteration_->iterations(), iteration_->residual(), settings_.tolerance);
+      throw fsi::RunError(msg);
+    }
+  }
+  // The window's end: the structure's answer is the state n+1 (within the tolerance of what
+  // the fluid's last pass assumed).
+  v_old_ = v_;
+  x_ = xt_;
+  v_ = vt_;
+  a_.assign(v_.size(), 0.0);
+  for (std::size_t i = 0; i < v_.size(); ++i) a_[i] = (v_[i] - v_old_[i]) / window;
+  s_.set_body_state(body_, wall_values(x_, true), wall_values(v_, false), wall_values(a_, false));
+  done_ = ep_->time() >= end_ * (1 - 1e-12);
+}
+
+void CouplingDriver::summarise(fsi::Json& jc) const {
+  jc.set("scheme", std::string(iteration_ ? "implicit" : "staggered"));
+  if (!iteration_) return;
+  const char* acc = settings_.acceleration == fsi::coupling::Acceleration::constant ? "constant"
+                    : settings_.acceleration == fsi::coupling::Acceleration::aitken ? "aitken"
+                                                                                    : "iqn-ils";
+  jc.set("acceleration", std::string(acc));
+  jc.set("tolerance", settings_.tolerance);
+  jc.set("max_iterations", static_cast<std::int64_t>(settings_.max_iterations));
+  jc.set("windows", windows_);
+  jc.set("passes", passes_);
+  jc.set("iterations_mean", windows_ ? double(passes_) / double(windows_) : 0.0);
+  jc.set("iterations_max", max_passes_);
+  jc.set("windows_not_converged", unconverged_);
+  jc.set("residual_mean", windows_ ? residual_sum_ / double(windows_) : 0.0);
+  jc.set("residual_max", residual_max_);
+  jc.set("columns_filtered", static_cast<std::int64_t>(iteration_->columns_filtered()));
 }
 
 void CouplingDriver::receive(double window_dt) {

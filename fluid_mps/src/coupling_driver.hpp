@@ -12,6 +12,14 @@
 // follow with the walls at x^n + v^n (t - T^n) (the peer's view of the window, PROTOCOL.md);
 // the nodal forces are time-averaged over the window (ForceWindow, so that the structure
 // receives the impulse the fluid exerted) and sent; the last window ends exactly at end_time.
+//
+// coupling.scheme = "implicit" (PROTOCOL.md "Implicit windows"): step() runs a whole window and
+// repeats it until the structure's answer agrees with the interface positions the fluid assumed
+// (WindowIteration): the solver's state at the window's start is kept in memory (the checkpoint's
+// fields, Solver::save_state) and restored before every repeat, so that the caller sees only
+// converged windows (probes, frames, logs). During a pass the walls move on the path of
+// constant acceleration from x^n, v^n to the assumed end positions x_k, each fluid step seeing
+// them where they are at its end (the particles' own x* of Eq. 6-10).
 #pragma once
 
 #include <cstdint>
@@ -24,8 +32,13 @@
 #include "fsi/coupling/fluid_endpoint.hpp"
 #include "fsi/coupling/force_window.hpp"
 #include "fsi/coupling/settings.hpp"
+#include "fsi/coupling/window_iteration.hpp"
 #include "fsi/state.hpp"
 #include "mps/solver.hpp"
+
+namespace fsi {
+class Json;
+}
 
 namespace mps {
 
@@ -57,6 +70,11 @@ class CouplingDriver {
   void finish();
   /// Tells the structure why we stop (best effort, never throws).
   void fail(const std::string& why) noexcept;
+  /// The coupling scheme's figures for summary.json's "coupling" (the scheme; implicit: passes
+  /// per window, residuals, windows that did not converge).
+  void summarise(fsi::Json& jc) const;
+  /// Whether this run's windows can be checkpointed (the staggered scheme).
+  bool checkpoints() const { return settings_.scheme == fsi::coupling::Scheme::staggered; }
 
   int body() const { return body_; }
   /// The structure's interface as hexahedra of the body's nodes (2D: the extruded quadrilaterals).
@@ -94,6 +112,14 @@ class CouplingDriver {
 
  private:
   void receive(double window_dt);
+  void step_implicit();
+  /// One pass of an implicit window of length `window` with the walls on their path from the
+  /// window's start (x_, v_) to `x_end`; the forces accumulate in window_.
+  void implicit_pass(double window, const std::vector<double>& x_end);
+  std::unique_ptr<fsi::coupling::WindowIteration> iteration_;
+  std::vector<double> xt_, vt_;  // the structure's answer to the last pass
+  std::int64_t windows_ = 0, passes_ = 0, max_passes_ = 0, unconverged_ = 0;
+  double residual_sum_ = 0.0, residual_max_ = 0.0;  // the accepted passes' residuals
   std::function<bool(bool)> want_;
   std::function<double(double)> step_;  // empty: s_.step
   bool due_ = false;

@@ -500,6 +500,7 @@ int run(int argc, char** argv) {
       jc.set("exchange_fraction_of_wall_time", wall > 0 ? driver->exchange_seconds() / wall : 0.0);
       jc.set("bytes_sent", static_cast<std::int64_t>(st.bytes_sent));
       jc.set("bytes_received", static_cast<std::int64_t>(st.bytes_received));
+      driver->summarise(jc);  // the scheme, and an implicit run's iterations and residuals
       summary.set("coupling", jc);
     }
     fsi::write_summary(cl.out_dir, summary);
@@ -640,10 +641,12 @@ int run(int argc, char** argv) {
   }
   try {
     while (running()) {
-      if (const int sig = g_stop_signal.load(); sig && (!driver || crew)) {
+      if (const int sig = g_stop_signal.load();
+          sig && (!driver || crew || !driver->checkpoints())) {
         // The state between two steps is complete: a final checkpoint to continue from (not on
-        // several ranks: no checkpoints there yet; coupled, the structure is told why).
-        if (!crew) save_checkpoint();
+        // several ranks, nor between implicit windows: no checkpoints there yet; coupled, the
+        // structure is told why).
+        if (!crew && !driver) save_checkpoint();
         throw fsi::RunError(std::string("stopped by ") + strsignal(sig));
       }
       scene.apply_motions(s.time());  // prescribed [[fluid.wall]] motions

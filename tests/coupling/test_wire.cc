@@ -125,13 +125,14 @@ TEST(Wire, PlaneHandshakeCarriesTheDimensionAndQuadrilaterals) {
   Header h;
   h.type = static_cast<std::uint16_t>(MessageType::hello);
   auto m = encode_handshake(h, hs, true);
-  ASSERT_EQ(m.size(), kHeaderBytes + 64 + 2 + 4 * 8);
+  ASSERT_EQ(m.size(), kHeaderBytes + 68 + 2 + 4 * 8);
   const unsigned char* p = m.data() + kHeaderBytes;
   EXPECT_EQ(p[56], 2);
   EXPECT_EQ(p[57] | p[58] | p[59], 0);
-  EXPECT_EQ(p[60], 2);  // name length
-  EXPECT_EQ(std::string(reinterpret_cast<const char*>(p + 64), 2), "ab");
-  EXPECT_EQ(p[66 + 4 * 2], 4);  // the third index of the first cell
+  EXPECT_EQ(p[60] | p[61] | p[62] | p[63], 0);  // capabilities (none declared)
+  EXPECT_EQ(p[64], 2);                          // name length
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(p + 68), 2), "ab");
+  EXPECT_EQ(p[70 + 4 * 2], 4);  // the third index of the first cell
   Handshake r = decode_handshake(p, m.size() - kHeaderBytes, true);
   EXPECT_EQ(r.dimension, 2u);
   EXPECT_EQ(r.cells, hs.cells);
@@ -215,6 +216,20 @@ TEST(Wire, StateAndForcesRoundTripBitForBit) {
   EXPECT_EQ(decode_forces(fm.data() + kHeaderBytes, fm.size() - kHeaderBytes, n, f2.data(), nullptr,
                           &ckpt),
             5u);
+  EXPECT_TRUE(ckpt);
+  // The repeat flag rides on bit 30 (version 4), independent of the checkpoint bit, and neither
+  // flag leaks into the step count.
+  bool repeat = false;
+  encode_forces(fm.data(), h, f.data(), n, 7, nullptr, false, true);
+  EXPECT_EQ(decode_forces(fm.data() + kHeaderBytes, fm.size() - kHeaderBytes, n, f2.data(), nullptr,
+                          &ckpt, &repeat),
+            7u);
+  EXPECT_TRUE(repeat);
+  EXPECT_FALSE(ckpt);
+  encode_forces(fm.data(), h, f.data(), n, 7, nullptr, true, false);
+  decode_forces(fm.data() + kHeaderBytes, fm.size() - kHeaderBytes, n, f2.data(), nullptr, &ckpt,
+                &repeat);
+  EXPECT_FALSE(repeat);
   EXPECT_TRUE(ckpt);
   EXPECT_THROW(decode_forces(fm.data() + kHeaderBytes, fm.size() - kHeaderBytes - 1, n, f2.data()),
                FormatError);
@@ -345,6 +360,49 @@ TEST(Settings, DefaultsOverridesAndBadValues) {
   EXPECT_THROW(coupling::read_settings(hb), InputError);
   auto k = CaseFile::parse("end_time = 1.0\n[coupling]\nexchange_every = 0\n", "k.toml");
   EXPECT_THROW(coupling::read_settings(k), InputError);
+}
+
+TEST(Settings, ImplicitSchemeKeysAndTheirRefusals) {
+  auto s = coupling::read_settings(CaseFile::parse("end_time = 1.0\n", "i.toml"));
+  EXPECT_EQ(s.scheme, coupling::Scheme::staggered);
+  auto i = coupling::read_settings(CaseFile::parse(
+      "end_time = 1.0\n[coupling]\nscheme = \"implicit\"\nacceleration = \"iqn-ils\"\n"
+      "tolerance = 1e-4\nmax_iterations = 30\non_divergence = \"stop\"\n",
+      "i.toml"));
+  EXPECT_EQ(i.scheme, coupling::Scheme::implicit);
+  EXPECT_EQ(i.acceleration, coupling::Acceleration::iqn_ils);
+  EXPECT_EQ(i.tolerance, 1e-4);
+  EXPECT_EQ(i.max_iterations, 30);
+  EXPECT_TRUE(i.stop_on_divergence);
+  // Each bad value: exit 2 (InputError), one line naming the file, its line and the key.
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"scheme = \"implcit\"", "coupling.scheme"},
+      {"scheme = \"implicit\"\ntolerance = 0.0", "coupling.tolerance"},
+      {"scheme = \"implicit\"\ntolerance = -1e-3", "coupling.tolerance"},
+      {"scheme = \"implicit\"\nmax_iterations = 0", "coupling.max_iterations"},
+      {"scheme = \"implicit\"\nacceleration = \"broyden\"", "coupling.acceleration"},
+      {"scheme = \"implicit\"\nrelaxation = 1.5", "coupling.relaxation"},
+      {"scheme = \"implicit\"\non_divergence = \"ignore\"", "coupling.on_divergence"},
+      {"scheme = \"implicit\"\nreuse_windows = -1", "coupling.reuse_windows"},
+      {"tolerance = 1e-3", "coupling.tolerance"},  // a key of a scheme that is off
+  };
+  for (const auto& [text, key] : bad) {
+    try {
+      coupling::read_settings(
+          CaseFile::parse("end_time = 1.0\n[coupling]\n" + text + "\n", "b.toml"));
+      FAIL() << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("b.toml:"), std::string::npos) << e.what();
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+    }
+  }
+  // Checkpoints are not written by implicit windows yet: refused up front.
+  EXPECT_THROW(coupling::read_settings(
+                   CaseFile::parse("end_time = 1.0\n[coupling]\nscheme = \"implicit\"\n[output]\n"
+                                   "checkpoint_interval = 0.1\n",
+                                   "c.toml")),
+               InputError);
 }
 
 TEST(Settings, DimensionIsTheCasesTopLevelKey) {

@@ -89,8 +89,18 @@ InterfaceLayout FluidEndpoint::handshake() {
   mine.end_time = settings_.end_time;
   mine.start_step = start_step_;
   mine.dimension = static_cast<std::uint32_t>(settings_.dimension);
+  mine.capabilities = wire::kCanRepeatWindow;  // the fluid drives the iteration
   mine.solver = solver_;
   auto problems = detail::compare_handshakes(mine, hello, me, peer);
+  const bool cannot_repeat =
+      settings_.scheme == Scheme::implicit && !(hello.capabilities & wire::kCanRepeatWindow);
+  if (cannot_repeat)
+    problems.push_back(
+        "coupling.scheme = \"implicit\" repeats each window until it converges, "
+        "and " +
+        peer +
+        " cannot repeat a window (its hello does not declare kCanRepeatWindow; "
+        "use coupling.scheme = \"staggered\" with it)");
   layout_.node_count = hello.node_count;
   layout_.dimension = hello.dimension;
   layout_.cells = std::move(hello.cells);
@@ -113,8 +123,9 @@ InterfaceLayout FluidEndpoint::handshake() {
         detail::layout_text(hello.node_count, cells, computed) + ", " + me + " expects " +
         detail::layout_text(expect_.node_count, expect_.cell_count, expect_.layout_hash) +
         " (0 = any)");
-  if (!problems.empty() && mine.start_step != hello.start_step) {
-    // Two checkpoints that do not belong together: bad input (exit 2), not a run-time failure.
+  if (!problems.empty() && (mine.start_step != hello.start_step || cannot_repeat)) {
+    // Two checkpoints that do not belong together, or a scheme the structure cannot run: bad
+    // input (exit 2), not a run-time failure.
     const std::string msg = "handshake refused: " + detail::join(problems);
     fail(msg);
     throw InputError(msg);
@@ -207,20 +218,39 @@ void FluidEndpoint::send_forces(double dt, const std::vector<double>& forces,
   h.dt = dt;
   // The copy into the message checks finiteness on the way (one pass); a NaN or infinity cancels
   // the message, and only then is the offending node searched for, to name it.
+  if (repeat_next_ && dt != window_dt_)
+    refuse("send_forces: a repeated window must keep its dt (" + detail::real(window_dt_) +
+           " s), got " + detail::real(dt) + " s at step " + std::to_string(step_));
   const bool sent = channel_->send_checked(
       wire::forces_message_bytes(layout_.node_count), [&](unsigned char* msg) {
         bool finite = false;
         wire::encode_forces(msg, h, forces.data(), layout_.node_count, fluid_steps, &finite,
-                            checkpoint);
+                            checkpoint, repeat_next_);
         return finite;
       });
   if (!sent)
     refuse("non-finite force at interface node " +
            std::to_string(wire::first_non_finite(forces.data(), n3) / 3) + " at step " +
            std::to_string(step_));
+  window_time_ = time_;
+  window_dt_ = dt;
+  repeat_next_ = false;
   ++step_;
   time_ = time_ + dt;
   state_received_ = false;
+}
+
+void FluidEndpoint::repeat_window() {
+  if (settings_.scheme != Scheme::implicit)
+    throw RunError("repeat_window: coupling.scheme is \"staggered\"");
+  if (!state_received_ || step_ == start_step_)
+    throw RunError("repeat_window: no window answered yet at step " + std::to_string(step_));
+  // Back to window n: its forces go again and state n+1 is expected anew. T^n is restored
+  // from what was sent, so that T^{n+1} = T^n + dt is the same sum on both sides again.
+  --step_;
+  time_ = window_time_;
+  repeat_next_ = true;
+  ++repeats_;
 }
 
 void FluidEndpoint::goodbye() {

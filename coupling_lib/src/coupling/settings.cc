@@ -35,6 +35,47 @@ void read_section(const CaseFile& c, Settings& s) {
   s.connect_timeout = c.get_positive("coupling.connect_timeout", s.connect_timeout);
   s.step_timeout = c.get_positive("coupling.step_timeout", s.step_timeout);
   s.trace = c.get_bool("coupling.trace", false);
+
+  const std::string scheme = c.get_string("coupling.scheme", "staggered");
+  c.require(scheme == "staggered" || scheme == "implicit", "coupling.scheme",
+            "\"" + scheme + "\": choose \"staggered\" or \"implicit\"");
+  s.scheme = scheme == "implicit" ? Scheme::implicit : Scheme::staggered;
+  const char* implicit_keys[] = {"tolerance",  "max_iterations", "acceleration",
+                                 "relaxation", "reuse_windows",  "on_divergence"};
+  if (s.scheme == Scheme::staggered) {
+    // A key of a scheme that is off would be silently ignored: refuse it instead.
+    for (const char* k : implicit_keys) {
+      const std::string key = std::string("coupling.") + k;
+      c.require(!c.has(key), key,
+                "belongs to coupling.scheme = \"implicit\" (the scheme is \"staggered\")");
+    }
+    return;
+  }
+  s.tolerance = c.get_double("coupling.tolerance", s.tolerance);
+  c.require(s.tolerance > 0 && s.tolerance < 1, "coupling.tolerance",
+            "must be > 0 and < 1 (a relative residual)");
+  const long iters = c.get_int("coupling.max_iterations", s.max_iterations);
+  c.require(iters >= 1 && iters <= 1000, "coupling.max_iterations", "must be 1 .. 1000");
+  s.max_iterations = static_cast<int>(iters);
+  const std::string acc = c.get_string("coupling.acceleration", "iqn-ils");
+  c.require(acc == "constant" || acc == "aitken" || acc == "iqn-ils", "coupling.acceleration",
+            "\"" + acc + "\": choose \"constant\", \"aitken\" or \"iqn-ils\"");
+  s.acceleration = acc == "constant" ? Acceleration::constant
+                   : acc == "aitken" ? Acceleration::aitken
+                                     : Acceleration::iqn_ils;
+  s.relaxation = c.get_double("coupling.relaxation", s.relaxation);
+  c.require(s.relaxation > 0 && s.relaxation <= 1, "coupling.relaxation", "must be in (0, 1]");
+  const long reuse = c.get_int("coupling.reuse_windows", s.reuse_windows);
+  c.require(reuse >= 0 && reuse <= 100, "coupling.reuse_windows", "must be 0 .. 100");
+  s.reuse_windows = static_cast<int>(reuse);
+  const std::string div = c.get_string("coupling.on_divergence", "continue");
+  c.require(div == "continue" || div == "stop", "coupling.on_divergence",
+            "\"" + div + "\": choose \"continue\" or \"stop\"");
+  s.stop_on_divergence = div == "stop";
+  // Implicit windows write no checkpoints yet (a checkpoint's state must be a converged one on
+  // both sides): refuse the interval rather than write checkpoints that cannot be paired.
+  c.require(c.get_double("output.checkpoint_interval", 0.0) <= 0, "output.checkpoint_interval",
+            "checkpoints are not written with coupling.scheme = \"implicit\" (use 0)");
 }
 }  // namespace
 

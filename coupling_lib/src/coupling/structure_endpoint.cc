@@ -72,6 +72,7 @@ PeerInfo StructureEndpoint::handshake(const InterfaceLayout& layout) {
   hello.own_dt = own_dt_;
   hello.end_time = settings_.end_time;
   hello.start_step = start_step_;
+  hello.capabilities = can_repeat_ ? wire::kCanRepeatWindow : 0u;
   hello.solver = solver_;
   hello.cells = layout.cells;
   wire::Header h;
@@ -171,26 +172,45 @@ bool StructureEndpoint::receive_forces(double* forces, double& dt) {
   };
   switch (r.type()) {
     case MessageType::forces: {
-      if (r.header.step != step_ || r.header.time != time_)
-        refuse("out-of-order forces from the fluid: step " + std::to_string(r.header.step) +
-               " at t = " + detail::real(r.header.time) + ", expected step " +
-               std::to_string(step_) + " at t = " + detail::real(time_));
-      if (!(r.header.dt > 0))
-        refuse("forces of step " + std::to_string(step_) +
-               " carry window dt = " + detail::real(r.header.dt) + " (must be > 0)");
       bool finite = false;  // checked while copying out of the message (one pass)
+      bool repeat = false;
       try {
         fluid_steps_ = wire::decode_forces(r.payload, r.size, layout_.node_count, forces, &finite,
-                                           &checkpoint_);
+                                           &checkpoint_, &repeat);
       } catch (const wire::FormatError& e) {
         refuse(std::string("malformed forces from the fluid: ") + e.what());
       }
+      if (repeat) {
+        // The implicit scheme redoes window n: same step, start time and dt as its first pass.
+        if (!can_repeat_)
+          refuse("the fluid asked to repeat window " + std::to_string(r.header.step) +
+                 ", and this structure did not declare that it can (set_can_repeat)");
+        if (step_ == start_step_ || r.header.step + 1 != step_ || r.header.time != window_time_ ||
+            r.header.dt != window_dt_)
+          refuse("out-of-order repeat from the fluid: step " + std::to_string(r.header.step) +
+                 " at t = " + detail::real(r.header.time) + " dt = " + detail::real(r.header.dt) +
+                 ", the last window was step " + std::to_string(step_ - 1) +
+                 " at t = " + detail::real(window_time_) + " dt = " + detail::real(window_dt_));
+        --step_;
+        time_ = window_time_;
+        ++repeats_;
+      } else if (r.header.step != step_ || r.header.time != time_) {
+        refuse("out-of-order forces from the fluid: step " + std::to_string(r.header.step) +
+               " at t = " + detail::real(r.header.time) + ", expected step " +
+               std::to_string(step_) + " at t = " + detail::real(time_));
+      }
+      repeated_ = repeat;
+      if (!(r.header.dt > 0))
+        refuse("forces of step " + std::to_string(step_) +
+               " carry window dt = " + detail::real(r.header.dt) + " (must be > 0)");
       if (!finite)
         refuse("the fluid sent a non-finite force at node " +
                std::to_string(wire::first_non_finite(forces, 3 * std::size_t(layout_.node_count)) /
                               3) +
                " (step " + std::to_string(step_) + ")");
       dt = r.header.dt;
+      window_time_ = time_;
+      window_dt_ = dt;
       ++step_;
       time_ = time_ + dt;  // T^{n+1} = T^n + dt: the fluid computes the same sum, bit for bit
       state_sent_ = false;

@@ -19,7 +19,9 @@ constexpr std::uint32_t kMagic = 0x43495346u;
 /// Version 2 (checkpoint and restart): the handshake carries start_step, the forces' fluid_steps
 /// word the checkpoint request (kCheckpointRequest). Version 3 (plane scenes, issue 17): the
 /// handshake carries the scene's dimension, and a 2D layout's cells are quadrilaterals of 4 nodes.
-constexpr std::uint16_t kProtocolVersion = 3;
+/// Version 4 (implicit coupling, issue 32): the handshake carries the sender's capabilities
+/// (kCanRepeatWindow), the forces' fluid_steps word the repeat flag (kRepeatWindow).
+constexpr std::uint16_t kProtocolVersion = 4;
 constexpr std::size_t kHeaderBytes = 48;
 
 enum class MessageType : std::uint16_t {
@@ -73,8 +75,8 @@ struct Header {
 /// Handshake payload of hello (structure -> fluid) and welcome (fluid -> structure).
 /// Byte offsets within the payload: units 0, node_count 4, cell_count 8, exchange_every 12,
 /// case_hash 16, layout_hash 24, own_dt 32, end_time 40, start_step 48, dimension 56,
-/// name_length 60, name bytes 64.., then (hello only) cell_count * nodes_per_cell(dimension)
-/// uint32 node indices.
+/// capabilities 60, name_length 64, name bytes 68.., then (hello only) cell_count *
+/// nodes_per_cell(dimension) uint32 node indices.
 struct Handshake {
   std::uint32_t units = static_cast<std::uint32_t>(Units::si);
   std::uint32_t node_count = 0;
@@ -90,6 +92,8 @@ struct Handshake {
   /// The scene's dimension (the case's top-level `dimension`): 3, or 2 for a plane scene in the
   /// x-z plane. Both sides must agree; it also sets the nodes per interface cell.
   std::uint32_t dimension = 3;
+  /// What the sender can do beyond the staggered exchange (bits: kCanRepeatWindow).
+  std::uint32_t capabilities = 0;
   std::string solver;                // the sender's program name, for messages
   std::vector<std::uint32_t> cells;  // hello only: nodes_per_cell(dimension) node ids per cell
 };
@@ -103,6 +107,16 @@ constexpr std::uint32_t nodes_per_cell(std::uint32_t dimension) {
 /// Forces payload: the top bit of the fluid_steps word asks the structure to checkpoint the state
 /// it sends next (the fluid checkpoints on receiving it: the pair is of the same exchange).
 constexpr std::uint32_t kCheckpointRequest = 0x80000000u;
+/// Forces payload: bit 30 of the fluid_steps word says that these forces redo window n (the
+/// header's step): the structure goes back to the state it held when window n's first forces
+/// arrived, advances again with these, and sends state n+1 anew (the implicit coupling,
+/// PROTOCOL.md "Implicit windows").
+constexpr std::uint32_t kRepeatWindow = 0x40000000u;
+/// The bits of the fluid_steps word that are flags, not the count.
+constexpr std::uint32_t kFluidStepsFlags = kCheckpointRequest | kRepeatWindow;
+/// Handshake capability: the sender can repeat a window (a structure: keep the state of the
+/// window's start and go back to it on kRepeatWindow; the fluid drives the iteration).
+constexpr std::uint32_t kCanRepeatWindow = 0x1u;
 
 /// FNV-1a (64 bit) over bytes, the hash used for layouts and traces.
 inline std::uint64_t fnv1a(const void* data, std::size_t n,

@@ -192,7 +192,7 @@ inline Header decode_header(const unsigned char* p, std::size_t size) {
 inline std::vector<unsigned char> encode_handshake(Header h, const Handshake& hs, bool with_cells) {
   const std::size_t name = std::min(hs.solver.size(), kMaxNameBytes);
   const std::size_t cells = with_cells ? hs.cells.size() : 0;
-  const std::size_t payload = 64 + name + 4 * cells;
+  const std::size_t payload = 68 + name + 4 * cells;
   std::vector<unsigned char> out(kHeaderBytes + payload);
   h.payload_bytes = payload;
   encode_header(out.data(), h);
@@ -207,16 +207,17 @@ inline std::vector<unsigned char> encode_handshake(Header h, const Handshake& hs
   detail::store(p + 40, hs.end_time);
   detail::store(p + 48, hs.start_step);
   detail::store(p + 56, hs.dimension);
-  detail::store(p + 60, static_cast<std::uint32_t>(name));
-  std::memcpy(p + 64, hs.solver.data(), name);
-  for (std::size_t i = 0; i < cells; ++i) detail::store(p + 64 + name + 4 * i, hs.cells[i]);
+  detail::store(p + 60, hs.capabilities);
+  detail::store(p + 64, static_cast<std::uint32_t>(name));
+  std::memcpy(p + 68, hs.solver.data(), name);
+  for (std::size_t i = 0; i < cells; ++i) detail::store(p + 68 + name + 4 * i, hs.cells[i]);
   return out;
 }
 
 inline Handshake decode_handshake(const unsigned char* p, std::size_t size, bool with_cells) {
-  if (size < 64)
+  if (size < 68)
     throw FormatError("truncated handshake: " + std::to_string(size) +
-                      " payload bytes, at least 64");
+                      " payload bytes, at least 68");
   Handshake hs;
   hs.units = detail::load<std::uint32_t>(p + 0);
   hs.node_count = detail::load<std::uint32_t>(p + 4);
@@ -230,12 +231,13 @@ inline Handshake decode_handshake(const unsigned char* p, std::size_t size, bool
   hs.dimension = detail::load<std::uint32_t>(p + 56);
   if (nodes_per_cell(hs.dimension) == 0)
     throw FormatError("handshake dimension " + std::to_string(hs.dimension) + " (2 or 3)");
-  const std::uint32_t name = detail::load<std::uint32_t>(p + 60);
-  if (name > kMaxNameBytes || 64 + static_cast<std::size_t>(name) > size)
+  hs.capabilities = detail::load<std::uint32_t>(p + 60);
+  const std::uint32_t name = detail::load<std::uint32_t>(p + 64);
+  if (name > kMaxNameBytes || 68 + static_cast<std::size_t>(name) > size)
     throw FormatError("handshake solver name of " + std::to_string(name) +
                       " bytes does not fit the payload of " + std::to_string(size));
-  hs.solver.assign(reinterpret_cast<const char*>(p + 64), name);
-  const std::size_t rest = size - 64 - name;
+  hs.solver.assign(reinterpret_cast<const char*>(p + 68), name);
+  const std::size_t rest = size - 68 - name;
   const std::size_t npc = nodes_per_cell(hs.dimension);
   const std::size_t expected = with_cells ? 4 * npc * static_cast<std::size_t>(hs.cell_count) : 0;
   if (rest != expected)
@@ -244,7 +246,7 @@ inline Handshake decode_handshake(const unsigned char* p, std::size_t size, bool
   if (with_cells) {
     hs.cells.resize(npc * static_cast<std::size_t>(hs.cell_count));
     for (std::size_t i = 0; i < hs.cells.size(); ++i)
-      hs.cells[i] = detail::load<std::uint32_t>(p + 64 + name + 4 * i);
+      hs.cells[i] = detail::load<std::uint32_t>(p + 68 + name + 4 * i);
   }
   return hs;
 }
@@ -300,7 +302,8 @@ inline void decode_state(const unsigned char* p, std::size_t size, std::uint32_t
 }
 
 // ---- forces: fluid -> structure. Payload: node_count u32, fluid_steps u32 (fluid steps in the
-// window; top bit kCheckpointRequest), forces 3N f64 (N, time average over the window). ----
+// window; bit 31 kCheckpointRequest, bit 30 kRepeatWindow), forces 3N f64 (N, time average over
+// the window). ----
 
 inline std::size_t forces_message_bytes(std::uint32_t n) {
   return kHeaderBytes + 8 + 24 * std::size_t(n);
@@ -309,13 +312,13 @@ inline std::size_t forces_message_bytes(std::uint32_t n) {
 /// Writes the whole message (forces_message_bytes(n)) to `msg`; `all_finite` as in encode_state.
 inline void encode_forces(unsigned char* msg, Header h, const double* f, std::uint32_t n,
                           std::uint32_t fluid_steps, bool* all_finite = nullptr,
-                          bool checkpoint = false) {
+                          bool checkpoint = false, bool repeat = false) {
   h.payload_bytes = forces_message_bytes(n) - kHeaderBytes;
   encode_header(msg, h);
   unsigned char* p = msg + kHeaderBytes;
   detail::store(p + 0, n);
-  detail::store(p + 4,
-                (fluid_steps & ~kCheckpointRequest) | (checkpoint ? kCheckpointRequest : 0u));
+  detail::store(p + 4, (fluid_steps & ~kFluidStepsFlags) | (checkpoint ? kCheckpointRequest : 0u) |
+                           (repeat ? kRepeatWindow : 0u));
   if (all_finite)
     *all_finite = detail::store_doubles_checked(p + 8, f, 3 * std::size_t(n));
   else
@@ -323,10 +326,11 @@ inline void encode_forces(unsigned char* msg, Header h, const double* f, std::ui
 }
 
 /// Returns fluid_steps; throws FormatError unless the payload holds exactly `n` nodes;
-/// `all_finite` as in decode_state; `checkpoint`: the checkpoint request.
+/// `all_finite` as in decode_state; `checkpoint`: the checkpoint request; `repeat`: the
+/// forces redo the window (kRepeatWindow).
 inline std::uint32_t decode_forces(const unsigned char* p, std::size_t size, std::uint32_t n,
                                    double* f, bool* all_finite = nullptr,
-                                   bool* checkpoint = nullptr) {
+                                   bool* checkpoint = nullptr, bool* repeat = nullptr) {
   if (size < 8) throw FormatError("truncated forces: " + std::to_string(size) + " payload bytes");
   const std::uint32_t got = detail::load<std::uint32_t>(p);
   if (got != n)
@@ -341,7 +345,8 @@ inline std::uint32_t decode_forces(const unsigned char* p, std::size_t size, std
     detail::load_doubles(f, p + 8, 3 * std::size_t(n));
   const std::uint32_t word = detail::load<std::uint32_t>(p + 4);
   if (checkpoint) *checkpoint = (word & kCheckpointRequest) != 0;
-  return word & ~kCheckpointRequest;
+  if (repeat) *repeat = (word & kRepeatWindow) != 0;
+  return word & ~kFluidStepsFlags;
 }
 
 // ---- goodbye / error: code u32 (goodbye: 0 = finished, 1 = interrupted), length u32, UTF-8 text.

@@ -51,6 +51,13 @@ class FluidEndpoint {
   /// "Checkpoints"); the fluid checkpoints on receiving it.
   void send_forces(double dt, const std::vector<double>& forces, std::uint32_t fluid_steps,
                    bool checkpoint = false);
+  /// The implicit scheme (PROTOCOL.md "Implicit windows"): after the state of step n+1 has been
+  /// received, goes back to window n (step() and time() as they were before its forces went);
+  /// the next send_forces redoes it (kRepeatWindow), with the same dt, and the structure answers
+  /// with state n+1 anew. Only with a structure that declared kCanRepeatWindow.
+  void repeat_window();
+  /// Times repeat_window() was called.
+  std::uint64_t repeats() const { return repeats_; }
   /// Ends the run: sends goodbye and, unless the structure said it first, waits for its goodbye.
   void goodbye();
   void fail(const std::string& why) noexcept;
@@ -69,8 +76,10 @@ class FluidEndpoint {
   std::unique_ptr<Channel> channel_;
   InterfaceLayout layout_;
   PeerInfo peer_;
-  std::uint64_t step_ = 0, start_step_ = 0;
+  std::uint64_t step_ = 0, start_step_ = 0, repeats_ = 0;
   double time_ = 0.0, start_time_ = 0.0;
+  double window_time_ = 0.0, window_dt_ = 0.0;  // the last window sent: T^n, its dt
+  bool repeat_next_ = false;                    // the next forces redo window step_
   bool state_received_ = false, said_goodbye_ = false, peer_goodbye_ = false, failed_ = false;
 };
 

@@ -10,6 +10,15 @@ class CaseFile;
 
 namespace fsi::coupling {
 
+/// [coupling] scheme. staggered: the seed's explicit exchange (section 4.2, Fig. 5), one pass per
+/// window. implicit: each window is repeated by both sides until the interface position the
+/// fluid assumed and the one the structure answers agree (PROTOCOL.md "Implicit windows").
+enum class Scheme { staggered, implicit };
+/// [coupling] acceleration of the implicit scheme's fixed-point iteration (window_iteration.hpp):
+/// constant under-relaxation, Aitken's dynamic relaxation, or interface quasi-Newton with an
+/// inverse Jacobian from least squares (IQN-ILS, Degroote et al. 2009).
+enum class Acceleration { constant, aitken, iqn_ils };
+
 /// Every [coupling] key, with its default and meaning. Both solvers call read_settings() on the
 /// same case file, so both agree on every value (and the handshake compares the case hash to be
 /// sure).
@@ -33,6 +42,26 @@ struct Settings {
   double step_timeout = 600.0;
   /// [coupling] trace: write coupling_trace.csv (every data message with a hash of its payload).
   bool trace = false;
+  /// [coupling] scheme: "staggered" (default) or "implicit".
+  Scheme scheme = Scheme::staggered;
+  // ---- the implicit scheme's keys (refused with scheme = "staggered") ----
+  /// [coupling] tolerance: a window has converged when the interface residual, the structure's
+  /// answer minus the position the fluid assumed, is at most this fraction of the window's
+  /// interface displacement (relative, RMS over the nodes).
+  double tolerance = 1e-3;
+  /// [coupling] max_iterations: passes per window at most; a window that has not converged by
+  /// then is counted (summary.json) and, with on_divergence = "stop", ends the run.
+  int max_iterations = 50;
+  /// [coupling] acceleration: "constant", "aitken" or "iqn-ils" (default).
+  Acceleration acceleration = Acceleration::iqn_ils;
+  /// [coupling] relaxation: omega of constant relaxation, and the first iteration's omega of
+  /// Aitken and of IQN-ILS (0 < omega <= 1).
+  double relaxation = 0.5;
+  /// [coupling] reuse_windows: IQN-ILS keeps the columns of this many past windows (0: none).
+  int reuse_windows = 8;
+  /// [coupling] on_divergence: "continue" (accept the last pass, count the window) or "stop"
+  /// (end the run with a clear line, exit 1, summary written).
+  bool stop_on_divergence = false;
 
   // Not keys of [coupling]: taken from the case as a whole.
   std::uint64_t case_hash = 0;  // CaseFile::hash()

@@ -33,6 +33,11 @@ class StructureEndpoint {
                     const std::string& trace_path = "");
   ~StructureEndpoint();
 
+  /// Declares (before handshake()) that this solver can repeat a window: it keeps the state it
+  /// held when a window's first forces arrived and goes back to it whenever window_repeated()
+  /// is true (the implicit scheme, PROTOCOL.md "Implicit windows"). A fluid running
+  /// coupling.scheme = "implicit" refuses a structure that has not declared it.
+  void set_can_repeat(bool can) { can_repeat_ = can; }
   /// Connects to the fluid, declares the layout and checks the fluid's answer (protocol version,
   /// units, case hash, exchange_every, end_time, the layout it received). Throws RunError naming
   /// both sides' values on a mismatch, or on a timeout.
@@ -62,6 +67,12 @@ class StructureEndpoint {
   std::uint32_t fluid_steps_last() const { return fluid_steps_; }
   /// The last forces asked for a checkpoint of the state to be sent next (PROTOCOL.md).
   bool checkpoint_requested() const { return checkpoint_; }
+  /// The last forces redo the window just advanced (kRepeatWindow): go back to the state held
+  /// when that window's first forces arrived, then advance with these. False: a new window
+  /// starts from the current state (keep it, if this solver can repeat windows).
+  bool window_repeated() const { return repeated_; }
+  /// Windows repeated so far.
+  std::uint64_t repeats() const { return repeats_; }
   ChannelStats stats() const;
 
  private:
@@ -70,9 +81,10 @@ class StructureEndpoint {
   double own_dt_;
   std::unique_ptr<Channel> channel_;
   InterfaceLayout layout_;
-  std::uint64_t step_ = 0, start_step_ = 0;
+  std::uint64_t step_ = 0, start_step_ = 0, repeats_ = 0;
   double time_ = 0.0, start_time_ = 0.0;
-  bool checkpoint_ = false;
+  double window_time_ = 0.0, window_dt_ = 0.0;  // the last window advanced: T^n, its dt
+  bool checkpoint_ = false, can_repeat_ = false, repeated_ = false;
   std::uint32_t fluid_steps_ = 0;
   bool state_sent_ = false, said_goodbye_ = false, peer_goodbye_ = false, failed_ = false;
 };
