@@ -8,7 +8,13 @@
 #include <set>
 #include <sstream>
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 
 #include <toml++/toml.h>
 
@@ -247,12 +253,58 @@ CaseFile CaseFile::parse(const std::string& text, const std::string& name,
   return CaseFile(std::move(impl));
 }
 
+std::string read_input_file(const std::string& path, const std::string& what,
+                            std::size_t max_bytes) {
+  // Opened without blocking and judged by fstat of what was opened (no window between a check
+  // and the open): opening a FIFO for reading would otherwise wait for a writer forever.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    const int err = errno;
+    if (err == ENOENT) throw InputError(path + ": cannot open " + what);
+    throw InputError(path + ": cannot open " + what + " (" + std::strerror(err) + ")");
+  }
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0)
+    throw InputError(path + ": cannot read " + what + " (" + std::strerror(errno) + ")");
+  if (!S_ISREG(st.st_mode)) {
+    const char* kind = S_ISDIR(st.st_mode)    ? "a directory"
+                       : S_ISFIFO(st.st_mode) ? "a FIFO (named pipe)"
+                       : S_ISCHR(st.st_mode)  ? "a character device"
+                       : S_ISBLK(st.st_mode)  ? "a block device"
+                       : S_ISSOCK(st.st_mode) ? "a socket"
+                                              : "a special file";
+    throw InputError(path + ": is " + kind + ", not a regular file: give the " + what + " itself");
+  }
+  auto too_big = [&](const std::string& size) {
+    const std::string cap = max_bytes % 1048576 == 0 ? std::to_string(max_bytes / 1048576) + " MiB"
+                                                     : std::to_string(max_bytes) + " bytes";
+    return InputError(path + ": " + size + ", more than the " + cap + " a " + what +
+                      " may hold (is it the right file?)");
+  };
+  if (static_cast<std::uint64_t>(st.st_size) > max_bytes)
+    throw too_big(std::to_string(st.st_size) + " bytes");
+  // Stop as soon as the cap is passed: a file that grows while it is read (or one under /proc
+  // that reports size 0) is bounded too.
+  std::string text;
+  text.reserve(static_cast<std::size_t>(st.st_size));
+  char chunk[65536];
+  for (;;) {
+    const ssize_t n = ::read(fd, chunk, sizeof chunk);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw InputError(path + ": cannot read " + what + " (" + std::strerror(errno) + ")");
+    if (n == 0) break;
+    text.append(chunk, static_cast<std::size_t>(n));
+    if (text.size() > max_bytes) throw too_big("more than " + std::to_string(max_bytes) + " bytes");
+  }
+  return text;
+}
+
 CaseFile CaseFile::load(const std::string& path, const std::vector<std::string>& overrides) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open case file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse(ss.str(), path, overrides);
+  return parse(read_input_file(path, "case file"), path, overrides);
 }
 
 bool CaseFile::has(const std::string& key) const { return impl_->find(key) != nullptr; }

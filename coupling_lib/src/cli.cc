@@ -9,6 +9,7 @@ namespace fsi {
 CommandLine parse_command_line(int argc, char** argv, const std::vector<std::string>& extra,
                                bool out_required) {
   CommandLine cl;
+  bool out_given = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto value = [&](const std::string& name) -> std::string {
@@ -18,13 +19,28 @@ CommandLine parse_command_line(int argc, char** argv, const std::vector<std::str
     if (a == "-h" || a == "--help") {
       cl.help = true;
     } else if (a == "--out") {
+      // Given twice, one of the two folders would be ignored without a word; empty, the run
+      // would write into the current folder: both are refused here, for every program.
+      const bool again = out_given;
+      const std::string first = cl.out_dir;
       cl.out_dir = value(a);
+      out_given = true;
+      if (again)
+        throw InputError("--out given twice ('" + first + "', then '" + cl.out_dir +
+                         "'): give one output folder");
+      if (cl.out_dir.empty()) throw InputError("--out '': empty folder name (give a folder)");
     } else if (a == "--set") {
       cl.overrides.push_back(value(a));
     } else if (a.rfind("--set=", 0) == 0) {
       cl.overrides.push_back(a.substr(6));
     } else if (std::find(extra.begin(), extra.end(), a) != extra.end()) {
-      cl.opts[a] = value(a);
+      // A second value would silently replace the first (--endpoint A --endpoint B).
+      const bool again = cl.opts.count(a) > 0;
+      const std::string first = again ? cl.opts.at(a) : std::string();
+      const std::string v = value(a);
+      if (again)
+        throw InputError(a + " given twice ('" + first + "', then '" + v + "'): give it once");
+      cl.opts[a] = v;
     } else if (!a.empty() && a[0] == '-') {
       throw InputError("unknown option '" + a + "' (see --help)");
     } else if (cl.case_path.empty()) {

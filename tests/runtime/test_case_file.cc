@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <filesystem>
+#include <fstream>
 #include <functional>
 
 #include "fsi/error.hpp"
@@ -123,6 +127,40 @@ TEST(CaseFile, SyntaxErrorAndMissingFileAreOneLine) {
   EXPECT_EQ(msg, "/nonexistent/case.toml: cannot open case file");
   msg = error_of([] { CaseFile::parse("", "t.toml", {"novalue"}); });
   EXPECT_NE(msg.find("expected section.key=value"), std::string::npos) << msg;
+}
+
+// Issue 34: what is not a case file is refused before it is read, with one line naming it: a
+// FIFO would block the read forever, /dev/zero fill the memory, a directory read as empty.
+TEST(CaseFile, OnlyARegularFileOfSaneSizeIsRead) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(FSI_BINARY_DIR) / "test_out" / "runtime" / "case_file_kinds";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "adir.toml");
+  const std::string fifo = (dir / "fifo.toml").string();
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const std::string d = (dir / "adir.toml").string();
+  EXPECT_EQ(error_of([&] { CaseFile::load(d); }),
+            d + ": is a directory, not a regular file: give the case file itself");
+  EXPECT_EQ(error_of([&] { CaseFile::load(fifo); }),
+            fifo + ": is a FIFO (named pipe), not a regular file: give the case file itself");
+  EXPECT_EQ(error_of([] { CaseFile::load("/dev/zero"); }),
+            "/dev/zero: is a character device, not a regular file: give the case file itself");
+  // One byte over the cap is refused; a file at the cap is read (and here fails as TOML).
+  const std::string big = (dir / "big.toml").string();
+  {
+    std::ofstream out(big);
+    out << "end_time = 1.0\n" << std::string(fsi::kMaxCaseFileBytes - 15 + 1, ' ');
+  }
+  EXPECT_EQ(error_of([&] { CaseFile::load(big); }),
+            big +
+                ": 16777217 bytes, more than the 16 MiB a case file may hold (is it the right "
+                "file?)");
+  fs::resize_file(big, fsi::kMaxCaseFileBytes);
+  EXPECT_DOUBLE_EQ(CaseFile::load(big).get_double("end_time"), 1.0);
+  // The helper caps what it reads too, for files whose size says nothing (/proc).
+  EXPECT_EQ(error_of([] { fsi::read_input_file("/proc/self/maps", "reference curve", 10); }),
+            "/proc/self/maps: more than 10 bytes, more than the 10 bytes a reference curve may "
+            "hold (is it the right file?)");
 }
 
 TEST(CaseFile, AMissingKeyNamesItsLikelyTypo) {

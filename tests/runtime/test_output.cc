@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include "fsi/cli.hpp"
 #include "fsi/error.hpp"
@@ -73,6 +74,31 @@ TEST(CommandLine, ParsesCaseOutSetAndExtras) {
   EXPECT_THROW(fsi::parse_command_line(4, const_cast<char**>(bad)), fsi::InputError);
   const char* none[] = {"prog"};
   EXPECT_THROW(fsi::parse_command_line(1, const_cast<char**>(none)), fsi::InputError);
+}
+
+// Issue 34: an empty --out would write into the current folder, a second --out (or a second
+// --endpoint) silently win over the first: refused with one line naming both values.
+TEST(CommandLine, AnEmptyOrRepeatedOutIsRefused) {
+  auto error_of = [](std::vector<const char*> argv, std::vector<std::string> extra = {}) {
+    try {
+      fsi::parse_command_line(static_cast<int>(argv.size()), const_cast<char**>(argv.data()),
+                              extra);
+    } catch (const fsi::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(error_of({"prog", "a.toml", "--out", ""}),
+            "--out '': empty folder name (give a folder)");
+  EXPECT_EQ(error_of({"prog", "a.toml", "--out", "x", "--out", "y"}),
+            "--out given twice ('x', then 'y'): give one output folder");
+  EXPECT_EQ(error_of({"prog", "--out", "x", "a.toml", "--out", "x"}),
+            "--out given twice ('x', then 'x'): give one output folder");
+  EXPECT_EQ(error_of({"prog", "a.toml", "--endpoint", "ipc://a", "--endpoint", "ipc://b"},
+                     {"--endpoint"}),
+            "--endpoint given twice ('ipc://a', then 'ipc://b'): give it once");
+  // --set is the one option meant to be repeated.
+  EXPECT_EQ(error_of({"prog", "a.toml", "--set", "a=1", "--set", "b=2", "--out", "x"}), "accepted");
 }
 
 // A restarted run's progress line (issue 18): the rate and the ETA count from the segment's

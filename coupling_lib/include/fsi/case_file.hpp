@@ -13,10 +13,22 @@
 
 namespace fsi {
 
+/// The most a case file may hold (16 MiB): the largest case in the tree is a few kB, and a case
+/// that is not one (/dev/zero, a log) must be refused before it fills the memory.
+constexpr std::size_t kMaxCaseFileBytes = std::size_t(16) << 20;
+
+/// The whole of an input file (a case file, a reference curve) named by the user: refused with
+/// InputError "<path>: ..." when it cannot be opened, is not a regular file (a directory, a FIFO
+/// that would block the read forever, a device such as /dev/zero that never ends) or holds more
+/// than `max_bytes`. `what` names it in the message ("case file", "reference curve").
+std::string read_input_file(const std::string& path, const std::string& what,
+                            std::size_t max_bytes = kMaxCaseFileBytes);
+
 class CaseFile {
  public:
   /// Parses `path` and applies overrides of the form "section.key=value" (value in TOML syntax;
-  /// a bare word that is not valid TOML is taken as a string). Throws InputError.
+  /// a bare word that is not valid TOML is taken as a string). Throws InputError; the file is
+  /// read with read_input_file (a regular file of at most kMaxCaseFileBytes).
   static CaseFile load(const std::string& path, const std::vector<std::string>& overrides = {});
   /// Same, from text in memory (tests); `name` is used in messages in place of a file name.
   static CaseFile parse(const std::string& text, const std::string& name,

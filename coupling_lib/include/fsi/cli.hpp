@@ -19,7 +19,8 @@ struct CommandLine {
 };
 
 /// Parses argv. `extra` lists the additional "--name" options that take a value (for example
-/// "--endpoint"). Throws InputError for unknown options or missing values. `out_required`:
+/// "--endpoint"). Throws InputError for unknown options, missing values, an empty --out and any
+/// option but --set given twice (the second would silently win). `out_required`:
 /// whether --out must be given (otherwise it defaults to "out/<case stem>").
 CommandLine parse_command_line(int argc, char** argv, const std::vector<std::string>& extra = {},
                                bool out_required = false);
