@@ -105,6 +105,14 @@ int fsi_structure_handshake(fsi_structure* s, uint32_t node_count, const uint32_
  * declares exchange `step` at `time` as the start (the fluid must restart from the same
  * exchange; another is refused as bad input) and the clock continues from there. */
 int fsi_structure_resume(fsi_structure* s, uint64_t step, double time);
+/* Before the handshake: declares (can = 1) that this solver can repeat a window, which
+ * [coupling] scheme = "implicit" needs (PROTOCOL.md "Implicit windows"): after each
+ * receive_forces it asks fsi_structure_window_repeated(); 1: go back to the state it held when
+ * this window's first forces arrived, then advance with the new forces; 0: a new window, keep
+ * the current state (the one just sent, now final). */
+int fsi_structure_set_can_repeat(fsi_structure* s, int can);
+/* 1 when the forces just received redo the window just advanced (see above); else 0. */
+int fsi_structure_window_repeated(const fsi_structure* s);
 /* The fluid's program name, after the handshake. */
 const char* fsi_structure_peer(const fsi_structure* s);
 

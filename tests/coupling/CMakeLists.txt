@@ -5,6 +5,13 @@ fsi_add_gtest(test_coupling_wire
   LIBS fsi_coupling fsi_runtime
   LABELS unit TIMEOUT 60)
 
+# The implicit scheme: its fixed-point iteration, and the repeat protocol of the endpoints in one
+# process over real ZeroMQ (ipc://; issue 32).
+fsi_add_gtest(test_coupling_implicit
+  SOURCES test_window_iteration.cc
+  LIBS fsi_coupling fsi_runtime
+  LABELS unit TIMEOUT 60)
+
 # The endpoints in one process over real ZeroMQ (ipc://): the exchange's hot path (issue 5).
 fsi_add_gtest(test_coupling_channel
   SOURCES test_channel.cc

@@ -158,3 +158,16 @@ TEST(CApi, BadInputIsAnInputErrorWithOneLine) {
   EXPECT_NE(std::string(fsi_last_error()).find("end_time"), std::string::npos);
   EXPECT_EQ(fsi_structure_open(0, nullptr, "x", 0.0, &s), FSI_ERROR_INPUT);
 }
+
+TEST(CApi, CanRepeatIsDeclaredBeforeTheHandshakeOnly) {
+  // The implicit scheme's capability (PROTOCOL.md "Implicit windows"): declared before the
+  // handshake; before any forces nothing has been repeated; a NULL handle is refused.
+  fsi_structure* s = nullptr;
+  ASSERT_EQ(open(write_case("repeat.toml", kCase), &s), FSI_OK) << fsi_last_error();
+  EXPECT_EQ(fsi_structure_set_can_repeat(s, 1), FSI_OK) << fsi_last_error();
+  EXPECT_EQ(fsi_structure_window_repeated(s), 0);
+  EXPECT_EQ(fsi_structure_set_can_repeat(nullptr, 1), FSI_ERROR_INPUT);
+  EXPECT_NE(std::string(fsi_last_error()).find("fsi_structure"), std::string::npos)
+      << fsi_last_error();
+  fsi_structure_close(s);
+}

@@ -69,6 +69,8 @@ def _load():
         "fsi_structure_peer": (S, [P]),
         "fsi_structure_resume": (I, [P, U64, D]),
         "fsi_structure_checkpoint_requested": (I, [P]),
+        "fsi_structure_set_can_repeat": (I, [P, I]),
+        "fsi_structure_window_repeated": (I, [P]),
         "fsi_structure_exchange": (I, [P, P, P, P, P]),
         "fsi_structure_send_state": (I, [P, P, P]),
         "fsi_structure_receive_forces": (I, [P, P, P]),
@@ -181,6 +183,17 @@ class Structure:
     def checkpoint_requested(self):
         """The forces just received asked for a checkpoint (save before the next state)."""
         return bool(_lib.fsi_structure_checkpoint_requested(self._h))
+
+    def set_can_repeat(self, can=True):
+        """Before handshake(): this solver can repeat a window (coupling.scheme = "implicit",
+        PROTOCOL.md "Implicit windows"): after each receive_forces, window_repeated() says whether
+        to go back to the state held when this window's first forces arrived."""
+        _check(_lib.fsi_structure_set_can_repeat(self._h, 1 if can else 0))
+
+    @property
+    def window_repeated(self):
+        """True when the forces just received redo the window just advanced."""
+        return bool(_lib.fsi_structure_window_repeated(self._h))
 
     def resume(self, step, time):
         """Before handshake(), for a run restarted from the solver's own checkpoint: start at

@@ -28,6 +28,7 @@ struct fsi_structure {
   std::string solver, out_dir, peer;
   double own_dt = 0;
   std::unique_ptr<fsi::coupling::StructureEndpoint> endpoint;
+  bool can_repeat = false;        // fsi_structure_set_can_repeat()
   std::uint64_t resume_step = 0;  // fsi_structure_resume()
   double resume_time = 0;
 };
@@ -179,6 +180,7 @@ int fsi_structure_handshake(fsi_structure* s, uint32_t node_count, const uint32_
         s->settings, s->solver, s->own_dt, s->out_dir + "/coupling_trace.csv");
     if (s->resume_step > 0 || s->resume_time > 0)
       s->endpoint->resume(s->resume_step, s->resume_time);
+    s->endpoint->set_can_repeat(s->can_repeat);
     s->peer = s->endpoint->handshake(layout).solver;
     return FSI_OK;
   });
@@ -225,6 +227,20 @@ int fsi_structure_exchange(fsi_structure* s, const double* x, const double* v, d
                            double* dt) {
   const int rc = fsi_structure_send_state(s, x, v);
   return rc == FSI_OK ? fsi_structure_receive_forces(s, f, dt) : rc;
+}
+
+int fsi_structure_set_can_repeat(fsi_structure* s, int can) {
+  return guarded([&] {
+    need(s, "the fsi_structure handle");
+    if (s->endpoint)
+      throw fsi::InputError("fsi_structure_set_can_repeat after fsi_structure_handshake");
+    s->can_repeat = can != 0;
+    return FSI_OK;
+  });
+}
+
+int fsi_structure_window_repeated(const fsi_structure* s) {
+  return s && s->endpoint && s->endpoint->window_repeated() ? 1 : 0;
 }
 
 uint64_t fsi_structure_step(const fsi_structure* s) {
