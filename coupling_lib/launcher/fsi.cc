@@ -179,6 +179,15 @@ void merge_summary(const std::string& dir, const fsi::Json& ours) {
   fsi::write_file_atomic(dir + "/summary.json", fluid);
 }
 
+// The bytes of a file, or "" when there is none (a restart compares the fluid's summary.json
+// before and after).
+std::string read_if_there(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return in ? text.str() : std::string();
+}
+
 // The newest exchange of which both sides of a coupled run in DIR have a checkpoint.
 std::int64_t matching_checkpoint(const std::string& fluid_out, const std::string& structure_out,
                                  const std::string& structure_exe) {
@@ -289,10 +298,19 @@ int run(int argc, char** argv) {
       structure_restart = {"--restart", structure_out, "--restart-at", at};
     }
   }
-  make_output_dir(cl.out_dir);
-  // A summary left from an earlier run in DIR must not be taken for this run's fluid's.
-  std::remove((cl.out_dir + "/summary.json").c_str());
-  write_file_atomic(cl.out_dir + "/case.resolved.toml", c.resolved_toml());
+  // A restart that a solver refuses (its checkpoint of another case, thread count or exchange:
+  // exit 2 before it writes anything) must leave DIR as the finished run left it, summary.json
+  // and case.resolved.toml included (docs/running.md). So a restart writes DIR's files only at
+  // the end, and not at all when refused: when a solver exited 2 and the fluid's summary.json,
+  // which fluid_mps writes at every end of a run it started, is unchanged.
+  const std::string fluid_summary = fluid_out + "/summary.json";
+  const std::string summary_before = restart ? read_if_there(fluid_summary) : std::string();
+  if (!restart) {
+    make_output_dir(cl.out_dir);
+    // A summary left from an earlier run in DIR must not be taken for this run's fluid's.
+    std::remove((cl.out_dir + "/summary.json").c_str());
+    write_file_atomic(cl.out_dir + "/case.resolved.toml", c.resolved_toml());
+  }
   auto args_for = [&](const std::string& exe, const std::string& out, const char* extra_env,
                       const std::vector<std::string>& restart_args) {
     std::vector<std::string> a;
@@ -316,12 +334,18 @@ int run(int argc, char** argv) {
 
   const double t0 = wall_seconds();
   std::vector<std::unique_ptr<launcher::ChildProcess>> owned;
+  // Should fsi die without stopping them (SIGKILL, a crash), the solvers get SIGTERM, as from a
+  // Ctrl-C passed on: the fluid writes its summary (and checkpoint) and tells the structure.
+  // With checkpoints the structure is left to the fluid, as a passed-on signal is (a SIGTERM of
+  // its own would stop it before the checkpoint the fluid asks for); with the fluid gone as well,
+  // its peer_timeout ends it.
   owned.push_back(std::make_unique<launcher::ChildProcess>(
-      "fluid", args_for(fluid_exe, fluid_out, "FSI_FLUID_ARGS", fluid_restart)));
+      "fluid", args_for(fluid_exe, fluid_out, "FSI_FLUID_ARGS", fluid_restart), SIGTERM));
   if (!solver.empty())
     owned.push_back(std::make_unique<launcher::ChildProcess>(
         "structure",
-        args_for(structure_exe, structure_out, "FSI_STRUCTURE_ARGS", structure_restart)));
+        args_for(structure_exe, structure_out, "FSI_STRUCTURE_ARGS", structure_restart),
+        checkpoints ? 0 : SIGTERM));
   std::vector<launcher::ChildProcess*> children;
   for (auto& p : owned) children.push_back(p.get());
   std::fprintf(stderr, "fsi: started %s%s%s\n", fluid_exe.c_str(),
@@ -334,6 +358,9 @@ int run(int argc, char** argv) {
   std::vector<launcher::ChildProcess*> failures;  // in the order they failed
   int forwarded = 0;
   double failed_at = -1, term_at = -1;
+  launcher::ChildProcess* early_exit = nullptr;  // exited with status 0 before the handshake
+  double early_at = -1;
+  std::string early_reason;
   auto name = [&](launcher::ChildProcess* ch) {
     return ch->label() + " (" + (ch == children[0] ? fluid_exe : structure_exe) + ")";
   };
@@ -355,18 +382,37 @@ int run(int argc, char** argv) {
     bool all_done = true;
     for (auto* ch : children) {
       const bool was_running = ch->running();
-      if (was_running && ch->poll_exit() && ch->exit_code() != 0 && !forwarded && term_at < 0) {
-        failures.push_back(ch);
-        if (failed_at < 0) failed_at = now;
+      if (was_running && ch->poll_exit() && !forwarded && term_at < 0) {
+        if (ch->exit_code() != 0) {
+          failures.push_back(ch);
+          if (failed_at < 0) failed_at = now;
+        } else if (children.size() > 1 && !children[0]->said_coupled() && !early_exit) {
+          // Status 0 before the handshake (a structure that ends at once, a wrong program): no
+          // end of a run, and the partner would wait its whole connect_timeout for it.
+          early_exit = ch;
+          early_at = now;
+        }
       }
       if (ch->running() || ch->pipes_open()) all_done = false;
     }
     if (all_done) break;
+    // The fluid's "coupled with" line may still be in the pipe: a second's grace, as for a
+    // failure.
+    if (early_exit && failed_at < 0 && term_at < 0 && now - early_at > 1.0) {
+      if (!children[0]->said_coupled()) {
+        failures.push_back(early_exit);
+        failed_at = early_at;
+        early_reason = " before the handshake";
+      }
+      early_exit = nullptr;
+    }
     if (failed_at >= 0 && term_at < 0 && now - failed_at > 1.0) {
       for (auto* ch : children)
         if (ch->running()) {
-          std::fprintf(stderr, "fsi: %s %s; stopping %s\n", name(failures.front()).c_str(),
-                       failures.front()->describe().c_str(), name(ch).c_str());
+          std::fprintf(stderr, "fsi: %s %s%s; stopping %s\n", name(failures.front()).c_str(),
+                       failures.front()->describe().c_str(),
+                       failures.front()->exit_code() == 0 ? early_reason.c_str() : "",
+                       name(ch).c_str());
           ch->signal(SIGTERM);
         }
       term_at = now;
@@ -379,7 +425,18 @@ int run(int argc, char** argv) {
     unlink(endpoint.substr(6).c_str());
     unlink((endpoint.substr(6) + ".lock").c_str());  // the fluid's bind lock (channel.cc)
   }
-  write_scene(cl.out_dir, fluid_out, solver);
+  bool refused = false;
+  bool fluid_wrote = true;  // a summary.json of this run from the fluid
+  if (restart) {
+    fluid_wrote = read_if_there(fluid_summary) != summary_before;
+    for (auto* ch : children) refused = refused || (ch->exit_code() == 2 && !fluid_wrote);
+  }
+  if (refused) {
+    std::fprintf(stderr, "fsi: the restart was refused: %s left as it was\n", cl.out_dir.c_str());
+  } else {
+    write_scene(cl.out_dir, fluid_out, solver);
+    if (restart) write_file_atomic(cl.out_dir + "/case.resolved.toml", c.resolved_toml());
+  }
 
   Json s;
   s.set("program", std::string("fsi"));
@@ -394,10 +451,12 @@ int run(int argc, char** argv) {
   }
   s.set("processes", procs);
   s.set("wall_time_s", wall_seconds() - t0);
-  if (solver.empty())
-    merge_summary(cl.out_dir, s);  // the fluid's own summary.json is in the same folder
-  else
-    write_summary(cl.out_dir, s);
+  if (!refused) {  // refused: DIR as it was
+    if (solver.empty() && fluid_wrote)
+      merge_summary(cl.out_dir, s);  // the fluid's own summary.json is in the same folder
+    else
+      write_summary(cl.out_dir, s);  // coupled; or the fluid wrote none (a restart's is stale)
+  }
 
   if (forwarded) throw RunError(std::string("stopped by ") + strsignal(forwarded));
   if (failures.empty())
@@ -412,7 +471,9 @@ int run(int argc, char** argv) {
         cause = f;
         break;
       }
-    std::string msg = name(cause) + " " + cause->describe(), then, line = cause->error_line();
+    std::string msg = name(cause) + " " + cause->describe() +
+                      (cause->exit_code() == 0 ? early_reason : std::string()),
+                then, line = cause->error_line();
     for (auto* f : failures)
       if (f != cause) {
         then += (then.empty() ? "" : ", ") + name(f) + " " + f->describe();

@@ -4,6 +4,7 @@
 #include <poll.h>
 #include <pthread.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -15,7 +16,8 @@
 
 namespace fsi::launcher {
 
-ChildProcess::ChildProcess(std::string label, const std::vector<std::string>& argv)
+ChildProcess::ChildProcess(std::string label, const std::vector<std::string>& argv,
+                           int parent_death_signal)
     : label_(std::move(label)) {
   int out[2], err[2];
   if (pipe(out) != 0 || pipe(err) != 0)
@@ -31,6 +33,7 @@ ChildProcess::ChildProcess(std::string label, const std::vector<std::string>& ar
   sigaddset(&block, SIGINT);
   sigaddset(&block, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &block, &old);
+  const pid_t launcher = getpid();
   pid_ = fork();
   if (pid_ < 0) {
     pthread_sigmask(SIG_SETMASK, &old, nullptr);
@@ -43,6 +46,12 @@ ChildProcess::ChildProcess(std::string label, const std::vector<std::string>& ar
     close(out[0]), close(out[1]), close(err[0]), close(err[1]);
     ::signal(SIGINT, SIG_DFL);
     ::signal(SIGTERM, SIG_DFL);
+    if (parent_death_signal > 0) {
+      // Survives exec. The launcher may have died before this line: then the signal is sent
+      // here and now (still blocked, it takes effect with the unblocking below).
+      prctl(PR_SET_PDEATHSIG, parent_death_signal);
+      if (getppid() != launcher) kill(getpid(), parent_death_signal);
+    }
     sigprocmask(SIG_SETMASK, &old, nullptr);
     execv(args[0], args.data());
     std::fprintf(stderr, "cannot execute %s: %s\n", args[0], std::strerror(errno));
@@ -72,6 +81,7 @@ ChildProcess::~ChildProcess() {
 
 void ChildProcess::note(const std::string& line, bool from_stderr) {
   if (from_stderr && line.find(": error: ") != std::string::npos) error_line_ = line;
+  if (line.find(": coupled with ") != std::string::npos) said_coupled_ = true;
 }
 
 void ChildProcess::flush(std::string& buf, bool to_stderr, bool all) {

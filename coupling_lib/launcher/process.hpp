@@ -12,8 +12,12 @@ namespace fsi::launcher {
 class ChildProcess {
  public:
   /// Starts `argv[0]` (a path) in its own process group, so that a Ctrl-C in the terminal reaches
-  /// the launcher only and the launcher forwards it exactly once.
-  ChildProcess(std::string label, const std::vector<std::string>& argv);
+  /// the launcher only and the launcher forwards it exactly once. `parent_death_signal` (0: none)
+  /// is what the child gets when the launcher dies without stopping it (SIGKILL, a crash): its own
+  /// process group hides it from the terminal's signals, so without it a solver would run on,
+  /// orphaned, to its end (issue 34).
+  ChildProcess(std::string label, const std::vector<std::string>& argv,
+               int parent_death_signal = 15 /* SIGTERM */);
   ~ChildProcess();
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;
@@ -33,6 +37,10 @@ class ChildProcess {
   /// The last line the child wrote to stderr that says "<program>: error: ..." (its one-line
   /// reason for failing, GUIDE section 4), empty if none.
   const std::string& error_line() const { return error_line_; }
+  /// Whether the child has written "<program>: coupled with <peer>" (the line fluid_mps and the
+  /// stand-in fluid print once the handshake is done): before it, a partner's exit with status 0
+  /// is no normal end of the run.
+  bool said_coupled() const { return said_coupled_; }
   pid_t pid() const { return pid_; }
 
  private:
@@ -45,6 +53,7 @@ class ChildProcess {
   std::string out_buf_, err_buf_;
   std::string error_line_;
   bool running_ = false;
+  bool said_coupled_ = false;
   int code_ = 0, signal_ = 0;
 };
 

@@ -146,6 +146,16 @@ class Peer {
     return code_;
   }
   double lifetime() const { return exited_ - started_; }
+  /// Non-blocking: whether it has exited (then wait() returns its status at once).
+  bool exited() {
+    if (code_ != kRunning) return true;
+    int st = 0;
+    if (waitpid(pid_, &st, WNOHANG) != pid_) return false;
+    code_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    exited_ = now_s();
+    return true;
+  }
+  int code() const { return code_; }
 
  private:
   static constexpr int kRunning = -1000;
@@ -191,7 +201,20 @@ class Fluid {
   /// The structure's hello, checked field by field against the case: every problem is a reason
   /// for the case (and the conformance run) to fail.
   void hello() {
-    auto r = ch_->receive(60, "the structure's hello");
+    // In slices, watching the solver: one that exits before its hello (a wrong command, a case
+    // it refuses) is reported at once, not after our 60 s wait for a slow start.
+    fsi::coupling::Received r;
+    for (const double t0 = now_s();;) {
+      if (peer_gone_ && peer_gone_())
+        throw fsi::RunError("the solver exited (" + peer_status_() + ") before its hello");
+      try {
+        r = ch_->receive(0.25, "the structure's hello");
+        break;
+      } catch (const fsi::RunError& e) {
+        // Only our own slice's timeout is waited on again; a fault of the channel ends it.
+        if (std::string(e.what()).rfind("timed out after", 0) != 0 || now_s() - t0 > 60) throw;
+      }
+    }
     if (r.type() != fsi::wire::MessageType::hello)
       throw fsi::RunError(std::string("first message is a ") + fsi::wire::to_string(r.type()) +
                           ", not a hello");
@@ -319,6 +342,11 @@ class Fluid {
              std::string(e.what()).find("closed without") == std::string::npos;
     }
   }
+  /// How hello() learns that the solver has exited, and its status in words.
+  void watch_peer(std::function<bool()> gone, std::function<std::string()> status) {
+    peer_gone_ = std::move(gone);
+    peer_status_ = std::move(status);
+  }
   /// Stops our heartbeats: from now on the structure hears nothing.
   void go_silent() { ch_->closing(); }
   void vanish() { ch_.reset(); }
@@ -340,6 +368,8 @@ class Fluid {
   std::uint64_t step_ = 0;
   double time_ = 0;
   bool peer_bye_ = false;
+  std::function<bool()> peer_gone_;
+  std::function<std::string()> peer_status_;
 };
 
 struct Outcome {
@@ -522,6 +552,9 @@ Outcome run_case(const Case& k, Context& ctx) {
   for (const auto& s : ctx.overrides) args.push_back("--set"), args.push_back(s);
   args.push_back("--endpoint"), args.push_back(endpoint);
   Peer peer(ctx.command, args, dir + "/structure.log");
+  if (fluid)
+    fluid->watch_peer([&peer] { return peer.exited(); },
+                      [&peer] { return "exit status " + std::to_string(peer.code()); });
   std::string fluid_fault;
   std::vector<std::string> problems;
   bool told = false;
@@ -536,6 +569,7 @@ Outcome run_case(const Case& k, Context& ctx) {
   }
   const int code = peer.wait(k.deadline_s);
   const double took = peer.lifetime();
+  const bool scripted = fluid && k.script;  // judged below, after our side is closed
   fluid.reset();
   unlink(ipc.c_str()), unlink((ipc + ".lock").c_str());
 
@@ -545,7 +579,7 @@ Outcome run_case(const Case& k, Context& ctx) {
     fail("still running after " + fmt("%.1f", k.deadline_s) + " s (killed)");
   else if (code != k.expect_exit)
     fail("exit " + std::to_string(code) + ", expected " + std::to_string(k.expect_exit));
-  if (fluid && k.script) {
+  if (scripted) {
     if (k.expect_exit == 0 && !fluid_fault.empty()) fail("the fluid's side: " + fluid_fault);
     if (k.expect_error && !told)
       fail("it did not tell the fluid why it stopped (no error message)");
@@ -593,6 +627,12 @@ int body(int argc, char** argv) {
   Context ctx;
   if (!cl.opts.count("--peer")) throw InputError("--peer 'COMMAND' is required (see --help)");
   ctx.command = cl.opts.at("--peer");
+  // sh -c ' "$@"' would run the case file as the command: every case would fail after its
+  // timeouts, saying nothing of the cause.
+  if (ctx.command.find_first_not_of(" \t\n") == std::string::npos)
+    throw InputError("--peer '" + ctx.command +
+                     "': empty command (give the structure solver to test, e.g. --peer "
+                     "build/bin/structure_rigid)");
   ctx.case_path = cl.case_path;
   ctx.dir = cl.out_dir;
   ctx.overrides = cl.overrides;

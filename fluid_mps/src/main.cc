@@ -122,6 +122,21 @@ double cpu_seconds() {
          double(ru.ru_stime.tv_sec) + 1e-6 * double(ru.ru_stime.tv_usec);
 }
 
+// The next tick of an output clock (rows, frames) after the step that reached time t: the
+// clock's next multiple of dt above t. A few additions first, as the clock always advanced (the
+// same sums give the same rows and frames as before); an interval below the resolution of t
+// (1e-20 s at t = 0.1 s: adding it changes nothing) or far behind the step would spin here for
+// ever, so then the clock jumps to the first multiple above t, or just past t (every step).
+// dt <= 0: never (the callers handle 0 as "every step" / "first and last only").
+double advance_clock(double next, double t, double dt) {
+  if (!(dt > 0)) return 1e300;
+  for (int k = 0; k < 64 && next <= t; ++k) next += dt;
+  if (next > t) return next;
+  double n = dt * (std::floor(t / dt) + 1.0);
+  if (!(n > t) || !std::isfinite(n)) n = std::nextafter(t, HUGE_VAL);
+  return n;
+}
+
 std::string dir_of(const std::string& path) {
   const auto k = path.find_last_of('/');
   return k == std::string::npos ? "." : path.substr(0, k);
@@ -267,15 +282,24 @@ int run(int argc, char** argv) {
     fsi::restart_index(cl);  // refuses --restart-at without --restart
   }
 
-  fsi::make_output_dir(cl.out_dir);
-  fsi::write_file_atomic(cl.out_dir + "/case.resolved.toml", cf.resolved_toml());
-  // A restart continues the frame indices as they were at its checkpoint.
-  fsi::PointFrameWriter frames =
-      restart ? fsi::PointFrameWriter(cl.out_dir, "particles", "", restart->text("run/frames"))
-              : fsi::PointFrameWriter(cl.out_dir, "particles");
-  fsi::PointFrameWriter wall_frames =
-      restart ? fsi::PointFrameWriter(cl.out_dir, "walls", "", restart->text("run/wall_frames"))
-              : fsi::PointFrameWriter(cl.out_dir, "walls");
+  // The folder's files: a fresh run opens them now (a failed handshake then leaves a summary
+  // saying why). A restart opens them only once nothing is left to refuse it (the handshake
+  // checks the structure's checkpoint against this one, timeseries.csv its length): a refused
+  // restart leaves the finished run's summary.json, case.resolved.toml and frames as they were.
+  std::optional<fsi::PointFrameWriter> particle_frames, wall_frame_writer;
+  auto open_output = [&]() {
+    fsi::make_output_dir(cl.out_dir);
+    fsi::write_file_atomic(cl.out_dir + "/case.resolved.toml", cf.resolved_toml());
+    // A restart continues the frame indices as they were at its checkpoint.
+    if (restart) {
+      particle_frames.emplace(cl.out_dir, "particles", "", restart->text("run/frames"));
+      wall_frame_writer.emplace(cl.out_dir, "walls", "", restart->text("run/wall_frames"));
+    } else {
+      particle_frames.emplace(cl.out_dir, "particles");
+      wall_frame_writer.emplace(cl.out_dir, "walls");
+    }
+  };
+  if (!restart) open_output();
 
   // Coupled: the handshake gives the structure's interface, its first state places it.
   std::unique_ptr<mps::CouplingDriver> driver;
@@ -298,8 +322,10 @@ int run(int argc, char** argv) {
         driver->connect();
       }
     } catch (const std::exception& e) {
-      // The structure learns why at once; the summary says why there is no run.
+      // The structure learns why at once; the summary says why there is no run (a refused
+      // restart leaves the finished run's summary as it was).
       driver->fail(e.what());
+      if (restart) throw;
       fsi::Json failed;
       failed.set("program", std::string("fluid_mps"));
       failed.set("case", cf.path());
@@ -342,6 +368,9 @@ int run(int argc, char** argv) {
   fsi::CsvWriter ts = restart ? fsi::CsvWriter(cl.out_dir + "/timeseries.csv", cols,
                                                restart->integer("run/timeseries_bytes"))
                               : fsi::CsvWriter(cl.out_dir + "/timeseries.csv", cols);
+  if (restart) open_output();
+  fsi::PointFrameWriter& frames = *particle_frames;
+  fsi::PointFrameWriter& wall_frames = *wall_frame_writer;
 
   const auto& gv = s.params().gravity;
   const double gnorm = std::sqrt(gv[0] * gv[0] + gv[1] * gv[1] + gv[2] * gv[2]);
@@ -672,14 +701,14 @@ int run(int argc, char** argv) {
       const bool last = !running();
       if (s.time() >= next_log || last || log_dt == 0.0) {
         row();
-        while (next_log <= s.time()) next_log += log_dt > 0 ? log_dt : 1e300;
+        next_log = advance_clock(next_log, s.time(), log_dt);
       } else if (hydro && s.time() >= avg_from) {
         with_all([&]() { hydro->sample(s); });  // every step enters the averages
       }
       if ((frame_dt > 0 && s.time() >= next_frame) || last) {
         frame();
         if (moving || last) write_cells(wall_frames, s);
-        while (next_frame <= s.time()) next_frame += frame_dt > 0 ? frame_dt : 1e300;
+        next_frame = advance_clock(next_frame, s.time(), frame_dt);
       }
       progress.update(s.steps(), s.time());
       // Coupled: where the structure checkpointed the state it just sent (the request went
