@@ -44,7 +44,7 @@ MassProperties mass_properties(const VoxelBody& body, double density,
 
 FreeMotion::FreeMotion(const FreeMotionParams& p) : prm_(p) {
   p_ = p.point;
-  p0_ = p.spring_origin;
+  p0_ = p.spring_origin.value_or(p.point);
   vp_ = p.initial_velocity;
   com_offset_ = p.mass.com - p.point;
 }
@@ -208,7 +208,7 @@ std::unique_ptr<Motion> read_motion(const CaseFile& c, const VoxelBody& body,
     p.stiffness = vec3(c.get_vector("structure.stiffness", 3, {0, 0, 0}));
     const std::vector<double> here{point[0], point[1], point[2]};
     p.spring_origin = vector_of("structure.spring_origin", PlaneVector::point, &here);
-    c.require(p.spring_origin.allFinite(), "structure.spring_origin", "must be finite");
+    c.require(p.spring_origin->allFinite(), "structure.spring_origin", "must be finite");
     c.require(!c.has("structure.spring_origin") || p.stiffness.maxCoeff() > 0,
               "structure.spring_origin", "needs a spring (structure.stiffness > 0)");
     p.damping = vec3(c.get_vector("structure.damping", 3, {0, 0, 0}));

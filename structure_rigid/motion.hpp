@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -72,7 +73,7 @@ struct FreeMotionParams {
   /// Where the spring is relaxed: the reference point's position at which it pulls with no
   /// force (default: the initial point). Set apart from it, the spring carries a preload, e.g.
   /// the weight of a water column on a piston that starts at its equilibrium.
-  Eigen::Vector3d spring_origin = Eigen::Vector3d::Zero();
+  std::optional<Eigen::Vector3d> spring_origin;
   Eigen::Vector3d damping = Eigen::Vector3d::Zero();    // N s/m per axis
   double max_substep = 0;                               // s, 0 = one step per window
   /// Velocity of the reference point at t = 0 (m/s): a body that enters the scene already moving,

@@ -40,6 +40,13 @@ struct ElasticBody::Impl final : DynamicSystem {
   static constexpr long kRecheckSteps = 500;
   long last_check = 0;
   std::vector<double> power_vector;
+  // keep_window_start(): the state at the start of the window being iterated.
+  struct Kept {
+    DynamicState state;
+    std::vector<double> f_iface, power_vector;
+    double dt_stable = 0, t = 0, w_ext = 0, w_damp = 0;
+    long n_steps = 0, last_check = 0;
+  } kept;
 
   Impl(const StructureConfig& c, const Where& where) : cfg(c) {
     try {
@@ -338,6 +345,22 @@ void ElasticBody::load_state(const fsi::State& st, const std::string& dir) {
   const auto& n = st.get<std::int64_t>("fem/steps", 2);
   m.n_steps = n[0], m.last_check = n[1];
   m.disc->resume_frames(dir, "structure", st.text("fem/frames"));
+}
+
+void ElasticBody::keep_window_start() {
+  Impl& m = *impl_;
+  m.kept = {m.state, m.f_iface, m.power_vector, m.dt_stable, m.t,
+            m.w_ext, m.w_damp,  m.n_steps,      m.last_check};
+}
+
+void ElasticBody::restore_window_start() {
+  Impl& m = *impl_;
+  const Impl::Kept& k = m.kept;
+  m.state = k.state;
+  m.f_iface = k.f_iface;
+  m.power_vector = k.power_vector;
+  m.dt_stable = k.dt_stable, m.t = k.t, m.w_ext = k.w_ext, m.w_damp = k.w_damp;
+  m.n_steps = k.n_steps, m.last_check = k.last_check;
 }
 
 void ElasticBody::write_frame(const std::string& dir) {

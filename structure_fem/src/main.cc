@@ -264,6 +264,7 @@ int run(int argc, char** argv) {
       // own_dt: the stable step of the initial state, as the run declared it when it started.
       ep = std::make_unique<fsi::coupling::StructureEndpoint>(
           settings, "structure_fem", body.stable_time_step(), cl.out_dir + "/coupling_trace.csv");
+      ep->set_can_repeat(true);  // keep_window_start / restore_window_start (implicit scheme)
       if (restart) {
         body.load_state(*restart, cl.out_dir);
         ep->resume(static_cast<std::uint64_t>(restart->integer("run/step")),
@@ -330,8 +331,72 @@ int run(int argc, char** argv) {
     }
     const std::size_t n3 = 3 * body.n_interface_nodes();
     std::vector<double> xi(n3), vi(n3), f(n3);
+    // What a step leaves in the output (watch signal, rows, frames, progress): after each step,
+    // or, with the implicit scheme, once the state is final (the next window's first forces or
+    // the fluid's goodbye), since a repeated window takes its state back.
+    auto after_step = [&]() {
+      w = body.watch_displacements();
+      sample(w);
+      if (cfg.timeseries_interval == 0 || body.time() >= next_row - 1e-12) {
+        record(nullptr);
+        const auto en = body.energies();
+        e_scale = std::max(e_scale, std::max(en.kinetic + en.strain, std::abs(en.external_work)));
+        drift = std::max(drift, std::abs(en.balance() - e0));
+        next_row += cfg.timeseries_interval;
+      }
+      if (cfg.frame_interval > 0 && body.time() >= next_frame - 1e-12) {
+        body.write_frame(cl.out_dir);
+        next_frame += cfg.frame_interval;
+      }
+      progress.update(coupled ? std::int64_t(ep->step()) : std::int64_t(body.steps()),
+                      body.time());
+    };
+    const bool implicit = coupled && settings.scheme == fsi::coupling::Scheme::implicit;
+    bool pending = false;  // implicit: the state last sent awaits the fluid's verdict
+    struct {
+      std::uint64_t n = 0;
+      double tn = 0, dt = 0, F[3] = {0, 0, 0};
+      std::uint32_t fluid_steps = 0;
+      int substeps = 0;
+    } last;  // the pass that led to the state last sent (its force log row)
+    auto commit = [&]() {
+      force_log->row(last.n, last.tn, last.dt, last.fluid_steps, last.substeps, last.F);
+      max_force = std::max(max_force, std::sqrt(last.F[0] * last.F[0] + last.F[1] * last.F[1] +
+                                                last.F[2] * last.F[2]));
+      after_step();
+      pending = false;
+    };
     try {
       for (;;) {
+        if (implicit) {
+          // The implicit scheme (PROTOCOL.md "Implicit windows"): the same exchange, and a
+          // window the fluid repeats starts again from the state kept at its start.
+          body.interface_positions(xi.data());
+          body.interface_velocities(vi.data());
+          const double wc = fsi::wall_seconds();
+          const double tn = ep->time();
+          ep->send_state(xi, vi);
+          double dt = 0;
+          const bool more = ep->receive_forces(f, dt);
+          coupling_wall += fsi::wall_seconds() - wc;
+          if (!more || !ep->window_repeated()) {
+            if (pending) commit();
+            if (!more) break;
+            body.keep_window_start();
+            last.n = ep->step() - 1, last.tn = tn;
+          } else {
+            body.restore_window_start();
+          }
+          last.dt = dt, last.fluid_steps = ep->fluid_steps_last();
+          for (int d = 0; d < 3; ++d) last.F[d] = 0;
+          for (std::size_t i = 0; i < n3; ++i) last.F[i % 3] += f[i];
+          body.set_interface_forces(f.data());
+          const double ws = fsi::wall_seconds();
+          last.substeps = body.advance(dt);
+          step_wall += fsi::wall_seconds() - ws;
+          pending = true;
+          continue;
+        }
         if (coupled) {
           // The staggered explicit step (PROTOCOL.md "Time stepping"; seed Fig. 5): state n out,
           // the forces of the window [T^n, T^n + dt] in, then advance exactly dt with them.
@@ -360,21 +425,7 @@ int run(int argc, char** argv) {
           body.advance(h);
           step_wall += fsi::wall_seconds() - ws;
         }
-        w = body.watch_displacements();
-        sample(w);
-        if (cfg.timeseries_interval == 0 || body.time() >= next_row - 1e-12) {
-          record(nullptr);
-          const auto en = body.energies();
-          e_scale = std::max(e_scale, std::max(en.kinetic + en.strain, std::abs(en.external_work)));
-          drift = std::max(drift, std::abs(en.balance() - e0));
-          next_row += cfg.timeseries_interval;
-        }
-        if (cfg.frame_interval > 0 && body.time() >= next_frame - 1e-12) {
-          body.write_frame(cl.out_dir);
-          next_frame += cfg.frame_interval;
-        }
-        progress.update(coupled ? std::int64_t(ep->step()) : std::int64_t(body.steps()),
-                        body.time());
+        after_step();
         if (coupled && ep->checkpoint_requested()) save_checkpoint();
       }
       if (coupled) ep->goodbye();

@@ -178,6 +178,34 @@ TEST(FreeMotion, SpringOscillatesWithTheAnalyticPeriod) {
   EXPECT_LT(err, 1e-5);
 }
 
+TEST(FreeMotion, SpringOriginIsWhereTheSpringPullsWithNoForce) {
+  // structure.spring_origin 2 cm above the start: the body swings about it, amplitude 2 cm
+  // (the added-mass piston's start); under gravity, an origin of z0 + m g / k is the weight's
+  // preload and the body stays where it is.
+  auto p = block(3.0);
+  p.gravity.setZero();
+  p.free_translation[2] = true;
+  p.stiffness = Vector3d(0, 0, 120.0);  // omega = sqrt(40)
+  p.max_substep = 1e-3;
+  p.spring_origin = Vector3d(0, 0, 1.02);
+  FreeMotion m(p);
+  const double om = std::sqrt(40.0), T = 2 * kPi / om;
+  double t = 0, err = 0;
+  while (t < 2 * T) {
+    m.advance(t, 0.01, Vector3d::Zero(), Vector3d::Zero());
+    t += 0.01;
+    err = std::max(err, std::abs(m.point()[2] - 1.02 + 0.02 * std::cos(om * t)));
+  }
+  EXPECT_LT(err, 5e-6);
+  auto g = block(3.0);
+  g.free_translation[2] = true;
+  g.stiffness = Vector3d(0, 0, 120.0);
+  g.spring_origin = Vector3d(0, 0, 1.0 + 3.0 * 9.8 / 120.0);
+  FreeMotion held(g);
+  for (int i = 0; i < 100; ++i) held.advance(0.01 * i, 0.01, Vector3d::Zero(), Vector3d::Zero());
+  EXPECT_NEAR(held.point()[2], 1.0, 1e-12);
+}
+
 TEST(FreeMotion, ConstantTorqueSpinsAboutAFreeAxisOnly) {
   auto p = block(1.0);
   p.free_rotation[2] = true;

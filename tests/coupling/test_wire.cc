@@ -109,9 +109,9 @@ TEST(Wire, HandshakeRoundTripAndEveryTruncationRefused) {
 }
 
 TEST(Wire, PlaneHandshakeCarriesTheDimensionAndQuadrilaterals) {
-  // Version 3: dimension at payload offset 56 (u32), the name's length at 60, the name at 64,
-  // then 4 node indices per cell in 2D.
-  EXPECT_EQ(kProtocolVersion, 3);
+  // Version 3: dimension at payload offset 56 (u32); version 4: the capabilities at 60, the
+  // name's length at 64, the name at 68, then 4 node indices per cell in 2D.
+  EXPECT_EQ(kProtocolVersion, 4);
   EXPECT_EQ(nodes_per_cell(3), 8u);
   EXPECT_EQ(nodes_per_cell(2), 4u);
   EXPECT_EQ(nodes_per_cell(1), 0u);
@@ -135,6 +135,12 @@ TEST(Wire, PlaneHandshakeCarriesTheDimensionAndQuadrilaterals) {
   EXPECT_EQ(p[70 + 4 * 2], 4);  // the third index of the first cell
   Handshake r = decode_handshake(p, m.size() - kHeaderBytes, true);
   EXPECT_EQ(r.dimension, 2u);
+  EXPECT_EQ(r.capabilities, 0u);
+  hs.capabilities = kCanRepeatWindow;  // the implicit scheme's capability round-trips
+  auto mc = encode_handshake(h, hs, true);
+  EXPECT_EQ(mc[kHeaderBytes + 60], 1);
+  EXPECT_EQ(decode_handshake(mc.data() + kHeaderBytes, mc.size() - kHeaderBytes, true).capabilities,
+            kCanRepeatWindow);
   EXPECT_EQ(r.cells, hs.cells);
   // The same connectivity read as hexahedra is one cell: another hash.
   EXPECT_NE(layout_hash(6, hs.cells, 4), layout_hash(6, hs.cells, 8));

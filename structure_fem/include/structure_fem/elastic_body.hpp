@@ -93,6 +93,11 @@ class ElasticBody {
   /// Restores save_state()'s state into a body built from the same case; frames continue in
   /// `dir`.
   void load_state(const fsi::State& st, const std::string& dir);
+  /// The implicit coupling (PROTOCOL.md "Implicit windows"): keeps the dynamic state (u, v, a,
+  /// loads, clock, energy sums) in memory at a window's start, and goes back to it when the
+  /// fluid repeats the window. Frames are not touched: they are written for final states only.
+  void keep_window_start();
+  void restore_window_start();
 
  private:
   struct Impl;
