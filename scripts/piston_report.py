@@ -54,7 +54,11 @@ def analyse(out):
     coarsen = float(case.get("coarsen", 1.0))
     rho, c = float(fl["density"]), float(fl["sound_speed"])
     reg = fl["region"][0]
+    # The channel's cross-section: its width in 2D (per metre of depth), its area in 3D.
+    three_d = int(case.get("dimension", 3)) == 3
     A = float(reg["max"][0]) - float(reg["min"][0])
+    if three_d:
+        A *= float(reg["max"][1]) - float(reg["min"][1])
     L = float(reg["max"][-1]) - float(reg["min"][-1])
     k = float(st["stiffness"][-1])
     z_eq = float(st["spring_origin"][-1])
@@ -65,13 +69,13 @@ def analyse(out):
     else:  # a run that failed early: the box's area (2D, per metre of depth) times its density
         size = st["shape"][0]["size"]
         m = float(st["density"]) * float(size[0]) * float(size[-1]) * \
-            (float(size[1]) if len(size) == 3 and int(case.get("dimension", 3)) == 3 else 1.0)
+            (float(size[1]) if three_d else 1.0)
     mu = m / (rho * A * L)
     w_exact, w0 = exact_root(k, m, rho, A, L, c)
     ts = read_csv(os.path.join(out, "structure", "timeseries.csv"))
     t, z, vz = ts.get("t", []), ts.get("z", []), ts.get("vz", [])
     status = fsum.get("status", "missing")
-    res = {"case": fsum.get("case"), "mu": mu, "mass_kg": m, "stiffness": k, "coarsen": coarsen,
+    res = {"case": fsum.get("case"), "dimension": 3 if three_d else 2, "mu": mu, "mass_kg": m, "stiffness": k, "coarsen": coarsen,
            "spacing_m": float(reg["spacing"]) * coarsen, "sound_speed": c,
            "omega_exact": w_exact, "omega_incompressible": w0,
            "omega_L_over_c": w_exact * L / c, "status": status,

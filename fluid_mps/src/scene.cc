@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 
 #include "fsi/dimension.hpp"
@@ -183,6 +184,19 @@ void Scene::check_body(const std::vector<double>& x,
 
 void PrescribedMotion::apply(Solver& s, double t) const {
   std::vector<double> x(x0.size()), v(x0.size()), acc(x0.size(), 0.0);
+  if (table) {
+    // A rigid translation along `direction` by the table's displacement (SPHERIC Test 19's
+    // gate): its velocity and acceleration are the interpolant's own derivatives.
+    const fsi::MotionTable::Sample m = table->at(t);
+    for (std::size_t q = 0; q < x0.size(); q += 3)
+      for (int a = 0; a < 3; ++a) {
+        x[q + a] = x0[q + a] + m.s * direction[a];
+        v[q + a] = m.v * direction[a];
+        acc[q + a] = m.a * direction[a];
+      }
+    s.set_body_state(body, x, v, acc);
+    return;
+  }
   const double w = 2.0 * M_PI * frequency;
   for (std::size_t q = 0; q < x0.size(); q += 3)
     for (int a = 0; a < 3; ++a) {
@@ -341,8 +355,9 @@ Scene build_scene(const fsi::CaseFile& cf) {
                "choose \"slip\" or \"no_slip\"");
     const double cell = co * cf.get_positive(w + ".cell_size", lmax / co);
     const std::string motion = cf.get_string(w + ".motion", "none");
-    cf.require(motion == "none" || motion == "translate" || motion == "oscillate", w + ".motion",
-               "choose \"none\", \"translate\" or \"oscillate\"");
+    cf.require(
+        motion == "none" || motion == "translate" || motion == "oscillate" || motion == "table",
+        w + ".motion", "choose \"none\", \"translate\", \"oscillate\" or \"table\"");
     const double thick = co * cf.get_positive(w + ".thickness", prm.radius_factor * lmax / co);
     // A cell wider than the coarsest particles' reach k l_max is one point to them: the wall
     // between two cell centres is not seen (Eq. 29-34 integrate it over the cell's sub-points).
@@ -368,6 +383,23 @@ Scene build_scene(const fsi::CaseFile& cf) {
       mb.motion.kind = motion;
       if (motion == "translate") {
         mb.motion.velocity = read_vec(cf, dim, w + ".velocity", VecKind::Direction);
+      } else if (motion == "table") {
+        // The file relative to the case file's folder (as every reference file).
+        std::string file = cf.get_string(w + ".table");
+        const std::string dir = std::filesystem::path(cf.path()).parent_path().string();
+        if (file.empty() || file[0] != '/') file = (dir.empty() ? "." : dir) + "/" + file;
+        try {
+          mb.motion.table =
+              std::make_shared<const fsi::MotionTable>(fsi::MotionTable::load(file, w + ".table"));
+        } catch (const fsi::InputError& e) {
+          throw fsi::InputError(cf.where(w + ".table") + ": " + e.what());
+        }
+        const std::vector<double> up{0.0, 0.0, 1.0};
+        Vec3 d = read_vec(cf, dim, w + ".direction", VecKind::Direction, &up);
+        const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        cf.require(len > 0 && std::isfinite(len), w + ".direction", "must be a non-zero vector");
+        for (double& c : d) c /= len;
+        mb.motion.direction = d;
       } else {
         mb.motion.amplitude = read_vec(cf, dim, w + ".amplitude", VecKind::Direction);
         mb.motion.frequency = cf.get_positive(w + ".frequency");

@@ -2,6 +2,8 @@
 // motions, and what the output needs. Every key is documented in fluid_mps/README.md.
 #pragma once
 
+#include "fsi/motion_table.hpp"
+
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,9 +18,12 @@ namespace mps {
 /// structure uses): "translate" x = x0 + v t, or "oscillate" x = x0 + A sin(2 pi f t).
 struct PrescribedMotion {
   int body = 0;
-  std::string kind;
+  std::string kind;  // "translate", "oscillate" or "table"
   Vec3 velocity{0, 0, 0}, amplitude{0, 0, 0};
   double frequency = 0.0;
+  /// "table": the displacement s(t) of fsi::MotionTable along `direction` (a unit vector).
+  std::shared_ptr<const fsi::MotionTable> table;
+  Vec3 direction{0, 0, 1};
   std::vector<double> x0;  // initial node positions
   /// Sets the body's node positions and velocities at time t.
   void apply(Solver& s, double t) const;
