@@ -76,6 +76,12 @@ case.resolved.toml, coupling_trace.csv when [coupling] trace = true, water_entry
 [structure.water_entry].
 )";
 
+// The frame clock's next tick after a frame at t: one interval on, or just past t when the
+// clock has fallen behind (a window longer than the interval), so it never lags the run.
+double next_tick(double next, double t, double dt) {
+  return std::max(next + dt, std::nextafter(t, HUGE_VAL));
+}
+
 int body(int argc, char** argv) {
   using namespace fsi;
   CommandLine cl = parse_command_line(argc, argv, {"--endpoint", "--restart", "--restart-at"});
@@ -175,8 +181,11 @@ int body(int argc, char** argv) {
   Json s;
   s.set("program", std::string("structure_rigid"));
   s.set("case", c.path());
+  // A restart refused at the handshake (the fluid's checkpoint of another exchange or run)
+  // leaves the folder as it was: its case copy and summary are written only once it is paired.
+  bool paired = false;
   try {
-    write_file_atomic(cl.out_dir + "/case.resolved.toml", c.resolved_toml());
+    if (!restart) write_file_atomic(cl.out_dir + "/case.resolved.toml", c.resolved_toml());
     std::fprintf(
         stderr,
         "structure_rigid: %zu cells of %g m (volume %.6g m^3, shapes %.6g m^3), mass %.6g kg, "
@@ -192,6 +201,8 @@ int body(int argc, char** argv) {
       ep.resume(static_cast<std::uint64_t>(restart->integer("rigid/step")),
                 restart->real("rigid/time"));
     const coupling::PeerInfo peer = ep.handshake(vb.layout);
+    paired = true;
+    if (restart) write_file_atomic(cl.out_dir + "/case.resolved.toml", c.resolved_toml());
     std::fprintf(stderr, "structure_rigid: coupled with %s at %s\n", peer.solver.c_str(),
                  settings.endpoint.c_str());
 
@@ -296,14 +307,14 @@ int body(int argc, char** argv) {
     try {
       for (;;) {
         const double t = ep.time();
-        if (!implicit && t >= next_frame) frame(t), next_frame += frame_dt;
+        if (!implicit && t >= next_frame) frame(t), next_frame = next_tick(next_frame, t, frame_dt);
         ep.send_state(x, v);
         double dt = 0;
         if (implicit) {
           const bool more = ep.receive_forces(f_next, dt);
           if (!more || !ep.window_repeated()) {
             if (pending) commit();
-            if (t >= next_frame) frame(t), next_frame += frame_dt;
+            if (t >= next_frame) frame(t), next_frame = next_tick(next_frame, t, frame_dt);
           }
           if (!more) break;
           if (ep.window_repeated()) {
@@ -391,7 +402,7 @@ int body(int argc, char** argv) {
     return 0;
   } catch (const std::exception& e) {
     s.set("status", std::string("failed: ") + e.what());
-    write_summary(cl.out_dir, s);
+    if (paired || !restart) write_summary(cl.out_dir, s);
     throw;
   }
 }

@@ -191,7 +191,8 @@ TEST_F(RefusedRestart, TheFluidAloneThroughFsiRunLeavesTheFolderAsItWas) {
 }
 
 // By hand, past the handshake: the fluid restarts from its newest exchange, the structure from
-// the one before. fluid_mps refuses in the handshake (exit 2) and keeps its folder as it was.
+// the one before. fluid_mps refuses in the handshake (exit 2); both keep their folders as they
+// were.
 TEST_F(RefusedRestart, ARefusalInTheHandshakeLeavesTheFluidsFolderAsItWas) {
   const std::string dir = fresh_dir("restart_handshake"), out = dir + "/out";
   const std::string c = source("cases/floating_block/floating_block.toml");
@@ -206,6 +207,9 @@ TEST_F(RefusedRestart, ARefusalInTheHandshakeLeavesTheFluidsFolderAsItWas) {
   const Snapshot before =
       snapshot(out + "/fluid", {"summary.json", "case.resolved.toml", "timeseries.csv",
                                 "forces_sent.csv", "particles.xdmf", "walls.xdmf"});
+  // structure_rigid, refused by the fluid, leaves its folder as it was too.
+  const Snapshot structure_before =
+      snapshot(out + "/structure", {"summary.json", "case.resolved.toml", "timeseries.csv"});
   std::vector<std::int64_t> exchanges;
   for (const auto& e : std::filesystem::directory_iterator(out + "/structure/checkpoints"))
     exchanges.push_back(std::strtoll(e.path().stem().string().substr(16).c_str(), nullptr, 10));
@@ -230,6 +234,7 @@ TEST_F(RefusedRestart, ARefusalInTheHandshakeLeavesTheFluidsFolderAsItWas) {
                 newest + ", structure (structure_rigid) at exchange " + older +
                 " (restart both from the same exchange: --restart-at, or fsi run --restart)");
   expect_unchanged(before, out + "/fluid", "handshake");
+  expect_unchanged(structure_before, out + "/structure", "handshake (structure)");
   unlink(endpoint.substr(6).c_str());
   unlink((endpoint.substr(6) + ".lock").c_str());
 }
