@@ -8,8 +8,9 @@ OUT_DIR is an `fsi run` folder (fluid/, structure/). The exact angular frequency
 root of  k - m w^2 = rho A c w tan(w L / c)  (a piston of mass m on a spring k under a column of
 height L, width A, density rho, sound speed c; slip walls, free surface on top), found by
 bisection on (0, min(w0, pi c / (2 L))) where w0 = sqrt(k / (m + rho A L)) is the incompressible
-limit: the root lies below both (tan x >= x). The run's frequency is measured from the
-up-crossings of the piston's displacement about the spring's relaxed position; the damping ratio
+limit: the root lies below both (tan x >= x). The run's frequency is the least-squares fit of a
+sinusoid to the piston's displacement about the spring's relaxed position (the up-crossings'
+estimate, omega_crossings, starts the search); the damping ratio
 from the decay of its half-cycle peaks; stability from the energy (piston kinetic + spring +
 fluid kinetic) of the run's last fifth against its first.
 
@@ -40,6 +41,42 @@ def exact_root(k, m, rho, A, L, c):
         else:
             hi = mid
     return 0.5 * (lo + hi), w0
+
+
+def fit_residual(t, d, w):
+    """The squared residual of the best a cos(w t) + b sin(w t) + c (3 x 3 normal equations)."""
+    rows = [(math.cos(w * ti), math.sin(w * ti), 1.0) for ti in t]
+    m = [[sum(r[i] * r[j] for r in rows) for j in range(3)] for i in range(3)]
+    y = [sum(r[i] * di for r, di in zip(rows, d)) for i in range(3)]
+    # Gaussian elimination (m is symmetric positive definite for a record of several periods).
+    for i in range(3):
+        for k in range(i + 1, 3):
+            f = m[k][i] / m[i][i]
+            for j in range(i, 3):
+                m[k][j] -= f * m[i][j]
+            y[k] -= f * y[i]
+    c = [0.0] * 3
+    for i in (2, 1, 0):
+        c[i] = (y[i] - sum(m[i][j] * c[j] for j in range(i + 1, 3))) / m[i][i]
+    return sum((c[0] * r[0] + c[1] * r[1] + c[2] - di) ** 2 for r, di in zip(rows, d))
+
+
+def fit_frequency(t, d, w0):
+    """The w of the best sinusoid within 5 % of w0 (golden section)."""
+    lo, hi = 0.95 * w0, 1.05 * w0
+    g = (math.sqrt(5) - 1) / 2
+    a, b = hi - g * (hi - lo), lo + g * (hi - lo)
+    fa, fb = fit_residual(t, d, a), fit_residual(t, d, b)
+    for _ in range(40):
+        if fa < fb:
+            hi, b, fb = b, a, fa
+            a = hi - g * (hi - lo)
+            fa = fit_residual(t, d, a)
+        else:
+            lo, a, fa = a, b, fb
+            b = lo + g * (hi - lo)
+            fb = fit_residual(t, d, b)
+    return 0.5 * (lo + hi)
 
 
 def read_csv(path):
@@ -80,6 +117,7 @@ def analyse(out):
            "omega_exact": w_exact, "omega_incompressible": w0,
            "omega_L_over_c": w_exact * L / c, "status": status,
            "fluid_cpu_s": fsum.get("cpu_time_s"), "fluid_steps": fsum.get("steps"),
+           "n_particles": fsum.get("n_particles"),
            "structure_wall_s": ssum.get("wall_time_s"),
            "t_reached": t[-1] if t else 0.0, "end_time": float(case["end_time"])}
     cp = fsum.get("coupling", {})
@@ -94,9 +132,13 @@ def analyse(out):
            for i in range(len(d) - 1) if d[i] < 0 <= d[i + 1]]
     if len(ups) >= 2:
         period = (ups[-1] - ups[0]) / (len(ups) - 1)
-        res["omega_run"] = 2 * math.pi / period
-        res["frequency_error"] = res["omega_run"] / w_exact - 1
+        res["omega_crossings"] = 2 * math.pi / period
         res["periods_measured"] = len(ups) - 1
+        # The frequency: a least-squares fit of a cos(w t) + b sin(w t) + c to the whole record,
+        # w refined by golden section about the crossings' estimate (every sample counts, not
+        # only the few crossings a short run has).
+        res["omega_run"] = fit_frequency(t, d, res["omega_crossings"])
+        res["frequency_error"] = res["omega_run"] / w_exact - 1
     # Damping: the half-cycle peaks |d| decay as exp(-zeta w t).
     peaks = []
     for i in range(1, len(d) - 1):

@@ -71,6 +71,11 @@ def table(out):
              "damping ratio | energy last/first | iterations mean / max | fluid CPU (s) |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
+        # A run that broke has no frequency, damping or iteration figures worth reading (a few
+        # windows of a blow-up).
+        if not r.get("stable"):
+            for k in ("frequency_error", "damping_ratio", "iterations_mean"):
+                r.pop(k, None)
         it = "-" if "iterations_mean" not in r else \
             f"{r['iterations_mean']:.2f} / {r['iterations_max']}"
         lines.append(
@@ -123,8 +128,25 @@ def main():
     ap.add_argument("--extra", action="append", default=[])
     ap.add_argument("--tag", default="")
     ap.add_argument("--table-only", action="store_true")
+    ap.add_argument("--rereport", action="store_true",
+                    help="run scripts/piston_report.py again on every run of OUT (keeping the "
+                         "study's own keys), then the table")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
+    if a.rereport:
+        for d in sorted(os.listdir(a.out)):
+            p = os.path.join(a.out, d, "piston.json")
+            if not os.path.isfile(p):
+                continue
+            old = json.load(open(p))
+            subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "piston_report.py"),
+                            os.path.join(a.out, d)], capture_output=True)
+            new = json.load(open(p))
+            for k in ("cfl", "scheme_name", "command", "fsi_exit", "extra"):
+                if k in old:
+                    new[k] = old[k]
+            json.dump(new, open(p, "w"), indent=1)
+        a.table_only = True
     if not a.table_only:
         for coarsen in [float(x) for x in a.coarsen.split(",")]:
             for cfl in [float(x) for x in a.cfl.split(",")]:

@@ -77,6 +77,12 @@ def err_floating(s):
             f"{num(100 * s['draft_from_pressure_rel_error'], '%+.1f')} % from the hydrostatic head")
 
 
+def err_piston(s):
+    return (f"frequency {num(100 * s['frequency_error'], '%+.2f')} % against the exact root "
+            f"{num(s['omega_exact'], '%.4f')} rad/s; {num(s['iterations_mean'], '%.2f')} passes "
+            f"per window")
+
+
 SCENES = [
     {"scene": "Dam break, elastic obstacle (default)", "page": "dam_break_elastic",
      "run": "cases/dam_break_elastic/results/multi_coarsen2", "model": "two-level, coarsen 2",
@@ -108,6 +114,10 @@ SCENES = [
     {"scene": "Floating block", "page": "floating_block",
      "run": "cases/floating_block/results/coarsen2", "model": "coarsen 2",
      "reference": "Archimedes", "error": err_floating, "cpu": "cpu_time_s"},
+    {"scene": "Added-mass piston, 2D (implicit, IQN-ILS)", "page": "added_mass_piston",
+     "run": "cases/added_mass_piston/results/iqn_mu0.01", "model": "mass ratio 0.01, 10 mm",
+     "reference": "exact root of k - m w^2 = rho A c w tan(w L / c)", "error": err_piston,
+     "cpu": "fluid_cpu_s"},
 ]
 
 
