@@ -145,6 +145,11 @@ def main():
             for k in ("cfl", "scheme_name", "command", "fsi_exit", "extra"):
                 if k in old:
                     new[k] = old[k]
+            # A folder reported by hand lost them: its name carries scheme and cfl.
+            if "scheme_name" not in new:
+                new["scheme_name"] = d.split("_mu")[0]
+            if "cfl" not in new and "_cfl" in d:
+                new["cfl"] = float(d.split("_cfl")[1].split("_")[0])
             json.dump(new, open(p, "w"), indent=1)
         a.table_only = True
     if not a.table_only:

@@ -2,10 +2,10 @@
 // a water column of mass rho A L, run by `fsi run` as real processes, reported by
 // scripts/piston_report.py (which finds the exact root of k - m w^2 = rho A c w tan(w L / c) by
 // bisection). At 10 mm particles, cfl 0.2 (dt about 1e-4 s):
-//  - mu = m / (rho A L) = 1: every scheme is stable; measured -0.23 % against the exact root.
+//  - mu = m / (rho A L) = 1: every scheme is stable; measured -0.27 % against the exact root.
 //  - mu = 0.01: the staggered scheme is thrown apart within a tenth of a second (measured: a
 //    particle leaves the domain at 0.054 s), the implicit scheme with IQN-ILS holds, measured
-//    -0.46 % against the exact root with 1.14 passes per window.
+//    -0.51 % against the exact root with 1.14 passes per window.
 // The bounds are issue 32's targets (1 % of the exact root, at most 5 passes per window on
 // average at mu = 0.01), applied here at the coarser of the study's two spacings.
 #include <gtest/gtest.h>
@@ -75,7 +75,7 @@ TEST(AddedMassPiston, StaggeredBreaksAtMassRatioOneHundredthAndImplicitIqnIlsHol
   const std::string ij = report(imp);
   EXPECT_TRUE(is_true(ij, "stable")) << ij;
   EXPECT_NEAR(json_number(ij, "mu"), 0.01, 1e-9);
-  EXPECT_LT(std::abs(json_number(ij, "frequency_error")), 0.01) << ij;  // measured -0.46 %
+  EXPECT_LT(std::abs(json_number(ij, "frequency_error")), 0.01) << ij;  // measured -0.51 %
   EXPECT_LE(json_number(ij, "iterations_mean"), 5.0) << ij;             // measured 1.14
   EXPECT_EQ(json_number(ij, "windows_not_converged"), 0) << ij;
   EXPECT_LT(json_number(ij, "energy_growth"), 1.1) << ij;  // measured 0.92 (viscous decay)
@@ -91,7 +91,7 @@ TEST(AddedMassPiston, StaggeredAndAitkenMatchTheExactRootAtMassRatioOne) {
     EXPECT_EQ(wait(r->p, 300), 0) << slurp(r->dir + ".log");
     const std::string j = report(*r);
     EXPECT_TRUE(is_true(j, "stable")) << j;
-    EXPECT_LT(std::abs(json_number(j, "frequency_error")), 0.01) << j;  // measured -0.23 %
+    EXPECT_LT(std::abs(json_number(j, "frequency_error")), 0.01) << j;  // measured -0.27 % (staggered)
   }
   // The staggered run's summary says which scheme ran; the implicit one's iterations.
   EXPECT_NE(slurp(stag.dir + "/fluid/summary.json").find("\"scheme\": \"staggered\""),
