@@ -58,7 +58,8 @@ each exchange sends node positions and velocities and applies the fluid's nodal 
                           (t sqrt(g/D), depth/D; relative to the case), skip_rows: the depth of
                           the body's lowest point below surface_z, written to water_entry.csv
                           (t since impact, depth, force_z, ...) with RMSEs in summary.json
-[output] frame_interval   s between HDF5/XDMF frames (default end_time / 20, the fluid's)
+[output] frame_interval   s between HDF5/XDMF frames (default end_time / 20, the fluid's; 0: the
+                          first and the last only)
 
 With the top-level dimension = 2 (a plane scene in the x-z plane) the body is the shapes' section
 by y = 0 in squares of cell_size, 1 m deep: mass, forces and moments per metre of depth; it moves
@@ -114,7 +115,9 @@ int body(int argc, char** argv) {
   const bool plane = settings.dimension == 2;
   // The fluid's default too (fluid_mps/src/main.cc): both sides then write frames at the same
   // times, which is how `fsi run`'s scene.xdmf pairs them.
-  const double frame_dt = c.get_positive("output.frame_interval", settings.end_time / 20);
+  // 0: the first and the last frame only, as in the fluid (docs/case_keys.md).
+  const double frame_dt = c.get_double("output.frame_interval", settings.end_time / 20);
+  c.require(frame_dt >= 0.0, "output.frame_interval", "must be >= 0 (0: first and last only)");
 
   // ---- the body: voxels, interface cells, mass, motion ----
   const std::string mesh = c.get_string("structure.mesh", "voxels");
@@ -196,7 +199,9 @@ int body(int argc, char** argv) {
     // ---- handshake ----
     coupling::StructureEndpoint ep(settings, "structure_rigid", motion->max_substep(),
                                    cl.out_dir + "/coupling_trace.csv");
-    ep.set_can_repeat(true);  // the motion's state is a few numbers: kept at every window start
+    // The implicit scheme: the motion's state (a few numbers) is kept at every window start.
+    // Declared only when the case runs it, since only that loop below goes back on a repeat.
+    ep.set_can_repeat(settings.scheme == coupling::Scheme::implicit);
     if (restart)
       ep.resume(static_cast<std::uint64_t>(restart->integer("rigid/step")),
                 restart->real("rigid/time"));
@@ -234,6 +239,9 @@ int body(int argc, char** argv) {
       if (entry) entry->sample(t, p[2] - p0[2], vp[2], F[2]);
     };
     double last_frame = -1;
+    const auto frame_tick = [frame_dt](double next, double t) {
+      return frame_dt > 0 ? next_tick(next, t, frame_dt) : HUGE_VAL;  // 0: the last frame next
+    };
     auto frame = [&](double t) {
       last_frame = t;
       std::vector<double> cx, cv;
@@ -307,14 +315,14 @@ int body(int argc, char** argv) {
     try {
       for (;;) {
         const double t = ep.time();
-        if (!implicit && t >= next_frame) frame(t), next_frame = next_tick(next_frame, t, frame_dt);
+        if (!implicit && t >= next_frame) frame(t), next_frame = frame_tick(next_frame, t);
         ep.send_state(x, v);
         double dt = 0;
         if (implicit) {
           const bool more = ep.receive_forces(f_next, dt);
           if (!more || !ep.window_repeated()) {
             if (pending) commit();
-            if (t >= next_frame) frame(t), next_frame = next_tick(next_frame, t, frame_dt);
+            if (t >= next_frame) frame(t), next_frame = frame_tick(next_frame, t);
           }
           if (!more) break;
           if (ep.window_repeated()) {

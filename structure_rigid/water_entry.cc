@@ -59,26 +59,17 @@ bool to_double(const std::string& s, double& v) {
 }  // namespace
 
 Curve read_curve(const std::string& name, const std::string& path, int skip_rows) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot read reference curve '" + name + "'");
+  // fsi::read_number_pairs refuses a directory, a FIFO, text, NaN, 1e400 and a third column,
+  // each with its file and line.
   Curve c;
   c.name = name, c.path = path;
-  int line_no = 0, skipped = 0;
-  for (std::string line; std::getline(in, line);) {
-    ++line_no;
-    const auto hash = line.find('#');
-    if (hash != std::string::npos) line.erase(hash);
-    const auto f = split_fields(line);
-    if (f.empty()) continue;
-    double x = 0, y = 0;
-    if (f.size() < 2 || !to_double(f[0], x) || !to_double(f[1], y))
-      throw InputError(path + ":" + std::to_string(line_no) +
-                       ": expected two numbers (x, y), got '" + line + "'");
+  int skipped = 0;
+  for (const auto& p : read_number_pairs(path, "reference curve '" + name + "'")) {
     if (skipped < skip_rows) {
       ++skipped;
       continue;
     }
-    c.x.push_back(x), c.y.push_back(y);
+    c.x.push_back(p.x), c.y.push_back(p.y);
   }
   sort_curve(c);
   if (c.x.size() < 2) throw InputError(path + ": reference curve '" + name + "' has < 2 points");

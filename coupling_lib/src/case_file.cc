@@ -303,6 +303,43 @@ std::string read_input_file(const std::string& path, const std::string& what,
   return text;
 }
 
+std::vector<NumberPair> read_number_pairs(const std::string& path, const std::string& what) {
+  const std::string text = read_input_file(path, what);
+  std::vector<NumberPair> rows;
+  std::istringstream in(text);
+  long line_no = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++line_no;
+    const std::string at = path + ":" + std::to_string(line_no) + ": ";
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.erase(hash);
+    for (char& c : line)
+      if (c == ',' || c == ';' || c == '\t' || c == '\r') c = ' ';
+    std::istringstream fields(line);
+    std::vector<std::string> f;
+    for (std::string w; fields >> w;) f.push_back(w);
+    if (f.empty()) continue;
+    if (f.size() != 2)
+      throw InputError(at + std::to_string(f.size()) + (f.size() == 1 ? " field" : " fields") +
+                       ", a row is two numbers (x, y) in a " + what);
+    double v[2];
+    for (int k = 0; k < 2; ++k) {
+      errno = 0;
+      char* end = nullptr;
+      v[k] = std::strtod(f[k].c_str(), &end);
+      if (end == f[k].c_str() || *end != '\0')
+        throw InputError(at + "'" + f[k] + "' is not a number (a row is two numbers: x, y)");
+      if (std::isnan(v[k]) || (std::isinf(v[k]) && errno != ERANGE))
+        throw InputError(at + "'" + f[k] + "' is not a finite number");
+      // strtod gives +-HUGE_VAL with ERANGE for 1e400; a denormal underflow (1e-400) is 0 enough.
+      if (errno == ERANGE && std::isinf(v[k]))
+        throw InputError(at + "'" + f[k] + "' is out of the range of a double (|x| < 1.8e308)");
+    }
+    rows.push_back({v[0], v[1], line_no});
+  }
+  return rows;
+}
+
 CaseFile CaseFile::load(const std::string& path, const std::vector<std::string>& overrides) {
   return parse(read_input_file(path, "case file"), path, overrides);
 }
@@ -395,7 +432,15 @@ std::size_t CaseFile::count(const std::string& key) const {
 
 void CaseFile::mark_used(const std::string& key) const { impl_->used.insert(key); }
 
+// [limits] belongs to every program of a run: each reads the limits that concern it (the fluid
+// its steps, Mach number, gravity, particles; every program the memory), and the others must
+// know them too, or a structure would call the fluid's limits unknown keys.
+const char* const kLimitKeys[] = {"limits.max_memory_gb", "limits.max_steps",
+                                  "limits.max_mach",      "limits.max_gravity",
+                                  "limits.min_particles", "limits.max_eta_hours"};
+
 void CaseFile::check_all_used() const {
+  for (const char* k : kLimitKeys) impl_->used.insert(k);
   std::vector<Impl::Leaf> unused;
   impl_->collect_unused(impl_->root, "", unused);
   if (unused.empty()) return;
@@ -415,6 +460,26 @@ void CaseFile::check_all_used() const {
   if (!best.empty()) msg += " (did you mean '" + best + "'?)";
   if (unused.size() > 1) msg += " and " + std::to_string(unused.size() - 1) + " more";
   throw InputError(msg);
+}
+
+void CaseFile::check_overrides_used(const std::vector<std::string>& others) const {
+  for (const char* k : kLimitKeys) impl_->used.insert(k);
+  for (const auto& [key, source] : impl_->override_source) {
+    if (impl_->covered(key)) continue;
+    const std::string top = split_path(key).front().key;
+    if (std::find(others.begin(), others.end(), top) != others.end()) continue;
+    std::string msg = source + ": unknown key '" + key + "': nothing read it";
+    std::string best;
+    std::size_t best_d = 4;
+    const std::string bare = strip_indices(key);
+    for (const auto& u : impl_->used) {
+      if (u.find('#') != std::string::npos) continue;
+      const std::size_t d = edit_distance(bare, strip_indices(u));
+      if (d < best_d) best_d = d, best = u;
+    }
+    if (!best.empty()) msg += " (did you mean '" + best + "'?)";
+    throw InputError(msg);
+  }
 }
 
 std::string CaseFile::where(const std::string& key) const { return impl_->where(key); }

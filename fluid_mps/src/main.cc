@@ -142,6 +142,186 @@ std::string dir_of(const std::string& path) {
   return k == std::string::npos ? "." : path.substr(0, k);
 }
 
+std::string num(double v, int precision = 3) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*g", precision, v);
+  return b;
+}
+
+// A duration for the plan: "40 s", "12 min", "3.1 h", "2.4 days", "3.2 years".
+std::string duration(double s) {
+  if (s < 120) return num(s, 2) + " s";
+  if (s < 7200) return num(s / 60, 2) + " min";
+  if (s < 2 * 86400) return num(s / 3600, 2) + " h";
+  if (s < 730 * 86400) return num(s / 86400, 2) + " days";
+  return num(s / (365.25 * 86400), 2) + " years";
+}
+
+// The run's size, judged before anything is written: what fluid_mps prints as its plan, and
+// what [limits] refuses.
+struct Plan {
+  double particles = 0, cells = 0;
+  double dt = 0;              // the first step's (Solver::stable_dt: CFL, viscous limit, dt_max)
+  std::string dt_key;         // the key that sets it
+  double steps = 0;           // end_time / dt, from t = 0 (a restart: from its checkpoint)
+  double bytes = 0;           // as the scene's memory check estimates it (scene.cc)
+  double cost_per_pstep = 0;  // s per particle and step, one thread
+  double eta_s = 0;
+};
+
+// CPU seconds per particle and step on one thread: the recorded runs of cases/*/results (one
+// thread, a 2-vCPU VM) give 3.9-5.2 us in 3D and 0.9-1.5 us in 2D with the seed's scheme, about
+// twice that with the enhanced one. The upper ends, so that the ETA is rather long than short.
+double cost_per_particle_step(const mps::SolverParams& prm) {
+  const bool heavy = mps::scheme_name(prm) != "seed";
+  return (prm.dimension.plane() ? 1.5e-6 : 5.2e-6) * (heavy ? 2.0 : 1.0);
+}
+
+Plan make_plan(const mps::Solver& s, double end_time, double t0) {
+  const auto& prm = s.params();
+  Plan p;
+  p.particles = static_cast<double>(s.particles().size());
+  p.cells = static_cast<double>(s.cells().size());
+  p.dt = s.stable_dt();
+  // Which of the three limits of Solver::stable_dt sets the step, for the message.
+  const double l = *std::min_element(s.spacings().begin(), s.spacings().end());
+  const double acoustic = prm.cfl * l / prm.sound_speed;
+  const double viscous = prm.viscosity > 0 ? prm.viscous_number * l * l / prm.viscosity : HUGE_VAL;
+  p.dt_key = prm.dt_max <= std::min(acoustic, viscous) ? "fluid.dt_max"
+             : viscous < acoustic                      ? "fluid.viscosity"
+                                                       : "fluid.sound_speed";
+  p.steps = std::max(0.0, end_time - t0) / p.dt;
+  // scene.cc's figures (kBytesPerParticle, kBytesPerCell): twice the peak resident size measured.
+  p.bytes = 1500.0 * p.particles + 900.0 * p.cells;
+  p.cost_per_pstep = cost_per_particle_step(prm);
+  p.eta_s = p.steps * p.particles * p.cost_per_pstep / std::max(1, omp_get_max_threads());
+  return p;
+}
+
+// The fastest a moving wall of the case goes: translate |v|, oscillate |A| 2 pi f, table the
+// largest |ds/dt| of its interpolant (sampled); `key` the wall's velocity key.
+double wall_speed(const fsi::CaseFile& cf, const mps::Scene& scene, std::string& key) {
+  double vmax = 0.0;
+  std::size_t m = 0;
+  for (std::size_t w = 0; w < cf.count("fluid.wall"); ++w) {
+    const std::string k = "fluid.wall[" + std::to_string(w) + "]";
+    const std::string motion = cf.get_string(k + ".motion", "none");
+    if (motion == "none") continue;
+    if (m >= scene.motions.size()) break;
+    const mps::PrescribedMotion& pm = scene.motions[m++];
+    double v = 0.0;
+    std::string vk = k + ".velocity";
+    if (motion == "translate") {
+      v = std::sqrt(pm.velocity[0] * pm.velocity[0] + pm.velocity[1] * pm.velocity[1] +
+                    pm.velocity[2] * pm.velocity[2]);
+    } else if (motion == "oscillate") {
+      v = 2.0 * M_PI * pm.frequency *
+          std::sqrt(pm.amplitude[0] * pm.amplitude[0] + pm.amplitude[1] * pm.amplitude[1] +
+                    pm.amplitude[2] * pm.amplitude[2]);
+      vk = k + ".amplitude";
+    } else if (pm.table) {
+      for (int q = 0; q <= 2000; ++q)
+        v = std::max(v, std::abs(pm.table->at(scene.end_time * q / 2000.0).v));
+      vk = k + ".table";
+    }
+    if (v > vmax) vmax = v, key = vk;
+  }
+  return vmax;
+}
+
+// [limits] (docs/case_keys.md): a scene beyond reason is refused before it runs, naming the key
+// to change, instead of running for years, at a Mach number no weakly compressible fluid has, or
+// with a handful of particles. Every rank judges the same case alike (no rank runs alone).
+void check_limits(const fsi::CaseFile& cf, const mps::Scene& scene, bool coupled) {
+  const mps::Solver& s = *scene.solver;
+  const auto& prm = s.params();
+  const auto limit = [&](const std::string& name, double fallback) {
+    return cf.get_positive("limits." + name, fallback);
+  };
+  const auto named = [&](const std::string& name, double v, const std::string& unit) {
+    return "limits." + name + " = " + num(v, 6) + unit +
+           (cf.has("limits." + name) ? "" : " (the default)");
+  };
+  const std::string co = cf.get_double("coarsen", 1.0) != 1.0
+                             ? " (coarsen " + num(cf.get_double("coarsen", 1.0)) + " applied)"
+                             : "";
+
+  const double min_particles = limit("min_particles", 10);
+  const double n = static_cast<double>(s.particles().size());
+  if (n < min_particles) {
+    const std::string key = cf.has("coarsen") ? "coarsen" : "fluid.region[0].spacing";
+    throw fsi::InputError(cf.where(key) + ": the fluid has " + num(n, 6) + " particles" + co +
+                          ", fewer than " + named("min_particles", min_particles, "") +
+                          ": too few to resolve any flow; refine the spacing (" + key +
+                          ") or lower the limit");
+  }
+  const auto& g = prm.gravity;
+  const double gnorm = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+  const double max_g = limit("max_gravity", 1000.0);
+  cf.require(gnorm <= max_g, "gravity",
+             "|g| = " + num(gnorm) + " m/s^2 is above " + named("max_gravity", max_g, " m/s^2") +
+                 " (about 100 g): is it the right unit? raise the limit to run it");
+  // Water with no wall at all falls out of the domain at its first steps (the default domain
+  // is the water's extent): a missing tank, not a scene.
+  if (!coupled && s.cells().size() == 0 && gnorm > 0)
+    throw fsi::InputError(cf.path() +
+                          ": [[fluid.wall]]: no wall given, and gravity pulls the water out of "
+                          "the domain at once: add a tank (shape = \"tank\") or set gravity = "
+                          "[0.0, 0.0, 0.0]");
+  // Mach number of what the case makes move: a region's initial velocity, a wall's motion.
+  const double max_mach = limit("max_mach", 5.0);
+  const auto mach_check = [&](double v, const std::string& key) {
+    cf.require(v <= max_mach * prm.sound_speed, key,
+               "|v| = " + num(v) + " m/s is Mach " + num(v / prm.sound_speed) +
+                   " against fluid.sound_speed = " + num(prm.sound_speed) + " m/s, above " +
+                   named("max_mach", max_mach, "") +
+                   ": a weakly compressible fluid needs |v| below c/10; raise fluid.sound_speed "
+                   "to 10 |v| or lower the speed");
+  };
+  for (std::size_t r = 0; r < cf.count("fluid.region"); ++r) {
+    const std::string k = "fluid.region[" + std::to_string(r) + "].velocity";
+    if (!cf.has(k)) continue;
+    const auto v = cf.get_doubles(k);
+    double v2 = 0.0;
+    for (double c : v) v2 += c * c;
+    mach_check(std::sqrt(v2), k);
+  }
+  std::string wall_key;
+  const double vw = wall_speed(cf, scene, wall_key);
+  if (vw > 0) mach_check(vw, wall_key);
+
+  const Plan p = make_plan(s, scene.end_time, 0.0);
+  const double max_steps = limit("max_steps", 1e8);
+  const std::string steps_what = "about " + num(p.steps) + " steps (end_time " +
+                                 num(scene.end_time) + " s / dt " + num(p.dt) + " s, set by " +
+                                 p.dt_key + ")";
+  cf.require(p.steps <= max_steps, p.dt_key,
+             steps_what + ", more than " + named("max_steps", max_steps, "") +
+                 ": shorten end_time, enlarge the step or raise the limit");
+  const double max_hours = limit("max_eta_hours", 720.0);
+  cf.require(p.eta_s <= 3600.0 * max_hours, p.dt_key,
+             steps_what + " of " + num(p.particles, 6) + " particles take about " +
+                 duration(p.eta_s) + " on " + std::to_string(omp_get_max_threads()) +
+                 " thread(s), more than " + named("max_eta_hours", max_hours, " h") +
+                 ": shorten end_time, coarsen, enlarge the step or raise the limit");
+}
+
+void print_plan(const mps::Solver& s, double end_time, double t0, int ranks) {
+  const Plan p = make_plan(s, end_time, t0);
+  const int threads = omp_get_max_threads();
+  std::printf(
+      "fluid_mps: plan: %s particles (%dD, %zu level%s), %s ghost cells; dt %s s (set by %s), "
+      "about %s steps to t = %s s; memory about %s MB; ETA about %s on %d thread%s%s "
+      "(%s us per particle and step)\n",
+      num(p.particles, 6).c_str(), s.params().dimension.d, s.spacings().size(),
+      s.spacings().size() == 1 ? "" : "s", num(p.cells, 6).c_str(), num(p.dt).c_str(),
+      p.dt_key.c_str(), num(p.steps).c_str(), num(end_time).c_str(), num(p.bytes / 1e6).c_str(),
+      duration(p.eta_s).c_str(), threads, threads == 1 ? "" : "s",
+      ranks > 1 ? (", " + std::to_string(ranks) + " ranks").c_str() : "",
+      num(1e6 * p.cost_per_pstep, 2).c_str());
+  std::fflush(stdout);
+}
+
 int run(int argc, char** argv) {
   const auto cl = fsi::parse_command_line(argc, argv, {"--endpoint", "--restart", "--restart-at"});
   if (cl.help) {
@@ -199,6 +379,14 @@ int run(int argc, char** argv) {
       }
     }
   }
+  // The reference curves are the surge front's: without its analysis nothing reads them, which
+  // check_all_used would only call an unknown key.
+  if (analysis != "dam_break" && cf.count("output.reference") > 0)
+    throw fsi::InputError(cf.where("output.reference[0].name") +
+                          ": [[output.reference]]: reference curves are compared with the "
+                          "surge front of output.analysis = \"dam_break\", and this case has "
+                          "output.analysis = \"" +
+                          analysis + "\": set the analysis or remove the table");
   std::optional<mps::DraftProbe> draft;
   double draft_expected = 0.0;
   if (analysis == "floating") {
@@ -232,7 +420,37 @@ int run(int argc, char** argv) {
              "ahead of the fluid, and the pair to restart from is then the one before");
   cf.mark_used("structure");
   if (!coupled) fsi::coupling::check_coupling_section(cf);  // typos there are refused too
+  // A zone that follows the coupled structure has nothing to follow in a run without one (the
+  // refinement stage used to fail at its first step, exit 1).
+  for (std::size_t z = 0; z < s.params().refinement_zones.size(); ++z)
+    if (!coupled && s.params().refinement_zones[z].body == "structure") {
+      const std::string k = "fluid.refinement_zone[" + std::to_string(z) + "].body";
+      cf.require(false, k,
+                 "follows the coupled structure, and this run has none (no [structure] "
+                 "section, no --endpoint): follow a moving wall of the case or give a box (min, "
+                 "max)");
+    }
+  // Keys of a scheme that is off would be silently ignored. Checked here, not in build_scene:
+  // the unit tests sweep the shifting forms with one list of overrides.
+  {
+    const auto& prm = s.params();
+    const auto off = [&](const std::string& key, const std::string& scheme_key,
+                         const std::string& why) {
+      cf.require(!cf.has(key), key,
+                 why + ", and " + scheme_key +
+                     " = \"none\" turns it off: remove the key or "
+                     "choose a " +
+                     scheme_key.substr(6));
+    };
+    if (prm.density_diffusion == mps::SolverParams::DensityDiffusion::None)
+      off("fluid.diffusion_delta", "fluid.density_diffusion", "delta scales the density diffusion");
+    if (prm.shifting == mps::SolverParams::Shifting::None)
+      for (const char* k :
+           {"fluid.shifting_floor", "fluid.shifting_coefficient", "fluid.shifting_max"})
+        off(k, "fluid.shifting", "it sets the particle shifting");
+  }
   cf.check_all_used();
+  check_limits(cf, scene, coupled);
 
   // ---- several ranks (mpirun -n N fluid_mps): the water in slabs, one per rank
   // (mpi_domain.hpp); rank 0 runs everything below, the others follow it (rank_crew.hpp) ----
@@ -276,11 +494,21 @@ int run(int argc, char** argv) {
   if (!cl.restart_dir.empty()) {
     const std::int64_t at = fsi::restart_index(cl);
     // Results depend on the thread count (the per-thread Eq. 41 force sums): same count only.
-    restart =
-        fsi::read_checkpoint(fsi::find_checkpoint(cl.out_dir, "fluid_mps", at), ckpt_meta, true);
+    const std::string file = fsi::find_checkpoint(cl.out_dir, "fluid_mps", at);
+    restart = fsi::read_checkpoint(file, ckpt_meta, true);
+    // An end_time before the checkpoint would "continue" a run backwards: the loop ran no step
+    // and the finished run's summary was rewritten.
+    const double t_ckpt = restart->real("meta/time");
+    if (scene.end_time < t_ckpt * (1 - 1e-12))
+      throw fsi::InputError(cf.where("end_time") + ": end_time = " + num(scene.end_time, 9) +
+                            " s lies before the checkpoint's t = " + num(t_ckpt, 9) + " s (" +
+                            file +
+                            "): a restart continues the run; give --set end_time=T with T "
+                            "after it");
   } else {
     fsi::restart_index(cl);  // refuses --restart-at without --restart
   }
+  print_plan(s, scene.end_time, restart ? restart->real("meta/time") : 0.0, ranks);
 
   // The folder's files: a fresh run opens them now (a failed handshake then leaves a summary
   // saying why). A restart opens them only once nothing is left to refuse it (the handshake

@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "fsi/case_file.hpp"
 #include "fsi/error.hpp"
 
 namespace mps {
@@ -153,19 +154,15 @@ std::vector<double> DamBreakProbe::sample(const Solver& s) {
 }
 
 void DamBreakProbe::add_reference(const std::string& name, const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw fsi::InputError("reference '" + name + "': cannot open " + path);
+  // Every row is checked (fsi::read_number_pairs): a row of text, a NaN or a third column used
+  // to be dropped without a word, and a directory read as "no data rows".
   Reference r{name, path, {}, {}};
-  std::string line;
   std::vector<std::pair<double, double>> rows;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::replace(line.begin(), line.end(), ',', ' ');
-    std::istringstream ss(line);
-    double a, b;
-    if (ss >> a >> b) rows.push_back({a, b});
-  }
-  if (rows.size() < 2) throw fsi::InputError("reference '" + name + "': no data rows in " + path);
+  for (const auto& p : fsi::read_number_pairs(path, "reference curve")) rows.push_back({p.x, p.y});
+  if (rows.size() < 2)
+    throw fsi::InputError(path + ": reference '" + name + "': " + std::to_string(rows.size()) +
+                          " data row" + (rows.size() == 1 ? "" : "s") +
+                          ", a curve needs at least 2 (t, front)");
   std::sort(rows.begin(), rows.end());
   for (auto& [a, b] : rows) r.t.push_back(a), r.z.push_back(b);
   refs_.push_back(r);

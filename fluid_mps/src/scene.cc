@@ -549,6 +549,22 @@ Scene build_scene(const fsi::CaseFile& cf) {
         if (active(a))
           cf.require(hi[a] > lo[a], k + ".max", "must exceed " + k + ".min on every axis");
       cf.require(!cf.has(k + ".distance"), k + ".distance", "is for a zone that follows a body");
+      // A box no water can reach refines nothing: outside every tank's water box (open above).
+      bool meets = sc.tanks.empty();
+      for (const auto& t : sc.tanks) {
+        bool overlap = hi[2] > t.lo[2];
+        for (int a = 0; a < 2; ++a)
+          if (active(a) && (hi[a] <= t.lo[a] || lo[a] >= t.hi[a])) overlap = false;
+        meets = meets || overlap;
+      }
+      if (!meets) {
+        const auto& t = sc.tanks[0];
+        throw fsi::InputError(
+            cf.where(k + ".min") + ": " + k + ": the box " + fmt3(lo[0], lo[1], lo[2]) + " to " +
+            fmt3(hi[0], hi[1], hi[2]) + " lies outside the tank " + t.key + " (inner box " +
+            fmt3(t.lo[0], t.lo[1], t.lo[2]) + " to " + fmt3(t.hi[0], t.hi[1], t.hi[2]) +
+            ", open above): no water reaches it; move " + k + ".min / .max inside it");
+      }
     }
     zone.lo = lo, zone.hi = hi;
     zone.spacing = co * cf.get_positive(k + ".spacing");
@@ -624,6 +640,23 @@ Scene build_scene(const fsi::CaseFile& cf) {
                             " lies outside the domain; widen it or move the fluid");
     }
 
+  // A box zone outside the domain refines nothing either (a scene without a tank).
+  for (std::size_t z = 0; z < nzone; ++z) {
+    const auto& zone = prm.refinement_zones[z];
+    if (!zone.body.empty()) continue;
+    for (int a = 0; a < 3; ++a)
+      if (active(a) && (zone.hi[a] <= dlo[a] || zone.lo[a] >= dhi[a])) {
+        const std::string k = "fluid.refinement_zone[" + std::to_string(z) + "]";
+        throw fsi::InputError(
+            cf.where(k + ".min") + ": " + k + ": the box " +
+            fmt3(zone.lo[0], zone.lo[1], zone.lo[2]) + " to " +
+            fmt3(zone.hi[0], zone.hi[1], zone.hi[2]) + " lies outside the fluid domain " +
+            fmt3(dlo[0], dlo[1], dlo[2]) + " to " + fmt3(dhi[0], dhi[1], dhi[2]) +
+            " (fluid.domain_min / fluid.domain_max, by default the walls' extent): no water "
+            "reaches it; move " +
+            k + ".min / .max inside it");
+      }
+  }
   sc.domain_lo = prm.domain_lo;
   sc.domain_hi = prm.domain_hi;
   sc.wall_shapes = std::move(shapes);

@@ -24,6 +24,17 @@ constexpr std::size_t kMaxCaseFileBytes = std::size_t(16) << 20;
 std::string read_input_file(const std::string& path, const std::string& what,
                             std::size_t max_bytes = kMaxCaseFileBytes);
 
+/// The rows of a file of number pairs (a reference curve: x, y per row), read with
+/// read_input_file. '#' starts a comment; fields are separated by commas, blanks, tabs or
+/// semicolons; blank lines are skipped. Every other row must be exactly two finite numbers:
+/// InputError "<path>:<line>: ..." names text, NaN / inf, a number out of range (1e400) and a
+/// row of one or of three fields, rather than dropping the row. Each pair comes with its line.
+struct NumberPair {
+  double x, y;
+  long line;
+};
+std::vector<NumberPair> read_number_pairs(const std::string& path, const std::string& what);
+
 class CaseFile {
  public:
   /// Parses `path` and applies overrides of the form "section.key=value" (value in TOML syntax;
@@ -71,6 +82,12 @@ class CaseFile {
   /// Throws InputError for the first key (in file order) nobody read: "case.toml:7: unknown key
   /// ...".
   void check_all_used() const;
+  /// Throws InputError "--set key=value: unknown key 'key': nothing read it" for the first
+  /// override (--set) that nobody read, unless its top-level section is one of `others` (the
+  /// sections other programs of the run read: "fluid", "output", ...). For a program that reads
+  /// only its own part of a shared case (the C and Python API), where check_all_used() would
+  /// refuse the others' keys: a mistyped --set is still caught.
+  void check_overrides_used(const std::vector<std::string>& others) const;
 
   /// "case.toml:12" for a key (or "--set fluid.c" for an override), for error messages.
   std::string where(const std::string& key) const;
