@@ -65,7 +65,7 @@ const char* fsi_last_error(void);
  * file with its overrides (the fluid reads the same, and the handshake compares their hashes), its
  * [coupling] section and end_time, creates the output folder DIR (default out/<case name>) and
  * writes DIR/case.resolved.toml. `solver` names this program in messages; `own_dt` is its nominal
- * step, s (0: not limited). Does not connect yet. On success *out is a handle for
+ * step, s (0: not limited; NaN or negative: FSI_ERROR_INPUT). Does not connect yet. On success *out is a handle for
  * fsi_structure_close(); on failure *out is NULL. */
 int fsi_structure_open(int argc, char* const* argv, const char* solver, double own_dt,
                        fsi_structure** out);
@@ -98,7 +98,11 @@ int fsi_structure_dimension(const fsi_structure* s);
  * docs/CONVENTIONS.md); in a plane scene (fsi_structure_dimension() == 2) quadrilaterals of 4,
  * 4 * cell_count in all (VTK_QUAD order in the x-z plane, PROTOCOL.md). Checks the fluid's answer
  * (protocol version, dimension, units, case hash, exchange_every, end_time, the layout it
- * received). A bad layout is FSI_ERROR_INPUT; a refusal or a timeout FSI_ERROR_RUN. */
+ * received). A bad layout is FSI_ERROR_INPUT; a refusal or a timeout FSI_ERROR_RUN. So is (as
+ * FSI_ERROR_INPUT) a count above 100,000,000 (a negative count converted to unsigned), and a
+ * --set override of a key that no fsi_case_* call has read, outside the sections of the fluid
+ * and the launcher ([fluid], [output], [coupling], [limits], the top-level keys): a mistyped
+ * --set structure.stifness=... is named, with the key read that it most resembles. */
 int fsi_structure_handshake(fsi_structure* s, uint32_t node_count, const uint32_t* cells,
                             uint32_t cell_count);
 /* Before the handshake, for a run restarted from the solver's own checkpoint: the handshake

@@ -171,3 +171,53 @@ TEST(CApi, CanRepeatIsDeclaredBeforeTheHandshakeOnly) {
       << fsi_last_error();
   fsi_structure_close(s);
 }
+
+// Issue 34: what the API once took silently. A negative count through the unsigned parameter
+// (4294967295 nodes), a NaN or negative own_dt, a mistyped --set that nobody read: each refused
+// as input with one line, before any connection.
+TEST(CApi, AbsurdCountsBadStepsAndUnreadOverridesAreRefused) {
+  const std::string c = write_case("issue34.toml", kCase);
+  fsi_structure* s = nullptr;
+  ASSERT_EQ(open(c, &s), FSI_OK) << fsi_last_error();
+  const std::uint32_t cells[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+  EXPECT_EQ(fsi_structure_handshake(s, static_cast<std::uint32_t>(-1), cells, 1), FSI_ERROR_INPUT);
+  EXPECT_EQ(std::string(fsi_last_error()),
+            "fsi_structure_handshake: 4294967295 nodes, 1 cells: more than the 100000000 an "
+            "interface may have (a negative count converted to unsigned?)");
+  fsi_structure_close(s);
+
+  for (const double dt : {std::nan(""), -1.0, HUGE_VAL}) {
+    std::vector<std::string> a = {"solver", c, "--out", dir() + "/out"};
+    std::vector<char*> argv;
+    for (auto& x : a) argv.push_back(&x[0]);
+    s = reinterpret_cast<fsi_structure*>(1);
+    EXPECT_EQ(fsi_structure_open(4, argv.data(), "t", dt, &s), FSI_ERROR_INPUT) << dt;
+    EXPECT_EQ(s, nullptr);
+    EXPECT_NE(std::string(fsi_last_error())
+                  .find(": the structure's nominal step must be a finite number of seconds >= 0 "
+                        "(0: not limited)"),
+              std::string::npos)
+        << fsi_last_error();
+    EXPECT_EQ(std::string(fsi_last_error()).rfind("own_dt = ", 0), 0u) << fsi_last_error();
+  }
+
+  // --set structure.mas=3 (for mass): the structure read structure.mass only; the fluid's and
+  // the launcher's sections are not its to judge.
+  ASSERT_EQ(open(c, &s,
+                 {"--set", "structure.mas=3", "--set", "fluid.anything=1", "--set",
+                  "output.frame_interval=0"}),
+            FSI_OK)
+      << fsi_last_error();
+  double m = 0;
+  ASSERT_EQ(fsi_case_double(s, "structure.mass", nullptr, &m), FSI_OK);
+  EXPECT_EQ(fsi_structure_handshake(s, 8, cells, 1), FSI_ERROR_INPUT);
+  EXPECT_EQ(std::string(fsi_last_error()),
+            "--set structure.mas=3: unknown key 'structure.mas': nothing read it (did you mean "
+            "'structure.mass'?)");
+  fsi_structure_close(s);
+  // Read, the same override passes on to the connection (which finds no fluid: a run error).
+  ASSERT_EQ(open(c, &s, {"--set", "structure.mass=3", "--set", "fluid.anything=1"}), FSI_OK);
+  ASSERT_EQ(fsi_case_double(s, "structure.mass", nullptr, &m), FSI_OK);
+  EXPECT_EQ(fsi_structure_handshake(s, 8, cells, 1), FSI_ERROR_RUN) << fsi_last_error();
+  fsi_structure_close(s);
+}

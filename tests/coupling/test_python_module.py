@@ -73,6 +73,28 @@ check(s.dimension == 3, "dimension 3 by default")
 s.close()
 s.close()  # twice is fine
 
+# Issue 34: a case path as a string is one path, not its characters; a negative node count is
+# refused here (ctypes would wrap it to 4294967295); a NaN or negative own_dt and a --set that
+# nobody read are refused by the library.
+here = os.getcwd()
+os.chdir(WORK)  # its output folder is out/case, relative to where it runs
+q = fc.Structure(CASE, "test_python_module")
+os.chdir(here)
+check(q.case_double("structure.mass") == 2.0 and q.out_dir.endswith("case"),
+      "Structure('case.toml') opens the case (out/<case name>)")
+raises(fc.InputError, lambda: q.handshake(-1, np.arange(8)), "node_count = -1: must be a count >= 0")
+raises(fc.InputError, lambda: q.handshake(8, -np.arange(8)), "cells: expected node indices >= 0")
+q.close()
+raises(TypeError, lambda: fc.Structure(["test", CASE, "--out", 3]), "argv[3]: expected a string")
+raises(TypeError, lambda: fc.Structure(42), "argv: expected a list of strings")
+for bad in (float("nan"), -1.0):
+    raises(fc.InputError, lambda: fc.Structure(ARGS, "t", own_dt=bad),
+           "the structure's nominal step must be a finite number of seconds >= 0")
+u = fc.Structure(ARGS + ["--set", "structure.stifness=3"], "test_python_module")
+raises(fc.InputError, lambda: u.handshake(8, np.arange(8)),
+       "--set structure.stifness=3: unknown key 'structure.stifness': nothing read it")
+u.close()
+
 # A plane scene (dimension = 2, PROTOCOL.md version 3): quadrilaterals of 4 node indices.
 p = fc.Structure(ARGS + ["--set", "dimension=2"], "test_python_module")
 check(p.dimension == 2, "dimension 2 from the case")

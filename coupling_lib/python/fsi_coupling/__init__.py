@@ -124,8 +124,20 @@ class Structure:
 
     def __init__(self, argv=None, solver="python_structure", own_dt=0.0):
         self._h = None  # until the library hands out a handle (close() and __del__ need it)
-        argv = list(_sys.argv if argv is None else argv)
-        arr = (_c.c_char_p * (len(argv) + 1))(*[a.encode() for a in argv], None)
+        if isinstance(argv, (str, bytes, _os.PathLike)):
+            # One case path, not a list: list("case.toml") would be its characters.
+            argv = [solver, argv]
+        elif argv is None:
+            argv = _sys.argv
+        try:
+            argv = list(argv)
+        except TypeError:
+            raise TypeError(f"argv: expected a list of strings (CASE --out DIR ...) or one case"
+                            f" path, got {type(argv).__name__}") from None
+        for k, a in enumerate(argv):
+            if not isinstance(a, (str, bytes, _os.PathLike)):
+                raise TypeError(f"argv[{k}]: expected a string, got {type(a).__name__} {a!r}")
+        arr = (_c.c_char_p * (len(argv) + 1))(*[_os.fsencode(a) for a in argv], None)
         h = _c.c_void_p()
         _check(_lib.fsi_structure_open(len(argv), arr, solver.encode(), float(own_dt),
                                        _c.byref(h)))
@@ -210,6 +222,14 @@ class Structure:
         """Connects and declares the layout: cells is (M, 8) (or 8M) node indices, VTK order;
         in a plane scene (dimension 2) (M, 4) quadrilaterals in the x-z plane, VTK_QUAD order."""
         per = 4 if self.dimension == 2 else 8
+        # A negative count would wrap to 4294967295 nodes through ctypes' uint32.
+        if isinstance(node_count, bool) or not isinstance(node_count, (int, _np.integer)):
+            raise InputError(f"node_count: expected an integer, got {type(node_count).__name__}")
+        if not 0 <= int(node_count) <= 0xFFFFFFFF:
+            raise InputError(f"node_count = {int(node_count)}: must be a count >= 0")
+        cells = _np.asarray(cells)
+        if cells.size and (not _np.issubdtype(cells.dtype, _np.integer) or cells.min() < 0):
+            raise InputError("cells: expected node indices >= 0 (integers)")
         cells = _np.ascontiguousarray(cells, dtype=_np.uint32).reshape(-1)
         if cells.size % per:
             raise InputError(f"cells: {cells.size} node indices, not {per} per cell"

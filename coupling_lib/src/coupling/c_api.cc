@@ -36,6 +36,8 @@ struct fsi_structure {
 namespace {
 
 thread_local std::string g_last_error;
+// The most nodes (and cells) an interface may declare: 1e8 nodes hold 7 GB in x, v and f.
+constexpr std::uint32_t kMaxInterfaceNodes = 100000000;
 
 // Runs `f`, turning an exception into a return code and the thread's last error.
 template <class F>
@@ -82,6 +84,12 @@ int fsi_structure_open(int argc, char* const* argv, const char* solver, double o
     need(out, "out");
     need(argv, "argv");
     need(solver, "solver");
+    // A NaN or negative step would pass the handshake and then limit every window to nothing.
+    if (!std::isfinite(own_dt) || own_dt < 0)
+      throw fsi::InputError("own_dt = " + std::to_string(own_dt) +
+                            ": the structure's nominal step must be a finite number of seconds "
+                            ">= 0 (0: not limited)");
+    if (argc < 0) throw fsi::InputError("argc = " + std::to_string(argc) + ": must be >= 0");
     std::vector<char*> args(argv, argv + argc);
     const fsi::CommandLine cl = fsi::parse_command_line(argc, args.data(), {"--endpoint"});
     if (cl.help) throw fsi::InputError("--help: the program prints its own help");
@@ -166,6 +174,19 @@ int fsi_structure_handshake(fsi_structure* s, uint32_t node_count, const uint32_
     need(s, "the fsi_structure handle");
     if (cell_count > 0) need(cells, "cells");
     if (s->endpoint) throw fsi::InputError("fsi_structure_handshake called twice");
+    // A negative count passed through an unsigned parameter arrives as 4294967295 or so: no
+    // interface has that many nodes (72 bytes each for x, v and f alone).
+    if (node_count > kMaxInterfaceNodes || cell_count > kMaxInterfaceNodes)
+      throw fsi::InputError("fsi_structure_handshake: " + std::to_string(node_count) + " nodes, " +
+                            std::to_string(cell_count) + " cells: more than the " +
+                            std::to_string(kMaxInterfaceNodes) +
+                            " an interface may have (a negative count converted to unsigned?)");
+    // A --set the structure never read is a typo (or a key of no program): said before the run,
+    // as every program of the project does. The sections of the fluid and the launcher are
+    // theirs to check; structure.solver is the launcher's.
+    s->case_file.mark_used("structure.solver");
+    s->case_file.check_overrides_used(
+        {"fluid", "output", "coupling", "limits", "coarsen", "gravity", "end_time", "dimension"});
     fsi::coupling::InterfaceLayout layout;
     layout.node_count = node_count;
     // The case's dimension decides the cells: hexahedra of 8 or (2D) quadrilaterals of 4.
