@@ -308,9 +308,31 @@ class Fluid {
     ch_->send(fsi::wire::forces_message_bytes(hs_.node_count), [&](unsigned char* m) {
       fsi::wire::encode_forces(m, h, f.data(), hs_.node_count, 1);  // unchecked: NaN goes out
     });
+    last_step_ = step_, last_time_ = time_, last_dt_ = dt;
     ++step_;
     time_ = time_ + dt;
   }
+  /// The implicit scheme's repeat (PROTOCOL.md "Implicit windows") of the last window: the same
+  /// step, time, dt and (zero) forces with kRepeatWindow; `step_offset` -1 stamps it with the
+  /// window before (out of order). The next state is that of step last + 1 again.
+  void repeat(std::int64_t step_offset = 0) {
+    fsi::wire::Header h;
+    h.version = version_;
+    h.type = static_cast<std::uint16_t>(fsi::wire::MessageType::forces);
+    h.step = static_cast<std::uint64_t>(static_cast<std::int64_t>(last_step_) + step_offset);
+    h.time = last_time_;
+    h.dt = last_dt_;
+    std::vector<double> f(3 * std::size_t(hs_.node_count), 0.0);
+    ch_->send(fsi::wire::forces_message_bytes(hs_.node_count), [&](unsigned char* m) {
+      fsi::wire::encode_forces(m, h, f.data(), hs_.node_count, 1, nullptr, false, true);
+    });
+    step_ = last_step_ + 1;
+    time_ = last_time_ + last_dt_;
+  }
+  /// Whether the structure's hello declares that it can repeat a window.
+  bool can_repeat() const { return (hs_.capabilities & fsi::wire::kCanRepeatWindow) != 0; }
+  const std::vector<double>& x() const { return x_; }
+  const std::vector<double>& v() const { return v_; }
   void text(fsi::wire::MessageType type, const std::string& what) {
     fsi::wire::Header h;
     h.version = version_;
@@ -365,8 +387,8 @@ class Fluid {
   std::string solver_;
   std::vector<std::string> problems_;
   std::vector<double> x_, v_;
-  std::uint64_t step_ = 0;
-  double time_ = 0;
+  std::uint64_t step_ = 0, last_step_ = 0;
+  double time_ = 0, last_time_ = 0, last_dt_ = 0;
   bool peer_bye_ = false;
   std::function<bool()> peer_gone_;
   std::function<std::string()> peer_status_;
@@ -392,9 +414,10 @@ struct Case {
   std::vector<std::string> last_line_names = {};
 };
 
-void run_windows(Fluid& f, const Context& ctx, int windows) {
+// `windows` windows from window `first` on; the run's last window ends on end_time exactly.
+void run_windows(Fluid& f, const Context& ctx, int windows, int first = 0) {
   const double dt = ctx.settings.end_time / ctx.windows;
-  for (int n = 0; n < windows; ++n) {
+  for (int n = first; n < first + windows; ++n) {
     if (!f.state())
       throw fsi::RunError("the structure said goodbye at window " + std::to_string(n) +
                           ", before the end");
@@ -482,6 +505,60 @@ std::vector<Case> all_cases(const Context& ctx) {
                  f.text(MessageType::error,
                         "fluid (fsi_conformance): handshake refused: interface layout: the fluid "
                         "expects another layout (conformance case layout_refused)");
+               }});
+  // Version 4, the implicit scheme: a structure that declares kCanRepeatWindow must answer a
+  // repeated window with the state its first pass gave, bit for bit (the same forces from the
+  // same start); one that does not declare it is run normally here.
+  c.push_back({"repeated_window", 0, start + 30, false, 0, true, false,
+               [pt](Fluid& f, const Context& ctx, Outcome& o) {
+                 f.hello();
+                 f.welcome();
+                 run_windows(f, ctx, 2);
+                 const double dt = ctx.settings.end_time / ctx.windows;
+                 if (f.can_repeat()) {
+                   // Window 2, then its repeat: state 3 twice.
+                   if (!f.state()) throw fsi::RunError("goodbye before the repeated window");
+                   f.forces(ctx.windows == 3 ? ctx.settings.end_time - f.time() : dt);
+                   if (!f.state()) throw fsi::RunError("goodbye after the window");
+                   const std::vector<double> x1 = f.x(), v1 = f.v();
+                   f.repeat();
+                   if (!f.state()) throw fsi::RunError("goodbye after the repeat");
+                   for (std::size_t i = 0; i < x1.size(); ++i)
+                     if (f.x()[i] != x1[i] || f.v()[i] != v1[i]) {
+                       o.detail +=
+                           "the repeated window's state differs from its first pass at "
+                           "node " +
+                           std::to_string(i / 3) +
+                           " (a repeat must start again from the window's start)";
+                       break;
+                     }
+                   if (ctx.windows > 3) {  // the rest of the run, from window 3
+                     f.forces(ctx.windows == 4 ? ctx.settings.end_time - f.time() : dt);
+                     run_windows(f, ctx, ctx.windows - 4, 4);
+                     if (!f.state()) throw fsi::RunError("no final state at end_time");
+                   }
+                 } else {
+                   // A case that runs the implicit scheme needs the capability: a fluid would
+                   // refuse this structure at the handshake.
+                   if (ctx.settings.scheme == fsi::coupling::Scheme::implicit)
+                     o.detail +=
+                         "the case runs coupling.scheme = \"implicit\" and the hello does not "
+                         "declare kCanRepeatWindow";
+                   run_windows(f, ctx, ctx.windows - 2, 2);
+                   if (!f.state()) throw fsi::RunError("no final state at end_time");
+                 }
+                 f.text(MessageType::goodbye, "finished");
+                 if (!f.answered_goodbye(pt)) o.detail += "it did not answer our goodbye";
+               }});
+  // A repeat stamped with the wrong window: refused by every structure, one that can repeat
+  // windows and one that cannot.
+  c.push_back({"out_of_order_repeat", 1, start + 5, true, 0, true, false,
+               [](Fluid& f, const Context& ctx, Outcome&) {
+                 f.hello();
+                 f.welcome();
+                 run_windows(f, ctx, 2);
+                 f.state();
+                 f.repeat(-1);
                }});
   c.push_back({"nan_forces", 1, start + 5, true, 0, true, false,
                [](Fluid& f, const Context& ctx, Outcome&) {

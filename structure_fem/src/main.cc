@@ -264,7 +264,9 @@ int run(int argc, char** argv) {
       // own_dt: the stable step of the initial state, as the run declared it when it started.
       ep = std::make_unique<fsi::coupling::StructureEndpoint>(
           settings, "structure_fem", body.stable_time_step(), cl.out_dir + "/coupling_trace.csv");
-      ep->set_can_repeat(true);  // keep_window_start / restore_window_start (implicit scheme)
+      // keep_window_start / restore_window_start: declared when the case runs the implicit
+      // scheme, the loop that goes back on a repeat.
+      ep->set_can_repeat(settings.scheme == fsi::coupling::Scheme::implicit);
       if (restart) {
         body.load_state(*restart, cl.out_dir);
         ep->resume(static_cast<std::uint64_t>(restart->integer("run/step")),

@@ -89,6 +89,27 @@ if(TARGET structure_fem)
   set_tests_properties(test_conformance_structure_fem_2d PROPERTIES LABELS integration TIMEOUT 120)
 endif()
 
+# Issue 32: the implicit scheme's repeat (PROTOCOL.md version 4) on both in-tree structures: a
+# repeated window answered bit for bit as its first pass, a repeat out of order refused, and the
+# normal runs with the outputs written at each window's end.
+set(_implicit_cases normal_run,fluid_ends_early,repeated_window,out_of_order_repeat)
+if(TARGET structure_rigid)
+  add_test(NAME test_conformance_structure_rigid_implicit
+    COMMAND fsi_conformance --jobs 4 --only ${_implicit_cases} --peer $<TARGET_FILE:structure_rigid>
+            ${CMAKE_CURRENT_SOURCE_DIR}/cases/free_block.toml --set coupling.scheme=implicit
+            --out ${PROJECT_BINARY_DIR}/test_out/conformance/structure_rigid_implicit)
+  set_tests_properties(test_conformance_structure_rigid_implicit PROPERTIES LABELS integration
+                       TIMEOUT 120)
+endif()
+if(TARGET structure_fem)
+  add_test(NAME test_conformance_structure_fem_implicit
+    COMMAND fsi_conformance --jobs 4 --only ${_implicit_cases} --peer $<TARGET_FILE:structure_fem>
+            ${CMAKE_CURRENT_SOURCE_DIR}/cases/fem_beam.toml --set coupling.scheme=implicit
+            --out ${PROJECT_BINARY_DIR}/test_out/conformance/structure_fem_implicit)
+  set_tests_properties(test_conformance_structure_fem_implicit PROPERTIES LABELS integration
+                       TIMEOUT 120)
+endif()
+
 # Issue 20: the coupling library as an installed package (test_package.py): installed into a
 # temporary prefix, examples/ built there as a separate CMake project, each example run and put
 # through `fsi conformance`; the Python floating block against structure_rigid's draft.
