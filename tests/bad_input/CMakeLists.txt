@@ -18,3 +18,9 @@ if(TARGET fluid_mps AND TARGET structure_rigid)
     target_compile_definitions(test_bad_input PRIVATE FSI_WITH_FEM=1)
   endif()
 endif()
+# Issue 34, second part: fluid_mps's [limits], its plan, and the keys that did nothing.
+if(TARGET fluid_mps AND TARGET structure_rigid)
+  fsi_add_gtest(test_fluid_refusals SOURCES test_fluid_refusals.cc LIBS fsi_runtime
+    LABELS integration TIMEOUT 240)
+  add_dependencies(test_fluid_refusals fluid_mps structure_rigid)
+endif()
