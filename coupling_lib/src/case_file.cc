@@ -38,7 +38,14 @@ std::vector<PathPart> split_path(const std::string& path) {
     auto lb = seg.find('[');
     if (lb != std::string::npos && seg.back() == ']') {
       p.key = seg.substr(0, lb);
-      p.index = std::stol(seg.substr(lb + 1, seg.size() - lb - 2));
+      // Digits only, and few enough for a long: std::stol would throw std::invalid_argument or
+      // std::out_of_range for "a[x]" or "a[99999999999999999999]" (a --set the fuzzer wrote).
+      const std::string index = seg.substr(lb + 1, seg.size() - lb - 2);
+      if (index.empty() || index.size() > 9 ||
+          index.find_first_not_of("0123456789") != std::string::npos)
+        throw InputError("malformed key '" + path + "': the index [" + index +
+                         "] is not a count below 10^9");
+      p.index = std::stol(index);
     } else {
       p.key = seg;
     }
@@ -203,6 +210,30 @@ struct CaseFile::Impl {
     override_source[key] = "--set " + spec;
   }
 
+  // No key of any program takes inf or nan (every read refuses them), and toml++'s printer
+  // (resolved_toml, hash) is undefined for them (found by tests/fuzz): refused wherever they are,
+  // also in the sections another program reads.
+  void refuse_non_finite(const toml::node& n, const std::string& key) const {
+    if (const toml::table* t = n.as_table()) {
+      for (auto&& [k, child] : *t)
+        refuse_non_finite(child,
+                          key.empty() ? std::string(k.str()) : key + "." + std::string(k.str()));
+    } else if (const toml::array* a = n.as_array()) {
+      for (std::size_t i = 0; i < a->size(); ++i)
+        refuse_non_finite(*a->get(i), key + "[" + std::to_string(i) + "]");
+    } else if (const auto* d = n.as_floating_point()) {
+      if (!std::isfinite(d->get())) {
+        const auto& src = n.source();
+        std::string at = path;
+        for (const auto& [k, from] : override_source)
+          if (key == k || key.compare(0, k.size() + 1, k + "[") == 0) at = from;
+        if (at == path && src.begin.line > 0) at += ":" + std::to_string(src.begin.line);
+        throw InputError(at + ": " + key + " = " + (std::isnan(d->get()) ? "nan" : "inf") +
+                         ": not a finite number (no key takes inf or nan)");
+      }
+    }
+  }
+
   struct Leaf {
     std::string key;
     long line;
@@ -239,10 +270,36 @@ CaseFile::CaseFile(CaseFile&&) noexcept = default;
 CaseFile& CaseFile::operator=(CaseFile&&) noexcept = default;
 CaseFile::~CaseFile() = default;
 
+// TOML allows no control character but tab outside comments and none at all in strings (and a
+// binary file is not a case): refused before the parser sees it. toml++ 3.3 asserts on some (a
+// table header "[" followed by one, found by tests/fuzz), which its release build assumes away.
+static void refuse_control_characters(const std::string& text, const std::string& where) {
+  long line = 1;
+  for (unsigned char c : text) {
+    if (c == '\n') ++line;
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02x", c);
+      throw InputError(where + (line > 0 ? ":" + std::to_string(line) : std::string()) +
+                       ": control character " + hex +
+                       " (a case file is TOML text: is it the right file?)");
+    }
+  }
+}
+
 CaseFile CaseFile::parse(const std::string& text, const std::string& name,
                          const std::vector<std::string>& overrides) {
   auto impl = std::make_unique<Impl>();
   impl->path = name;
+  refuse_control_characters(text, name);
+  for (const auto& o : overrides) {
+    try {
+      refuse_control_characters(o, "--set " + o);
+    } catch (const InputError&) {
+      throw InputError("--set: control character in '" + o.substr(0, 40) +
+                       "' (a value is TOML text)");
+    }
+  }
   try {
     impl->root = toml::parse(text, name);
   } catch (const toml::parse_error& e) {
@@ -250,6 +307,7 @@ CaseFile CaseFile::parse(const std::string& text, const std::string& name,
                      std::string(e.description()));
   }
   for (const auto& o : overrides) impl->set_override(o);
+  impl->refuse_non_finite(impl->root, "");
   return CaseFile(std::move(impl));
 }
 
