@@ -91,12 +91,41 @@ TEST(AddedMassPiston, StaggeredAndAitkenMatchTheExactRootAtMassRatioOne) {
     EXPECT_EQ(wait(r->p, 300), 0) << slurp(r->dir + ".log");
     const std::string j = report(*r);
     EXPECT_TRUE(is_true(j, "stable")) << j;
-    EXPECT_LT(std::abs(json_number(j, "frequency_error")), 0.01) << j;  // measured -0.27 % (staggered)
+    EXPECT_LT(std::abs(json_number(j, "frequency_error")), 0.01)
+        << j;  // measured -0.27 % (staggered)
   }
   // The staggered run's summary says which scheme ran; the implicit one's iterations.
   EXPECT_NE(slurp(stag.dir + "/fluid/summary.json").find("\"scheme\": \"staggered\""),
             std::string::npos);
   EXPECT_GE(json_number(slurp(ait.dir + "/fluid/summary.json"), "iterations_mean"), 1.0);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(AddedMassPiston, AWindowThatDoesNotConvergeStopsTheRunWhenAskedAndBadKeysAreInput) {
+  // Constant relaxation (omega 0.5) diverges at mu = 0.001 (measured: the contraction factor
+  // |1 - omega (1 + m_a / m)| > 1); with on_divergence = "stop" the first window that does not
+  // converge in its 5 passes ends the run: exit 1, one line, summary.json saying why.
+  auto sets = mass_ratio(0.001);
+  for (const char* s : {"coupling.scheme=implicit", "coupling.acceleration=constant",
+                        "coupling.max_iterations=5", "coupling.on_divergence=stop"})
+    sets.push_back(s);
+  PistonRun r = start_run("constant_mu0.001_stop", sets);
+  EXPECT_EQ(wait(r.p, 120), 1) << slurp(r.dir + ".log");
+  const std::string log = slurp(r.dir + ".log");
+  EXPECT_NE(log.find("coupling window 0 (t = 0 s) did not converge in 5 passes"), std::string::npos)
+      << log;
+  EXPECT_NE(log.find("(coupling.on_divergence = \"stop\")"), std::string::npos) << log;
+  const std::string summary = slurp(r.dir + "/fluid/summary.json");
+  EXPECT_NE(summary.find("did not converge"), std::string::npos) << summary;
+
+  // A bad implicit key: exit 2 before anything runs, the key named.
+  PistonRun bad = start_run("bad_tolerance", {"coupling.scheme=implicit", "coupling.tolerance=0"});
+  EXPECT_EQ(wait(bad.p, 60), 2) << slurp(bad.dir + ".log");
+  EXPECT_NE(slurp(bad.dir + ".log").find("coupling.tolerance"), std::string::npos)
+      << slurp(bad.dir + ".log");
 }
 
 }  // namespace
