@@ -206,3 +206,55 @@ TEST(CaseFile, MemoryLimitDefaultsToHalfThePhysicalMemoryAndIsAKey) {
   msg = error_of([&] { e.memory_limit_bytes(); });
   EXPECT_EQ(msg, "t.toml:2: limits.max_memory_gb: = -1: must be > 0");
 }
+
+// Issue 34: what the fuzzer (tests/fuzz) and the review found in the reader itself.
+TEST(CaseFile, ControlCharactersNonFiniteValuesAndBadIndicesAreInputErrors) {
+  EXPECT_EQ(error_of([] { fsi::CaseFile::parse("a = 1\n[\x1d]\n", "c.toml"); }),
+            "c.toml:2: control character 0x1d (a case file is TOML text: is it the right file?)");
+  EXPECT_EQ(error_of([] { fsi::CaseFile::parse("[s]\nx = [1.0, nan]\n", "c.toml"); }),
+            "c.toml:2: s.x[1] = nan: not a finite number (no key takes inf or nan)");
+  EXPECT_EQ(error_of([] { fsi::CaseFile::parse("a = 1\n", "c.toml", {"s.x=-inf"}); }),
+            "--set s.x=-inf: s.x = inf: not a finite number (no key takes inf or nan)");
+  // std::stol once threw std::invalid_argument here, past every handler of InputError.
+  EXPECT_EQ(error_of([] { fsi::CaseFile::parse("a = 1\n", "c.toml", {"a[x].b=1"}); }),
+            "malformed key 'a[x].b': the index [x] is not a count below 10^9");
+  EXPECT_EQ(
+      error_of([] { fsi::CaseFile::parse("a = 1\n", "c.toml", {"a[99999999999999999999].b=1"}); }),
+      "malformed key 'a[99999999999999999999].b': the index [99999999999999999999] is "
+      "not a count below 10^9");
+}
+
+TEST(CaseFile, OverridesNobodyReadAreNamedOutsideTheOthersSections) {
+  auto c = fsi::CaseFile::parse("[structure]\nmass = 1.0\n", "c.toml",
+                                {"structure.mas=2", "fluid.x=1", "limits.max_steps=5"});
+  (void)c.get_double("structure.mass");
+  EXPECT_EQ(error_of([&] { c.check_overrides_used({"fluid"}); }),
+            "--set structure.mas=2: unknown key 'structure.mas': nothing read it (did you mean "
+            "'structure.mass'?)");
+  (void)c.get_double("structure.mas");
+  EXPECT_NO_THROW(c.check_overrides_used({"fluid"}));  // limits.* are every program's
+  EXPECT_NE(error_of([&] { c.check_overrides_used({}); }).find("'fluid.x'"), std::string::npos);
+}
+
+TEST(CaseFile, NumberPairsNameEveryBadRowWithItsLine) {
+  const std::string d = std::string(FSI_BINARY_DIR) + "/test_out/number_pairs";
+  std::filesystem::create_directories(d + "/dir.csv");
+  const auto rows = [&](const std::string& text) {
+    std::ofstream(d + "/r.csv") << text;
+    return fsi::read_number_pairs(d + "/r.csv", "reference curve");
+  };
+  const auto ok = rows("# t, y\n0, 1\n\n2;3 # a comment\n4\t5\n");
+  ASSERT_EQ(ok.size(), 3u);
+  EXPECT_EQ(ok[1].x, 2.0);
+  EXPECT_EQ(ok[1].line, 4);
+  const std::string f = d + "/r.csv";
+  EXPECT_EQ(error_of([&] { rows("0,1\nx,1\n"); }),
+            f + ":2: 'x' is not a number (a row is two numbers: x, y)");
+  EXPECT_EQ(error_of([&] { rows("0,1\n1,inf\n"); }), f + ":2: 'inf' is not a finite number");
+  EXPECT_EQ(error_of([&] { rows("0,1,2\n"); }),
+            f + ":1: 3 fields, a row is two numbers (x, y) in a reference curve");
+  EXPECT_EQ(error_of([&] { rows("-1e400,1\n"); }),
+            f + ":1: '-1e400' is out of the range of a double (|x| < 1.8e308)");
+  EXPECT_EQ(error_of([&] { fsi::read_number_pairs(d + "/dir.csv", "reference curve"); }),
+            d + "/dir.csv: is a directory, not a regular file: give the reference curve itself");
+}
