@@ -22,5 +22,5 @@ endif()
 if(TARGET fluid_mps AND TARGET structure_rigid)
   fsi_add_gtest(test_fluid_refusals SOURCES test_fluid_refusals.cc LIBS fsi_runtime
     LABELS integration TIMEOUT 240)
-  add_dependencies(test_fluid_refusals fluid_mps structure_rigid)
+  add_dependencies(test_fluid_refusals fluid_mps structure_rigid fsi fsi_fluid_peer)
 endif()

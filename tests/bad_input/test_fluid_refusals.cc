@@ -251,4 +251,32 @@ TEST(Limits, EveryProgramKnowsTheLimitKeys) {
             "(did you mean 'limits.max_mach'?)");
 }
 
+// output.frame_interval = 0 is documented as "first and last only": structure_rigid refused it
+// ("must be > 0") while the fluid took it. Coupled to the stand-in fluid (a fraction of a second).
+TEST(StructureRigid, AFrameIntervalOfZeroWritesTheFirstAndTheLastFrame) {
+  const std::string dir = fresh_dir("rigid_frames");
+  setenv("FSI_FLUID_EXE", bin("fsi_fluid_peer").c_str(), 1);
+  const auto frames = [&](const std::string& name, const std::vector<std::string>& sets) {
+    std::vector<std::string> a = {bin("fsi"), "run", source("tests/coupling/cases/free_block.toml"),
+                                  "--out", dir + "/" + name};
+    a.insert(a.end(), sets.begin(), sets.end());
+    Process p = start(a, dir + "/" + name + ".log");
+    EXPECT_EQ(wait(p, 60), 0) << slurp(p.log);
+    std::size_t n = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir + "/" + name + "/structure/cells"))
+      n += e.path().extension() == ".h5";
+    return n;
+  };
+  EXPECT_EQ(frames("zero", {"--set", "output.frame_interval=0"}), 2u);
+  EXPECT_GT(frames("default", {}), 2u);  // end_time / 20
+  unsetenv("FSI_FLUID_EXE");
+  Process p = start({bin("structure_rigid"), source("tests/coupling/cases/free_block.toml"),
+                     "--out", dir + "/neg", "--set", "output.frame_interval=-1"},
+                    dir + "/neg.log");
+  EXPECT_EQ(wait(p, 30), 2);
+  EXPECT_EQ(last_line(p.log),
+            "structure_rigid: error: --set output.frame_interval=-1: output.frame_interval = -1: "
+            "must be >= 0 (0: first and last only)");
+}
+
 }  // namespace
