@@ -27,7 +27,8 @@ int main(int argc, char** argv) {
   fsi_structure* s = NULL;
   double m, k, c, center[3], size[3], g[3], x0[24], x[24], v[24] = {0}, f[24];
   double z = 0, w = 0, dt = 0, own_dt;
-  char path[4096];
+  char path[4096], scheme[32], row[128] = "";
+  double z_start = 0, w_start = 0;
   FILE* ts;
   int i, d, rc;
   for (i = 1; i < argc; ++i)
@@ -45,7 +46,13 @@ int main(int argc, char** argv) {
     for (d = 0; d < 3; ++d)
       x[3 * i + d] = x0[3 * i + d] = center[d] + (corner[i][d] - 0.5) * size[d];
   own_dt = 2 * pi * sqrt(m / k) / 200; /* 1/200 of the period; longer windows are subcycled */
-  if ((rc = fsi_structure_handshake(s, 8, cells, 1)) != FSI_OK) return stop(s, rc);
+  /* coupling.scheme = "implicit" (light structures): the fluid may repeat a window, and this
+   * solver goes back to the state it kept at the window's start (PROTOCOL.md "Implicit
+   * windows"). */
+  if ((rc = fsi_case_string(s, "coupling.scheme", "staggered", scheme, sizeof scheme)) != FSI_OK ||
+      (rc = fsi_structure_set_can_repeat(s, !strcmp(scheme, "implicit"))) != FSI_OK ||
+      (rc = fsi_structure_handshake(s, 8, cells, 1)) != FSI_OK)
+    return stop(s, rc);
 
   snprintf(path, sizeof path, "%s/timeseries.csv", fsi_structure_out_dir(s));
   if (!(ts = fopen(path, "w"))) {
@@ -56,6 +63,13 @@ int main(int argc, char** argv) {
   }
   fprintf(ts, "t,z,vz,Fz\n%.17g,%.17g,%.17g,%.17g\n", 0.0, z, w, 0.0);
   while ((rc = fsi_structure_exchange(s, x, v, f, &dt)) == FSI_OK) {
+    if (fsi_structure_window_repeated(s)) { /* implicit: the same window again, from its start */
+      z = z_start, w = w_start;
+    } else { /* a new window: the state just sent is final */
+      fputs(row, ts);
+      row[0] = '\0';
+      z_start = z, w_start = w;
+    }
     const int n = (int)ceil(dt / own_dt - 1e-9);
     const double h = dt / n;
     double fz = 0;
@@ -66,8 +80,9 @@ int main(int argc, char** argv) {
       w += 0.5 * h * (a0 + (fz - k * z - c * (w + h * a0)) / m + g[2]);
     }
     for (i = 0; i < 8; ++i) x[3 * i + 2] = x0[3 * i + 2] + z, v[3 * i + 2] = w;
-    fprintf(ts, "%.17g,%.17g,%.17g,%.17g\n", fsi_structure_time(s), z, w, fz);
+    snprintf(row, sizeof row, "%.17g,%.17g,%.17g,%.17g\n", fsi_structure_time(s), z, w, fz);
   }
+  fputs(row, ts);
   fclose(ts);
   if (rc != FSI_FINISHED || (rc = fsi_structure_goodbye(s)) != FSI_OK) return stop(s, rc);
   fsi_structure_close(s);

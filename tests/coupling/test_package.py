@@ -164,6 +164,11 @@ def conformance(which):
         "python": ("/usr/bin/python3 " + os.path.join(SOURCE, "examples/heave_body.py"),
                    "cases/floating_block/floating_block.toml",
                    ["--set", "coarsen=2", "--set", "end_time=0.08"]),
+        # The C example under the implicit scheme (protocol version 4): it declares that it can
+        # repeat a window and answers a repeat bit for bit as the window's first pass.
+        "c_implicit": (os.path.join(EXAMPLES, "spring_damper_c"), "examples/spring_damper.toml",
+                       ["--set", "coupling.scheme=implicit", "--only",
+                        "normal_run,repeated_window,out_of_order_repeat"]),
     }
     runs = []
     for name in which.split(","):
@@ -244,7 +249,7 @@ elif STEP == "examples":
 elif STEP.startswith("conformance-"):
     conformance(STEP.split("-", 1)[1])
 elif STEP == "conformance":
-    conformance("cpp,c,fortran,python")
+    conformance("cpp,c,fortran,python,c_implicit")
 elif STEP == "floating":
     floating()
 else:

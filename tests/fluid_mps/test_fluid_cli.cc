@@ -196,10 +196,12 @@ TEST(FluidCli, NaNInTheStateStopsTheRunAndKeepsTheOutput) {
   auto r = run_fluid(write_case("naninput", text) + " --out " + out_dir("naninput"), "naninput");
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find("gravity"), std::string::npos) << r.err;
-  // ... and one that arises in the state (c^2 overflows: P = inf * 0) is a run-time failure.
-  r = run_fluid(
-      write_case("nan", kBase) + " --out " + out_dir("nan") + " --set fluid.sound_speed=1e200",
-      "nan");
+  // ... and one that arises in the state (c^2 overflows: P = inf * 0) is a run-time failure
+  // (the [limits] that would refuse its 1e200 steps up front lifted: the NaN is the point).
+  r = run_fluid(write_case("nan", kBase) + " --out " + out_dir("nan") +
+                    " --set fluid.sound_speed=1e200 --set limits.max_steps=1e300"
+                    " --set limits.max_eta_hours=1e300",
+                "nan");
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("non-finite state"), std::string::npos) << r.err;
   EXPECT_EQ(lines(r.err), 1) << r.err;
