@@ -77,7 +77,8 @@ foreach(n 2 3)
 endforeach()
 # `mpirun -n N fluid_mps` (issue 21): the dam break on 1, 2, 3 ranks, a killed rank, refusals
 # (about 60 s of CPU).
-fsi_add_gtest(test_fluid_ranks SOURCES test_fluid_ranks.cc LABELS integration TIMEOUT 900)
+fsi_add_gtest(test_fluid_ranks SOURCES test_fluid_ranks.cc LIBS fluid_mps_mpi LABELS integration
+  TIMEOUT 900)
 add_dependencies(test_fluid_ranks fluid_mps)
 set_tests_properties(test_fluid_ranks PROPERTIES
   ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")

@@ -3,16 +3,25 @@
 //     energy curves (to 1e-6 m and 1e-6 J: timeseries.csv has 9 digits, the runs differ by the
 //     order of summation only, test_fluid_mpi_domain), the same particles and weight, and
 //     summary.json's per-rank figures adding up;
+//   - one rank: `mpirun -n 1 fluid_mps` is the run alone bit for bit; and the decomposition
+//     itself (MpiDomain) on a one-rank communicator steps the dam break as the solver alone does;
 //   - a rank killed mid-run ends the whole job with a non-zero exit that names the rank;
 //   - what does not run on several ranks yet is refused with exit 2, naming the key.
 #include <gtest/gtest.h>
+#include <mpi.h>
 #include <signal.h>
 
 #include <dirent.h>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
+#include <map>
 
 #include "../coupling/spawn.hpp"
+#include "fsi/case_file.hpp"
+#include "mps/mpi_domain.hpp"
+#include "mps/scene.hpp"
+#include "mps/solver.hpp"
 #include "run_helpers.hpp"
 
 using namespace fsi::test;
@@ -133,9 +142,14 @@ TEST(FluidRanks, TwoAndThreeRanksRunTheDamBreakAsOneRankDoes) {
   EXPECT_GT(front.back(), front.front() + 0.1);
 }
 
-TEST(FluidRanks, OneRankIsTheRunAloneAndRanksTakeThreads) {
-  // mpirun -n 1: no decomposition at all, the run alone bit for bit; 2 ranks x 2 OpenMP threads
-  // (hybrid): as 2 ranks x 1 thread, within the same bounds as above against the run alone.
+TEST(FluidRanks, OneRankUnderMpirunIsTheRunAloneAndRanksTakeThreads) {
+  // mpirun -n 1 fluid_mps: MPI initialised, but the executable decomposes only for two ranks or
+  // more (fluid_mps/src/main.cc: `if (ranks > 1)`, no MpiDomain, no RankCrew), so this run and
+  // the run alone take the same solver path and must agree bit for bit: what it checks is that
+  // being started by mpirun (MPI_Init, the launcher's environment) changes nothing. The
+  // decomposition's own one-rank path is OneRankDecompositionIsTheRunAlone below. 2 ranks x 2
+  // OpenMP threads (hybrid): as 2 ranks x 1 thread, within the same bounds as above against the
+  // run alone.
   const std::string alone = out_dir("ranks_alone"), one = out_dir("ranks_n1"),
                     hybrid = out_dir("ranks_hybrid");
   auto pa = start(alone_run(dam_break(alone, 0.1)), alone + ".log");
@@ -154,6 +168,95 @@ TEST(FluidRanks, OneRankIsTheRunAloneAndRanksTakeThreads) {
   EXPECT_EQ(mps_test::json_number(s, "threads"), 2);
   EXPECT_LT(max_diff(column(hybrid, "front_x"), column(alone, "front_x")), 1e-6);
   EXPECT_LT(max_diff(column(hybrid, "kinetic_energy"), column(alone, "kinetic_energy")), 1e-6);
+}
+
+// The decomposition on one rank, in-process: this binary again under `mpirun -n 1`, running
+// only the disabled test below (the executable does not take this path on one rank: it builds
+// its MpiDomain only for two ranks or more, and no key or option asks for it, see above). A
+// one-rank MpiDomain is the decomposed path with nothing to exchange: its distributions (which put
+// the rows in its own bucket order, not the solver's), halo refreshes, Allreduce minima and sums of
+// the step and of the Eq. 41 forces, gather and restore. So the decomposed solver must step the dam
+// break as the solver alone does, up to the order of summation, within test_fluid_mpi_domain's
+// bounds for 2 and 3 ranks.
+TEST(FluidRanks, OneRankDecompositionIsTheRunAlone) {
+  char self[4096];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  ASSERT_GT(n, 0);
+  self[n] = 0;
+  const std::string dir = out_dir("ranks_domain_1");
+  auto p = start(
+      {"/usr/bin/mpirun", "-n", "1", "--oversubscribe", self, "--gtest_also_run_disabled_tests",
+       "--gtest_color=no", "--gtest_filter=FluidRanksOneRank.DISABLED_DecomposedStepsAsAlone"},
+      dir + ".log");
+  ASSERT_EQ(wait(p, 300), 0) << slurp(dir + ".log");
+  // The filter matched and the test ran (a filter that matches nothing passes too).
+  EXPECT_NE(slurp(dir + ".log").find("[  PASSED  ] 1 test"), std::string::npos)
+      << slurp(dir + ".log");
+}
+
+// Run by OneRankDecompositionIsTheRunAlone under mpirun -n 1 only (MPI initialised here, once
+// per process: the rest of this binary starts processes and must not be an MPI process).
+TEST(FluidRanksOneRank, DISABLED_DecomposedStepsAsAlone) {
+  ASSERT_NE(std::getenv("OMPI_COMM_WORLD_SIZE"), nullptr) << "run under mpirun -n 1";
+  MPI_Init(nullptr, nullptr);
+  int size = 0;
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  EXPECT_EQ(size, 1);
+  {
+    const auto cf = fsi::CaseFile::load(kCase, {"coarsen=2"});
+    auto alone = mps::build_scene(cf);
+    auto split = mps::build_scene(cf);
+    mps::Solver& a = *alone.solver;
+    mps::Solver& s = *split.solver;
+    const std::size_t rows = s.particles().size();
+    mps::MpiDomain d(MPI_COMM_WORLD, s);
+    // 200 steps, as test_fluid_mpi_domain (its bounds are for 200 steps of this scene).
+    for (int step = 0; step < 200; ++step) {
+      a.step();
+      s.step();
+      ASSERT_NEAR(s.last_dt(), a.last_dt(), 1e-9 * a.last_dt()) << "step " << step;
+    }
+    // The decomposed path ran: every row owned, no halo, nothing migrated.
+    EXPECT_GE(d.distributions(), 1);
+    EXPECT_EQ(d.owned(), rows);
+    EXPECT_EQ(d.halo_rows(), 0u);
+    EXPECT_EQ(d.migrated(), 0);
+    for (std::size_t w = 0; w < a.walls().size(); ++w) {
+      const auto fa = a.wall_force(static_cast<int>(w)), fs = s.wall_force(static_cast<int>(w));
+      const double scale = std::max(1.0, std::hypot(fa[0], fa[1], fa[2]));
+      for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR(fs[k], fa[k], 1e-9 * scale) << a.walls()[w].name << " component " << k;
+    }
+    d.gather(s);
+    const auto& pa = a.particles();
+    const auto& ps = s.particles();
+    ASSERT_EQ(ps.size(), pa.size());
+    std::map<std::int64_t, std::size_t> row;
+    for (std::size_t i = 0; i < pa.size(); ++i) row[pa.id[i]] = i;
+    ASSERT_EQ(row.size(), pa.size());
+    double dx = 0.0, dv = 0.0, dp = 0.0, pmax = 0.0, vmax = 0.0;
+    for (std::size_t k = 0; k < ps.size(); ++k) {
+      const std::size_t i = row.at(ps.id[k]);
+      dx = std::max({dx, std::fabs(ps.x[k] - pa.x[i]), std::fabs(ps.z[k] - pa.z[i])});
+      dv = std::max({dv, std::fabs(ps.vx[k] - pa.vx[i]), std::fabs(ps.vz[k] - pa.vz[i])});
+      dp = std::max(dp, std::fabs(ps.p[k] - pa.p[i]));
+      pmax = std::max(pmax, std::fabs(pa.p[i]));
+      vmax = std::max(vmax, std::hypot(pa.vx[i], pa.vz[i]));
+    }
+    std::printf(
+        "one rank, 200 steps: %lld distributions, max |dx| %.3g m, |dv| %.3g m/s, "
+        "|dP| %.3g Pa (of %.3g)\n",
+        static_cast<long long>(d.distributions()), dx, dv, dp, pmax);
+    EXPECT_LT(dx, 1e-9);
+    EXPECT_LT(dv, 1e-6);
+    EXPECT_LT(dp, 1e-6 * pmax);
+    // Not bit for bit: the two runs sum in different row orders (measured: |dx| 1.7e-16 m,
+    // |dP| 9e-10 Pa), which is what shows that the decomposed path, not the solver's own, ran.
+    EXPECT_GT(dx + dv + dp, 0.0) << "bit for bit: the domain's row order was not used";
+    EXPECT_GT(vmax, 0.3) << "m/s: the comparison is over a flow, not water at rest";
+    d.restore(s);
+  }
+  MPI_Finalize();
 }
 
 TEST(FluidRanks, RefinementZonesRunOnRanks) {
