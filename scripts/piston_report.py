@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """The added-mass piston (cases/added_mass_piston, issue 32): frequency, damping and stability of
 one run against the exact root of the weakly compressible column.
 

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """The added-mass piston study (issue 32; cases/added_mass_piston/README.md): every coupling
 scheme at several mass ratios, particle spacings and time steps, each run reported by
 scripts/piston_report.py, then a table and a figure.
@@ -96,15 +96,21 @@ def table(out):
     groups = {}
     for r in rows:
         groups.setdefault((r.get("scheme_name"), r.get("spacing_m"), r.get("cfl")), []).append(r)
+    # Colour: the scheme; line and marker: the spacing and CFL.
+    colours = {"staggered": "tab:red", "constant": "tab:orange", "aitken": "tab:green",
+               "iqn-ils": "tab:blue"}
+    styles = {}
     for (sch, dx, cfl), rs in sorted(groups.items(), key=lambda g: str(g[0])):
         rs = sorted(rs, key=lambda r: r["mu"])
         lab = f"{sch}, dx {1000 * dx:g} mm, cfl {cfl:g}"
+        ls, mk = styles.setdefault((dx, cfl), [("-", "o"), ("--", "s"), (":", "^"),
+                                               ("-.", "D")][len(styles) % 4])
+        kw = dict(color=colours.get(sch, "k"), ls=ls, marker=mk, label=lab)
         st = [r for r in rs if r.get("stable") and "frequency_error" in r]
         if st:
-            ax[0].plot([r["mu"] for r in st], [100 * abs(r["frequency_error"]) for r in st], "o-",
-                       label=lab)
+            ax[0].plot([r["mu"] for r in st], [100 * abs(r["frequency_error"]) for r in st], **kw)
         ax[1].plot([r["mu"] for r in rs], [r.get("t_reached", 0) / r.get("end_time", 1) for r in rs],
-                   "o-", label=lab)
+                   **kw)
     ax[0].set_xscale("log"), ax[0].set_yscale("log")
     ax[0].axhline(1.0, color="k", lw=0.8, ls="--")
     ax[0].set_xlabel("mass ratio mu = m / (rho A L)"), ax[0].set_ylabel("|frequency error| (%)")
