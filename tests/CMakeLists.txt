@@ -1,7 +1,12 @@
 # Tests mirror the modules they test: tests/<component>/test_<module>.cc.
-# Labels: unit (fast, in-process), integration (real processes / sockets / files), slow (minutes).
+# Labels, one per test, by its run time (issue 33): unit (seconds), integration (under about 3
+# minutes), slow (beyond). Times quoted beside the tests are of one full run on this project's
+# shared 2-vCPU machine at load 6-9 (ctest -j2), so about twice a quiet machine's.
 #   ctest --test-dir build -L unit          # the quick ones
 #   ctest --test-dir build -LE slow         # everything but the slow ones
+# PROCESSORS 2: a test that keeps two cores busy (two ranks, two runs side by side), so that
+# ctest -j2 does not run another beside it. TIMEOUT: above the longest wait inside the test, so
+# that a hang is reported by the test, with its log, not by ctest.
 
 # fsi_add_gtest(NAME SOURCES a.cc b.cc LIBS x y LABELS unit [TIMEOUT s])
 function(fsi_add_gtest name)

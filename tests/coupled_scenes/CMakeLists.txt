@@ -1,6 +1,8 @@
 # The coupled smoke scenes of issue 5: fluid_mps and structure_rigid as real processes over
 # ipc://, started by `fsi run` on the cases in cases/ at a coarsened resolution (20 mm). Three
-# executables so that ctest -j runs the two scenes side by side.
+# executables so that ctest -j runs the two scenes side by side (flap 105 s, floating block 90 s,
+# failures 13 s in the full run; a coupled run keeps one core busy: the fluid and structure_rigid
+# take turns).
 if(TARGET fluid_mps_core)
   fsi_add_gtest(test_draft_probe SOURCES test_draft_probe.cc LIBS fluid_mps_core LABELS unit)
 endif()
@@ -14,30 +16,32 @@ if(TARGET fluid_mps AND TARGET structure_rigid AND TARGET fsi)
   endforeach()
 endif()
 # Issue 7: the dam break with an elastic obstacle (fluid_mps + structure_fem), the quasi-2D
-# slice at the seed's spacings to t = 0.3 s (about 4-8 minutes on the shared 2-core machine).
+# slice at the seed's spacings to t = 0.3 s (599 s in the full run; its waits are 1,700 s).
 if(TARGET fluid_mps AND TARGET structure_fem AND TARGET fsi)
   fsi_add_gtest(test_dam_break_elastic
     SOURCES test_dam_break_elastic.cc
     LIBS fsi_runtime fluid_mps_core
-    LABELS integration slow TIMEOUT 1800)
+    LABELS slow TIMEOUT 1800)
   add_dependencies(test_dam_break_elastic fluid_mps structure_fem fsi)
 endif()
 # Issue 6: water entry of a rigid cylinder (fluid_mps + structure_rigid), the multi-resolution
-# model at coarsen 2 (20/40/60 mm particles) to t sqrt(g/D) = 1.93.
+# model at coarsen 2 (20/40/60 mm particles) to t sqrt(g/D) = 1.93, and the plane models (671 s
+# in the full run; its longest wait is 880 s, four runs one after another).
 if(TARGET fluid_mps AND TARGET structure_rigid AND TARGET fsi)
   fsi_add_gtest(test_water_entry
     SOURCES test_water_entry.cc
     LIBS fsi_runtime
-    LABELS integration slow TIMEOUT 900)
+    LABELS slow TIMEOUT 1500)
   add_dependencies(test_water_entry fluid_mps structure_rigid fsi)
 endif()
 # Issue 17: coupled plane (dimension = 2) scenes, the floating block's section with
-# structure_rigid and the 2D elastic-plate dam break with structure_fem (about 30 s together).
+# structure_rigid, the 2D elastic-plate dam break with structure_fem and the adaptive plate
+# (68 s together in the full run; its three waits, 120 + 170 + 280 s, fit in the TIMEOUT).
 if(TARGET fluid_mps AND TARGET structure_fem AND TARGET structure_rigid AND TARGET fsi)
   fsi_add_gtest(test_coupled_plane
     SOURCES test_coupled_plane.cc
     LIBS fsi_runtime
-    LABELS integration TIMEOUT 300)
+    LABELS integration TIMEOUT 600)
   add_dependencies(test_coupled_plane fluid_mps structure_fem structure_rigid fsi)
 endif()
 # Issue 19: scene.xdmf written by `fsi run` (particles, walls, structure at the same times), on
@@ -74,11 +78,13 @@ if(TARGET fluid_mps AND TARGET structure_rigid AND TARGET fsi)
   endif()
 endif()
 # Issue 21: coupled runs with the fluid on 2 and 3 MPI ranks (fsi run --ranks N), the 2D plate
-# against one rank, a killed fluid rank (about 90 s of CPU).
+# against one rank, a killed fluid rank (249 s in the full run, 97 s beside one other test at load
+# 4: slow by the full run's time; the ranks keep two cores busy).
 if(TARGET fluid_mps AND TARGET structure_fem AND TARGET fsi)
   fsi_add_gtest(test_coupled_ranks
     SOURCES test_coupled_ranks.cc
     LIBS fsi_runtime
-    LABELS integration TIMEOUT 900)
+    LABELS slow TIMEOUT 900)
   add_dependencies(test_coupled_ranks fluid_mps structure_fem fsi)
+  set_tests_properties(test_coupled_ranks PROPERTIES PROCESSORS 2)
 endif()

@@ -127,7 +127,7 @@ TEST(CoupledPlane, PlateDamBreakSendsTheForceThePlateApplies) {
 TEST(CoupledPlane, AdaptivePlateRunsThroughTheChurnAtTheSeedSpacings) {
   const std::string dir = scene_dir("dam_break_elastic_2d_adaptive");
   Process p = fsi_run(source("cases/dam_break_elastic_2d/adaptive.toml"), dir, {"end_time=0.7"});
-  ASSERT_EQ(wait(p, 900), 0) << slurp(p.log);
+  ASSERT_EQ(wait(p, 280), 0) << slurp(p.log);  // the whole binary took 68 s at load 6-9
   const std::string fs = slurp(dir + "/fluid/summary.json");
   EXPECT_TRUE(contains(fs, "\"status\": \"ok\"")) << fs;
   EXPECT_TRUE(contains(fs, "\"particles_through\": 0")) << fs;

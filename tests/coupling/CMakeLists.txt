@@ -124,7 +124,8 @@ foreach(_step ${_pkg_steps})
   add_test(NAME test_package_${_step}
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_package.py ${_step}
             ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${_pkg_work})
-  set_tests_properties(test_package_${_step} PROPERTIES LABELS integration TIMEOUT 300)
+  # TIMEOUT above test_package.py's own 300 s bound on each command it runs.
+  set_tests_properties(test_package_${_step} PROPERTIES LABELS integration TIMEOUT 360)
   if(_step STREQUAL "install")
     set_tests_properties(test_package_install PROPERTIES FIXTURES_SETUP fsi_package)
   else()

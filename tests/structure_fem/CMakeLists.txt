@@ -34,7 +34,8 @@ fsi_add_gtest(test_structure_fem_frames
 add_dependencies(test_structure_fem_frames structure_fem)
 # Coupled runs over ZeroMQ (ipc://) with the stand-in fluid fsi_fluid_peer, through `fsi run`
 # and as two processes: conservation of the force, the physics through the coupling, a killed
-# fluid, bad input. Needs the coupling tools, which structure_rigid's part builds.
+# fluid, bad input (23 s in the full run; one case runs the structure alone and coupled side by
+# side, two cores). Needs the coupling tools, which structure_rigid's part builds.
 if(TARGET fsi_fluid_peer AND TARGET fsi)
   fsi_add_gtest(test_structure_fem_coupled
     SOURCES test_coupled.cc
@@ -44,6 +45,7 @@ if(TARGET fsi_fluid_peer AND TARGET fsi)
   target_include_directories(test_structure_fem_coupled PRIVATE
     ${PROJECT_SOURCE_DIR}/tests/coupling)
   add_dependencies(test_structure_fem_coupled structure_fem fsi_fluid_peer fsi)
+  set_tests_properties(test_structure_fem_coupled PROPERTIES PROCESSORS 2)
   # Plane scenes on the wire (PROTOCOL.md version 3): quadrilaterals, the dimension handshake.
   fsi_add_gtest(test_structure_fem_coupled_2d
     SOURCES test_coupled_2d.cc
