@@ -4,9 +4,10 @@
 // plate), to t = 0.3 s, past the first impact and the peak of the plate's deflection. Checks
 // that the run survives the impact (no NaN, no particle through the 12 mm plate though it is
 // thinner than 1.5 particle spacings: the wall collision model's job, none leaving the tank),
-// that the plate bends the right way by the right amount (the peak within 25 % of the published
-// band 0.041-0.049 m at 0.23-0.255 s, reference/SOURCES.md), that the per-exchange
-// forces sent are the forces applied, and that the fluid force pushes the plate downstream.
+// that the plate bends the right way by its measured amount (a regression guard: the peak
+// 0.0507 m lies 3.5 % above the published band 0.041-0.049 m at 0.23-0.255 s,
+// reference/SOURCES.md), that the per-exchange forces sent are the forces applied, and that the
+// fluid force pushes the plate downstream.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -18,7 +19,7 @@
 
 using namespace fsi::scene_test;
 
-TEST(DamBreakElastic, SurvivesTheImpactAndBendsThePlateIntoThePublishedBand) {
+TEST(DamBreakElastic, SurvivesTheImpactRegressionGuardOnTheTipPeak) {
   const std::string dir = scene_dir("dam_break_elastic");
   Process p =
       fsi_run(source("cases/dam_break_elastic/multi.toml"), dir, {"coarsen=2", "end_time=0.3"});
@@ -73,10 +74,16 @@ TEST(DamBreakElastic, SurvivesTheImpactAndBendsThePlateIntoThePublishedBand) {
       "dam_break_elastic 3D coarsen 2: tip_dx peak %.4f m at %.3f s (published 0.041-0.049 m "
       "at 0.23-0.255 s)\n",
       peak, t_peak);
-  EXPECT_GT(peak, 0.75 * 0.041);
-  EXPECT_LT(peak, 1.25 * 0.049);
-  EXPECT_GT(t_peak, 0.75 * 0.23);
-  EXPECT_LT(t_peak, 0.3);  // a maximum, not still rising at the end
+  // A regression guard, not an accuracy test: the peak is outside the published band (the
+  // earlier bounds, 0.031-0.061 m, were 25 % either side of it). Measured (main, issue 33):
+  // 0.05072 m at 0.2291 s; the recorded run at b7e01a8
+  // (cases/dam_break_elastic/results/multi_coarsen2.summary.json) gives 0.0507 m at 0.229 s: on
+  // one thread the run is deterministic, and the noise is another compiler's or CPU's round-off,
+  // which the flow amplifies after the impact. The margins, 0.0015 m (3 %) and 5 ms (five rows
+  // of the structure's 1 ms output), are for that; a model change that moves the peak more is a
+  // change of the result, to be re-recorded.
+  EXPECT_NEAR(peak, 0.0507, 0.0015);
+  EXPECT_NEAR(t_peak, 0.229, 0.005);
 
   // Conservation, per exchange: the total force the fluid sent is the total the plate applied.
   const auto sent = csv(dir + "/fluid/forces_sent.csv");         // step t dt fluid_steps Fx Fy Fz
@@ -93,7 +100,7 @@ TEST(DamBreakElastic, SurvivesTheImpactAndBendsThePlateIntoThePublishedBand) {
 // structure (splits as the surge comes, merges of what ran on beyond the band), that the water's
 // volume and mass survive every split and merge to round-off (the fluid summary's particles per
 // level against the initial lattice), that no particle goes through the plate, and that the
-// plate bends into the same band as the fixed model's (the seed scheme's test above).
+// plate's tip peak holds its measured value (a regression guard, as the fixed model's above).
 TEST(DamBreakElastic, AdaptiveZoneFollowsThePlateAndKeepsTheWater) {
   const std::string dir = scene_dir("dam_break_elastic_adaptive");
   Process p =
@@ -127,10 +134,11 @@ TEST(DamBreakElastic, AdaptiveZoneFollowsThePlateAndKeepsTheWater) {
       "dam_break_elastic adaptive, coarsen 2: tip_dx peak %.4f m at %.3f s, %g fine + %g "
       "coarse particles at 0.26 s\n",
       peak, t_peak, nf, nc);
-  EXPECT_GT(peak, 0.75 * 0.041);
-  EXPECT_LT(peak, 1.25 * 0.049);
-  EXPECT_GT(t_peak, 0.75 * 0.23);
-  EXPECT_LT(t_peak, 0.255);  // a maximum, not still rising at the end
+  // Guarded at its measured value as the fixed model's above (the band's 25 % either side was
+  // 0.031-0.061 m): measured (main, issue 33) 0.04979 m at 0.2230 s, one thread, deterministic;
+  // the same margins as above.
+  EXPECT_NEAR(peak, 0.0498, 0.0015);
+  EXPECT_NEAR(t_peak, 0.223, 0.005);
 }
 
 // The probe behind the check above, on its own: a plate of 3 x 1 x 2 hexahedra (12 mm thick in

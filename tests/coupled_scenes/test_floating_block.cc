@@ -6,13 +6,34 @@
 
 using namespace fsi::scene_test;
 
+namespace {
+
+// The one run both tests read (the first to ask starts it): 20 mm particles to t = 2 s.
+struct BlockRun {
+  std::string dir, fs, ss, log;
+  int rc = -1;
+};
+const BlockRun& block_run() {
+  static const BlockRun r = [] {
+    BlockRun b;
+    b.dir = scene_dir("floating_block");
+    Process p = fsi_run(source("cases/floating_block/floating_block.toml"), b.dir,
+                        {"coarsen=2", "end_time=2.0"});
+    b.rc = wait(p, 280);
+    b.log = slurp(p.log);
+    b.fs = slurp(b.dir + "/fluid/summary.json");
+    b.ss = slurp(b.dir + "/structure/summary.json");
+    return b;
+  }();
+  return r;
+}
+
+}  // namespace
+
 TEST(FloatingBlock, FloatsAtItsArchimedesDraft) {
-  const std::string dir = scene_dir("floating_block");
-  Process p = fsi_run(source("cases/floating_block/floating_block.toml"), dir,
-                      {"coarsen=2", "end_time=2.0"});
-  ASSERT_EQ(wait(p, 280), 0) << slurp(p.log);
-  const std::string fs = slurp(dir + "/fluid/summary.json");
-  const std::string ss = slurp(dir + "/structure/summary.json");
+  const BlockRun& run = block_run();
+  ASSERT_EQ(run.rc, 0) << run.log;
+  const std::string &dir = run.dir, &fs = run.fs, &ss = run.ss;
   const double draft = json_number(fs, "draft_m"), expected = json_number(fs, "draft_expected_m");
   const double head = json_number(fs, "draft_from_pressure_m");
   std::printf(
@@ -26,9 +47,8 @@ TEST(FloatingBlock, FloatsAtItsArchimedesDraft) {
   // buoyancy deficit: a block held under water settles 6-8 % below rho g V in long runs
   // (fluid_mps/README.md, "Known limits"), so a floating block sinks deeper than Archimedes.
   // (Before the body's ghost points followed it between list builds: -2.6 % / +6.5 %.)
-  // The draft must be within 5 %, the head variant within 14 %.
+  // The draft must be within 5 % of Archimedes; the head is guarded below.
   EXPECT_NEAR(draft / expected, 1.0, 0.05);
-  EXPECT_NEAR(head / expected, 1.0, 0.14);
   EXPECT_NEAR(json_number(fs, "draft_rel_error"), draft / expected - 1, 1e-6);
   EXPECT_NEAR(json_number(fs, "pressure_slope_over_rho_g"), 1.0, 0.03);  // hydrostatic far away
   // The still-water level (0.24 m laid out) drops by less than one spacing.
@@ -59,4 +79,19 @@ TEST(FloatingBlock, FloatsAtItsArchimedesDraft) {
   EXPECT_EQ(json_number(ss, "end_time_reached"), 2.0);
   EXPECT_EQ(json_number(fs, "t_end"), 2.0);
   EXPECT_EQ(json_number(fs, "exchanges"), json_number(ss, "exchanges"));
+}
+
+TEST(FloatingBlock, RegressionGuardOnTheHeadDraft) {
+  // A regression guard, not an accuracy test: the draft from the hydrostatic head carries the
+  // ghost-cell walls' buoyancy deficit (above), so it is held at its measured value, not at
+  // Archimedes' (its earlier bound, 14 %, was widened from 8 % when the figure moved). Measured
+  // (main, issue 33): +10.89 % at end_time 2 s; the recorded 3 s run
+  // (cases/floating_block/results/coarsen2.summary.json) gives +9.63 %. On one thread a run is
+  // deterministic; the noise is the block's settling jitter in the averaging window (the last
+  // 30 % of the run), of which the 2 s and 3 s runs differ by 1.3 points: hence +/- 1.5 points.
+  const BlockRun& run = block_run();
+  ASSERT_EQ(run.rc, 0) << run.log;
+  const double head = json_number(run.fs, "draft_from_pressure_m");
+  const double expected = json_number(run.fs, "draft_expected_m");
+  EXPECT_NEAR(head / expected - 1, 0.109, 0.015);
 }

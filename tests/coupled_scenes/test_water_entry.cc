@@ -1,8 +1,8 @@
 // cases/water_entry (seed section 5.2): a neutrally buoyant cylinder (D = 0.11 m) enters still
 // water at 2.955 m/s. fluid_mps + structure_rigid through `fsi run` at a coarsened resolution:
 // the impact must not blow up (no NaN, no particle through the tank walls, none left inside the
-// cylinder) and the penetration curve must stay within 10 % of D of the BEM reference through
-// the slam and the early penetration (later it lags the deep-water reference; see below).
+// cylinder), and its depth error against the BEM reference is guarded at its measured value
+// (a regression guard: the model lags the deep-water reference; see below).
 // A second run with the corrected pressure gradient must lag less.
 #include <gtest/gtest.h>
 
@@ -101,15 +101,22 @@ EntryFigures run_entry(const std::string& tag, std::vector<std::string> sets) {
 
 }  // namespace
 
-TEST(WaterEntry, CoarsenedImpactIsStableAndFollowsTheReference) {
-  // Within 0.1 D through the slam and the early penetration (t sqrt(g/D) <= 0.5; measured at
-  // coarsen 2: 0.06 D). Over the whole range the model lags the deep-water BEM curve more and
-  // more (measured 0.45 D at t sqrt(g/D) = 1.81 at coarsen 2, cases/water_entry/README.md says
-  // why): 0.6 D bounds that, and catches a cylinder that stops, sticks or falls through, or
-  // water that still rings when the cylinder arrives (0.60 D without the settling fall).
+TEST(WaterEntry, CoarsenedImpactIsStableRegressionGuardOnItsDepthError) {
+  // A regression guard, not an accuracy test: the model does not follow the BEM curve (it lags
+  // the deep-water reference more and more, cases/water_entry/README.md says why), so the bounds
+  // are this run's own measured error against it plus the noise. Measured at coarsen 2 (main,
+  // issue 33): RMSE 0.2259 D, worst 0.4468 D (at t sqrt(g/D) = 1.81), worst up to
+  // t sqrt(g/D) = 0.5 (the slam) 0.0575 D; the recorded run at b7e01a8
+  // (cases/water_entry/results/multi_coarsen2.summary.json) gives the same figures to 1e-8 D:
+  // on one thread the run is deterministic, and the noise is the round-off of another compiler
+  // or CPU, far below 0.01 D. The margins (0.01-0.02 D) are for that; a change of the model that
+  // moves the curve more is a change of the result, to be re-recorded, not noise. (The earlier
+  // bound, 0.6 D, also let through water still ringing when the cylinder arrives: 0.60 D.)
   const auto r = run_entry("water_entry", {});
-  EXPECT_LT(r.early, 0.10);
-  EXPECT_LT(r.worst, 0.6);
+  EXPECT_LT(r.early, 0.07);
+  EXPECT_LT(r.rmse, 0.24);
+  EXPECT_LT(r.worst, 0.46);
+  EXPECT_GT(r.worst, 0.43) << "better than measured: re-record the figures and the bounds";
 }
 
 TEST(WaterEntry, CorrectedGradientLagsLess) {
