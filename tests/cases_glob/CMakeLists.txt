@@ -1,5 +1,6 @@
 # Issue 33: every file under cases/ (a glob, so a new case is covered) run for a few steps by the
-# program that runs it (fsi run, fluid_mps or structure_fem alone), two at a time.
+# program that runs it (fsi run, fluid_mps or structure_fem alone), two at a time (33 cases: 61 s
+# at load 5, 117 s beside test_fluid_ranks; its waits are 240 s each).
 if(TARGET fluid_mps AND TARGET structure_fem AND TARGET structure_rigid AND TARGET fsi)
   fsi_add_gtest(test_cases_glob
     SOURCES test_cases_glob.cc

@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A few time steps. The fluid's step is 0.04-0.25 ms in the shipped cases (CFL on the sound
+// A few time steps. The fluid's step is 0.03-0.25 ms in the shipped cases (CFL on the sound
 // speed), so 2 ms is 8-60 fluid steps (measured: hydrostatic/box_interface 8, the elastic dam
 // breaks 60). No shipped case needs a longer run to be valid: the gravity ramps and settle
 // times (water entry, floating block, box interfaces) scale gravity and damp velocities while t
@@ -38,9 +38,10 @@ constexpr double kEndTime = 0.002;
 constexpr double kStructureEndTime = 0.001;
 // The fewest steps (or exchanges) a run must report: "a few", not a start that stopped at once.
 constexpr double kMinSteps = 3;
-// One run's wait. The slowest (the finest 3D scenes: water_entry/fine, 180,000 particles) set up
-// in about 20 s of one core; the bound is for a loaded 2-core machine and stays below the
-// ctest TIMEOUT (CMakeLists.txt), so that a hang is reported here with its log.
+// One run's wait. The slowest runs, dam_break_elastic/single (93,312 particles and the plate) and
+// water_entry/fine (180,000 particles), took 22 s and 16 s, mostly setting up; the bound is for
+// a loaded 2-core machine and stays below the ctest TIMEOUT (CMakeLists.txt), so that a hang is
+// reported here with its log.
 constexpr double kRunTimeout = 240;
 // Two runs at a time (ctest: PROCESSORS 2). A coupled run is two processes, but its fluid and
 // structure take turns (the staggered exchange), so it keeps about one core busy.
