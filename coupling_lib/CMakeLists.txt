@@ -20,7 +20,7 @@ configure_file(cmake/fsi_coupling_version.h.in
   ${CMAKE_CURRENT_BINARY_DIR}/include/fsi_coupling_version.h @ONLY)
 
 set(FSI_RUNTIME_SOURCES src/case_file.cc src/cli.cc src/dimension.cc src/error.cc src/output.cc
-  src/motion_table.cc)
+  src/motion_table.cc src/stop_signal.cc)
 add_library(fsi_runtime_objects OBJECT ${FSI_RUNTIME_SOURCES})
 target_include_directories(fsi_runtime_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fsi_runtime_objects PRIVATE tomlplusplus::tomlplusplus)

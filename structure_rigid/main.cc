@@ -20,6 +20,7 @@
 #include "fsi/error.hpp"
 #include "fsi/output.hpp"
 #include "fsi/point_frames.hpp"
+#include "fsi/stop_signal.hpp"
 #include "motion.hpp"
 #include "shapes.hpp"
 #include "voxel_body.hpp"
@@ -197,6 +198,7 @@ int body(int argc, char** argv) {
         vb.layout.cell_count());
 
     // ---- handshake ----
+    fsi::install_stop_signals();  // a stop signal ends the run with its summary (issue 34)
     coupling::StructureEndpoint ep(settings, "structure_rigid", motion->max_substep(),
                                    cl.out_dir + "/coupling_trace.csv");
     // The implicit scheme: the motion's state (a few numbers) is kept at every window start.
@@ -314,6 +316,7 @@ int body(int argc, char** argv) {
     };
     try {
       for (;;) {
+        fsi::throw_if_stopped();  // Ctrl-C / SIGTERM between two exchanges: summary, one line
         const double t = ep.time();
         if (!implicit && t >= next_frame) frame(t), next_frame = frame_tick(next_frame, t);
         ep.send_state(x, v);

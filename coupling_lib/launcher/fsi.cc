@@ -503,7 +503,8 @@ int body(int argc, char** argv) {
   }
   if (argc < 2 || std::string(argv[1]) != "run")
     throw fsi::InputError(
-        "usage: fsi run CASE.toml [--out DIR] [--set key=value ...] | fsi conformance ... "
+        (argc < 2 ? std::string("no command") : "unknown command '" + std::string(argv[1]) + "'") +
+        ": fsi run CASE.toml [--out DIR] [--set key=value ...] | fsi conformance ... "
         "(see --help)");
   return run(argc - 1, argv + 1);
 }

@@ -467,6 +467,7 @@ int run(int argc, char** argv) {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGHUP, &sa, nullptr);  // a closed terminal: the same orderly stop
   std::unique_ptr<mps::MpiDomain> domain;
   std::unique_ptr<mps::RankCrew> crew;
   if (ranks > 1) {

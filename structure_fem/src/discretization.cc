@@ -20,8 +20,11 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <limits>
 #include <set>
+#include <sstream>
+#include <stdexcept>
 
 #include "fsi/error.hpp"
 #include "fsi/point_frames.hpp"
@@ -51,12 +54,24 @@ Point<dim> to_point(const std::array<double, 3>& p) {
 }
 
 // deal.II's exception texts span many lines: keep the informative one.
+// deal.II's message without its frame: the "Additional information" part, up to the stack
+// trace it appends, on one line with its runs of blanks made one (a user reads what is wrong
+// with the file, not where in GridIn it was found).
 std::string one_line(const std::exception& e) {
   std::string what = e.what();
   auto pos = what.find("Additional information:");
   if (pos != std::string::npos) what = what.substr(pos + 23);
-  what.erase(std::remove(what.begin(), what.end(), '\n'), what.end());
-  return what;
+  pos = what.find("Stacktrace:");
+  if (pos != std::string::npos) what = what.substr(0, pos);
+  std::string out;
+  for (char c : what) {
+    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+    if (c == ' ' && (out.empty() || out.back() == ' ')) continue;
+    out += c;
+  }
+  while (!out.empty() && out.back() == ' ') out.pop_back();
+  if (out.size() > 300) out = out.substr(0, 297) + "...";
+  return out;
 }
 }  // namespace
 
@@ -110,11 +125,20 @@ struct Discretization::ImplDim final : Discretization::Impl {
     }
     const std::string& file = spec.mesh_file;
     if (!std::filesystem::exists(file)) throw InputError(file + ": mesh file does not exist");
+    if (!std::filesystem::is_regular_file(file))
+      throw InputError(file + ": not a regular file (give the mesh file itself)");
     std::ifstream in(file);
     if (!in) throw InputError(file + ": cannot open mesh file");
     const std::string ext = std::filesystem::path(file).extension().string();
     GridIn<dim> grid_in;
     grid_in.attach_triangulation(tria);
+    // GridIn prints what went wrong inside its Abaqus conversion to std::cerr (a deal.II
+    // exception with its stack trace) before it throws: kept here, its reason joins the line.
+    std::ostringstream told;
+    struct Restore {
+      std::streambuf* old;
+      ~Restore() { std::cerr.rdbuf(old); }
+    } restore{std::cerr.rdbuf(told.rdbuf())};
     try {
       if (ext == ".msh")
         grid_in.read_msh(in);
@@ -126,7 +150,11 @@ struct Discretization::ImplDim final : Discretization::Impl {
     } catch (const InputError&) {
       throw;
     } catch (const std::exception& e) {
-      throw InputError(file + ": cannot read mesh: " + one_line(e));
+      std::string why = one_line(e);
+      const std::string inner = told.str();
+      if (inner.find("Additional information:") != std::string::npos)
+        why += " (" + one_line(std::runtime_error(inner)) + ")";
+      throw InputError(file + ": cannot read mesh: " + why);
     }
     if (tria.n_active_cells() == 0)
       throw InputError(file +

@@ -21,6 +21,7 @@
 #include "fsi/dimension.hpp"
 #include "fsi/error.hpp"
 #include "fsi/output.hpp"
+#include "fsi/stop_signal.hpp"
 #include "structure_fem/beam_theory.hpp"
 #include "structure_fem/discretization.hpp"
 #include "structure_fem/elastic_body.hpp"
@@ -248,6 +249,7 @@ int run(int argc, char** argv) {
     // and the interface hexahedra in VTK order (plane strain: quadrilaterals, VTK_QUAD); the fluid
     // builds its moving wall cells from them (seed section 3.2, Eq. 29-40). own_dt tells the fluid
     // our nominal (sub)step.
+    fsi::install_stop_signals();  // a stop signal ends the run with its summary (issue 34)
     std::unique_ptr<fsi::coupling::StructureEndpoint> ep;
     std::unique_ptr<CouplingForceLog> force_log;
     fsi::coupling::PeerInfo peer;
@@ -350,8 +352,7 @@ int run(int argc, char** argv) {
         body.write_frame(cl.out_dir);
         next_frame += cfg.frame_interval;
       }
-      progress.update(coupled ? std::int64_t(ep->step()) : std::int64_t(body.steps()),
-                      body.time());
+      progress.update(coupled ? std::int64_t(ep->step()) : std::int64_t(body.steps()), body.time());
     };
     const bool implicit = coupled && settings.scheme == fsi::coupling::Scheme::implicit;
     bool pending = false;  // implicit: the state last sent awaits the fluid's verdict
@@ -370,6 +371,7 @@ int run(int argc, char** argv) {
     };
     try {
       for (;;) {
+        fsi::throw_if_stopped();  // Ctrl-C / SIGTERM between two steps: summary, one line
         if (implicit) {
           // The implicit scheme (PROTOCOL.md "Implicit windows"): the same exchange, and a
           // window the fluid repeats starts again from the state kept at its start.

@@ -165,3 +165,92 @@ TEST(Launcher, AStructureThatExitsAtOnceIsReportedAtOnce) {
 }
 
 }  // namespace
+
+namespace {
+
+using namespace fsi::bad_input;
+
+// The second review of issue 34 (a fresh set of 336 inputs): an unknown fsi command named, a TCP
+// port out of range refused before binding, and a stop signal that ends a structure solver
+// with its one line and summary.json, whether it computes or waits for its fluid.
+TEST(Review, AnUnknownCommandIsNamed) {
+  const std::string dir = fresh_dir("unknown_command");
+  Process p = start({bin("fsi"), "runn", "x.toml"}, dir + "/runn.log");
+  EXPECT_EQ(wait(p, 20), 2);
+  EXPECT_EQ(last_line(p.log),
+            "fsi: error: unknown command 'runn': fsi run CASE.toml [--out DIR] [--set "
+            "key=value ...] | fsi conformance ... (see --help)");
+}
+
+TEST(Review, ATcpPortOutOfRangeIsRefused) {
+  const std::string dir = fresh_dir("bad_port");
+  Process p = start({bin("fluid_mps"), source("cases/floating_block/floating_block.toml"), "--out",
+                     dir + "/out", "--endpoint", "tcp://127.0.0.1:99999"},
+                    dir + "/port.log");
+  EXPECT_EQ(wait(p, 20), 2) << slurp(p.log);
+  EXPECT_EQ(last_line(p.log),
+            "fluid_mps: error: --endpoint = \"tcp://127.0.0.1:99999\": port 99999 is not a TCP "
+            "port (1 .. 65535)");
+}
+
+TEST(Review, AStopSignalEndsAWaitingStructureWithItsSummary) {
+  // structure_rigid waiting for a fluid that never comes: SIGTERM ends it within seconds, exit
+  // 1, one line, a summary saying why (it was killed outright before).
+  const std::string dir = fresh_dir("structure_sigterm");
+  const std::string ep = "ipc:///tmp/fsi-review-" + std::to_string(getpid()) + ".ipc";
+  Process p = start({bin("structure_rigid"), source("cases/floating_block/floating_block.toml"),
+                     "--out", dir + "/out", "--endpoint", ep},
+                    dir + "/rigid.log");
+  sleep_s(1.5);
+  const double t0 = now_s();
+  kill(p.pid, SIGTERM);
+  EXPECT_EQ(wait(p, 30), 1) << slurp(p.log);
+  EXPECT_LT(p.exited_at - t0, 5.0);
+  EXPECT_EQ(last_line(p.log),
+            "structure_rigid: error: structure (structure_rigid): interrupted while waiting for "
+            "the handshake answer (welcome)");
+  EXPECT_TRUE(contains(slurp(dir + "/out/summary.json"), "\"status\": \"failed: structure"))
+      << slurp(dir + "/out/summary.json");
+  unlink(ep.substr(6).c_str());
+}
+
+#ifdef FSI_WITH_FEM
+TEST(Review, AStopSignalEndsAComputingStructureFemWithItsSummary) {
+  const std::string dir = fresh_dir("fem_sigterm");
+  Process p = start({bin("structure_fem"), source("cases/cantilever/cantilever.toml"), "--out",
+                     dir + "/out", "--set", "end_time=50"},
+                    dir + "/fem.log");
+  // Past its mesh and first steps (a second of set-up on a quiet machine).
+  for (int i = 0; i < 200 && !contains(slurp(p.log), "step"); ++i) sleep_s(0.1);
+  kill(p.pid, SIGTERM);
+  EXPECT_EQ(wait(p, 30), 1) << slurp(p.log);
+  EXPECT_EQ(last_line(p.log), "structure_fem: error: stopped by Terminated");
+  EXPECT_TRUE(
+      contains(slurp(dir + "/out/summary.json"), "\"status\": \"failed: stopped by Terminated\""));
+}
+
+TEST(Review, AMeshFileErrorIsOneLineWithoutDealIIsStackTrace) {
+  const std::string dir = fresh_dir("mesh_errors");
+  std::filesystem::create_directories(dir + "/dir.msh");
+  write(dir + "/garbage.msh", "this is not a mesh\n");
+  write(dir + "/broken.inp",
+        "*NODE\n1, 0, 0, 0\n2, 1, 0, 0\n*ELEMENT, TYPE=C3D8\n1, 1, 2, 3, 4, 5, 6, 7, 8\n");
+  for (const std::string f : {"dir.msh", "garbage.msh", "broken.inp"}) {
+    const std::string cs = dir + "/" + f + ".toml";
+    write(cs,
+          "end_time = 0.01\n[structure]\nsolver = \"fem\"\nyoungs_modulus = 1e6\n"
+          "poisson_ratio = 0.3\ndensity = 1000.0\nfixed = [1]\n[structure.geometry]\n"
+          "type = \"mesh\"\nfile = \"" +
+              f + "\"\n");
+    Process p =
+        start({bin("structure_fem"), cs, "--out", dir + "/out_" + f}, dir + "/" + f + ".log");
+    EXPECT_EQ(wait(p, 30), 2) << slurp(p.log);
+    const std::string log = slurp(p.log);
+    EXPECT_EQ(log.find("Stacktrace"), std::string::npos) << log;
+    EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+    EXPECT_TRUE(contains(log, f)) << log;
+  }
+}
+#endif
+
+}  // namespace

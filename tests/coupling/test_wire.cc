@@ -391,6 +391,10 @@ TEST(Settings, ImplicitSchemeKeysAndTheirRefusals) {
       {"scheme = \"implicit\"\non_divergence = \"ignore\"", "coupling.on_divergence"},
       {"scheme = \"implicit\"\nreuse_windows = -1", "coupling.reuse_windows"},
       {"tolerance = 1e-3", "coupling.tolerance"},  // a key of a scheme that is off
+      {"scheme = \"implicit\"\nacceleration = \"aitken\"\nreuse_windows = 4",
+       "coupling.reuse_windows"},  // a key of an acceleration that is off
+      {"endpoint = \"tcp://127.0.0.1:99999\"", "port 99999"},
+      {"endpoint = \"tcp://127.0.0.1:http\"", "port http"},
   };
   for (const auto& [text, key] : bad) {
     try {

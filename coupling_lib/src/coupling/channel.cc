@@ -1,6 +1,8 @@
 #include "fsi/coupling/channel.hpp"
 
 #include <fcntl.h>
+#include <pthread.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <unistd.h>
 
@@ -168,7 +170,18 @@ Channel::Channel(ChannelOptions options) : impl_(std::make_unique<Impl>()) {
     if (!m.trace) throw RunError("cannot write " + m.opt.trace_path);
     m.trace << "direction,type,step,time,dt,payload_bytes,payload_fnv1a\n";
   }
+  // The watchdog takes no stop signal (Ctrl-C, SIGTERM, SIGHUP): they reach the solver's own
+  // thread, whose blocking receive then ends at once with "interrupted while waiting for ..."
+  // (EINTR) instead of waiting out its timeout while the signal landed here. The new thread
+  // inherits the mask in force when it is made.
+  sigset_t stop, old;
+  sigemptyset(&stop);
+  sigaddset(&stop, SIGINT);
+  sigaddset(&stop, SIGTERM);
+  sigaddset(&stop, SIGHUP);
+  pthread_sigmask(SIG_BLOCK, &stop, &old);
   m.watchdog = std::thread([&m] { m.watch(); });
+  pthread_sigmask(SIG_SETMASK, &old, nullptr);
 }
 
 Channel::~Channel() {

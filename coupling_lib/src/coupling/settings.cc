@@ -1,6 +1,7 @@
 #include "fsi/coupling/settings.hpp"
 
 #include <cmath>
+#include <cstdlib>
 
 #include "fsi/case_file.hpp"
 #include "fsi/dimension.hpp"
@@ -9,8 +10,16 @@
 namespace fsi::coupling {
 
 void check_endpoint(const std::string& url, const std::string& what) {
-  const bool tcp =
-      url.rfind("tcp://", 0) == 0 && url.size() > 6 && url.find(':', 6) != std::string::npos;
+  bool tcp = url.rfind("tcp://", 0) == 0 && url.size() > 6 && url.find(':', 6) != std::string::npos;
+  if (tcp) {
+    // The port: a number 1 .. 65535, or "*" (any free one, when binding).
+    const std::string port = url.substr(url.rfind(':') + 1);
+    char* end = nullptr;
+    const long n = std::strtol(port.c_str(), &end, 10);
+    if (port != "*" && (port.empty() || *end || n < 1 || n > 65535))
+      throw InputError(what + " = \"" + url + "\": port " + port +
+                       " is not a TCP port (1 .. 65535)");
+  }
   const bool ipc = url.rfind("ipc://", 0) == 0 && url.size() > 6;
   if (!tcp && !ipc)
     throw InputError(what + " = \"" + url +
@@ -65,6 +74,10 @@ void read_section(const CaseFile& c, Settings& s) {
                                      : Acceleration::iqn_ils;
   s.relaxation = c.get_double("coupling.relaxation", s.relaxation);
   c.require(s.relaxation > 0 && s.relaxation <= 1, "coupling.relaxation", "must be in (0, 1]");
+  // A key of an acceleration that is off would do nothing: refused instead.
+  c.require(!c.has("coupling.reuse_windows") || s.acceleration == Acceleration::iqn_ils,
+            "coupling.reuse_windows",
+            "belongs to coupling.acceleration = \"iqn-ils\" (it is \"" + acc + "\")");
   const long reuse = c.get_int("coupling.reuse_windows", s.reuse_windows);
   c.require(reuse >= 0 && reuse <= 100, "coupling.reuse_windows", "must be 0 .. 100");
   s.reuse_windows = static_cast<int>(reuse);
