@@ -84,10 +84,17 @@ TEST_F(Launcher, CtrlCReachesBothSolvers) {
   kill(p.pid, SIGINT);
   EXPECT_EQ(wait(p, 15), 130) << slurp(p.log);
   EXPECT_LT(p.exited_at - t0, 7.0);
+  // Both children got it: the stand-in fluid dies of it; structure_rigid stops in order (issue
+  // 34: exit 1, its summary saying it was interrupted while it waited for the fluid).
   const std::string s = slurp(dir + "/summary.json");
-  std::size_t first = s.find("signal 2"), second = s.rfind("signal 2");
-  EXPECT_NE(first, std::string::npos) << s;
-  EXPECT_NE(first, second) << s;  // both children got it
+  EXPECT_NE(s.find("signal 2"), std::string::npos) << s;
+  const std::string st = slurp(dir + "/structure/summary.json");
+  // Waiting for the fluid (nearly always) or between two exchanges.
+  EXPECT_TRUE(contains(st,
+                       "\"status\": \"failed: structure (structure_rigid): interrupted while "
+                       "waiting for") ||
+              contains(st, "\"status\": \"failed: stopped by Interrupt"))
+      << st;
 }
 
 TEST_F(Launcher, AFluidAloneRunsWithoutEndpoint) {
