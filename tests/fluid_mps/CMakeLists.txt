@@ -79,8 +79,8 @@ foreach(n 2 3)
     ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 endforeach()
 # `mpirun -n N fluid_mps` (issue 21): the dam break on 1, 2, 3 ranks, a killed rank, refusals,
-# the one-rank decomposition in-process (134 s in the full run, before the last; the ranks keep
-# two cores busy; its longest wait is 600 s).
+# the one-rank decomposition in-process (134 s in the full run before that last test, 125 s with
+# it at load 1-3; the ranks keep two cores busy; its longest wait is 600 s).
 fsi_add_gtest(test_fluid_ranks SOURCES test_fluid_ranks.cc LIBS fluid_mps_mpi LABELS integration
   TIMEOUT 900)
 add_dependencies(test_fluid_ranks fluid_mps)
