@@ -29,6 +29,7 @@
 #include "fsi/error.hpp"
 #include "fsi/output.hpp"
 #include "fsi/point_frames.hpp"
+#include "fsi/stop_signal.hpp"
 #include "mps/draft_probe.hpp"
 #include "mps/entry_surface_probe.hpp"
 #include "mps/mpi_domain.hpp"
@@ -42,8 +43,6 @@ namespace {
 // Ctrl-C / SIGTERM (fsi run passes them on): stop at the next step through the error path, so
 // that the summary says why, the last frame is written and the structure is told. The one piece
 // of process state a signal handler may touch.
-std::atomic<int> g_stop_signal{0};
-extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 
 const char* kHelp = R"(usage: fluid_mps CASE.toml --out DIR [--set key=value ...] [--endpoint URL]
                 [--restart DIR [--restart-at INDEX]]
@@ -462,12 +461,8 @@ int run(int argc, char** argv) {
   }
   // Ctrl-C / SIGTERM (mpirun passes them to every rank): noted, and acted on by rank 0 between
   // two steps; the other ranks go on following it to the end (so that the summary is written).
-  struct sigaction sa {};
-  sa.sa_handler = on_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-  sigaction(SIGHUP, &sa, nullptr);  // a closed terminal: the same orderly stop
+  // (fsi/stop_signal.hpp: SIGINT, SIGTERM and SIGHUP, a closed terminal, alike.)
+  fsi::install_stop_signals();
   std::unique_ptr<mps::MpiDomain> domain;
   std::unique_ptr<mps::RankCrew> crew;
   if (ranks > 1) {
@@ -821,7 +816,7 @@ int run(int argc, char** argv) {
   if (driver)
     driver->set_checkpoint_request([&](bool last) {
       return s.time() >= next_ckpt || (last && ckpt_dt > 0) ||
-             (!last && g_stop_signal.load() != 0 && !crew);
+             (!last && fsi::stop_signal() != 0 && !crew);
     });
   auto save_checkpoint = [&]() {
     const double t0 = fsi::wall_seconds();
@@ -899,8 +894,7 @@ int run(int argc, char** argv) {
   }
   try {
     while (running()) {
-      if (const int sig = g_stop_signal.load();
-          sig && (!driver || crew || !driver->checkpoints())) {
+      if (const int sig = fsi::stop_signal(); sig && (!driver || crew || !driver->checkpoints())) {
         // The state between two steps is complete: a final checkpoint to continue from (not on
         // several ranks, nor between implicit windows: no checkpoints there yet; coupled, the
         // structure is told why).
@@ -949,7 +943,7 @@ int run(int argc, char** argv) {
       }
       // Coupled, stopped by a signal: at the end of the window, once both sides have their
       // checkpoint of it.
-      if (const int sig = g_stop_signal.load(); sig && driver && due && running())
+      if (const int sig = fsi::stop_signal(); sig && driver && due && running())
         throw fsi::RunError(std::string("stopped by ") + strsignal(sig));
     }
     // A finished run keeps its final state: --restart with a later end_time continues it

@@ -214,6 +214,27 @@ TEST(Review, AStopSignalEndsAWaitingStructureWithItsSummary) {
   unlink(ep.substr(6).c_str());
 }
 
+TEST(Review, AStopSignalEndsAFluidWaitingForItsStructureAtOnce) {
+  // fluid_mps waiting over tcp for a structure that never comes (the review's r16 and s10: the
+  // signal reached one of MPI's threads, and the error sent to no peer then waited out
+  // peer_timeout): now it stops within a second, exit 1, its summary saying why.
+  const std::string dir = fresh_dir("fluid_sigterm");
+  Process p = start(
+      {bin("fluid_mps"), source("cases/floating_block/floating_block.toml"), "--out", dir + "/out",
+       "--set", "coarsen=2", "--endpoint", "tcp://127.0.0.1:" + std::to_string(free_port())},
+      dir + "/fluid.log");
+  for (int i = 0; i < 100 && !contains(slurp(p.log), "plan"); ++i) sleep_s(0.1);
+  sleep_s(0.5);
+  const double t0 = now_s();
+  kill(p.pid, SIGTERM);
+  EXPECT_EQ(wait(p, 30), 1) << slurp(p.log);
+  EXPECT_LT(p.exited_at - t0, 2.0);
+  EXPECT_EQ(last_line(p.log),
+            "fluid_mps: error: fluid (fluid_mps): interrupted while waiting for the structure's "
+            "hello");
+  EXPECT_TRUE(contains(slurp(dir + "/out/summary.json"), "interrupted while waiting"));
+}
+
 #ifdef FSI_WITH_FEM
 TEST(Review, AStopSignalEndsAComputingStructureFemWithItsSummary) {
   const std::string dir = fresh_dir("fem_sigterm");

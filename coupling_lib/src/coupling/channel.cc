@@ -20,6 +20,7 @@
 #include <zmq.hpp>
 
 #include "fsi/error.hpp"
+#include "fsi/stop_signal.hpp"
 #include "fsi_interface/wire.hpp"
 
 namespace fsi::coupling {
@@ -110,9 +111,10 @@ struct Channel::Impl {
   ChannelStats stats;
   std::ofstream trace;
   double tick_s = 0.05;
-  long tick_ms = 50;       // the watchdog's period
-  long wait_tick_ms = 20;  // the longest blocking recv in receive() between two housekeepings
-  int rcvtimeo_ms = -1;    // ZMQ_RCVTIMEO now set on `net` (-1: ZeroMQ's default, blocking)
+  long tick_ms = 50;            // the watchdog's period
+  bool stop_on_signal = false;  // Channel::stop_on_signal
+  long wait_tick_ms = 20;       // the longest blocking recv in receive() between two housekeepings
+  int rcvtimeo_ms = -1;         // ZMQ_RCVTIMEO now set on `net` (-1: ZeroMQ's default, blocking)
 
   void watch();
   void pump(double t);
@@ -183,6 +185,8 @@ Channel::Channel(ChannelOptions options) : impl_(std::make_unique<Impl>()) {
   m.watchdog = std::thread([&m] { m.watch(); });
   pthread_sigmask(SIG_SETMASK, &old, nullptr);
 }
+
+void Channel::stop_on_signal(bool on) { impl_->stop_on_signal = on; }
 
 Channel::~Channel() {
   {
@@ -452,6 +456,8 @@ Received Channel::receive(double timeout_s, const std::function<std::string()>& 
   for (;;) {
     if (!m.inbox.empty()) break;
     if (!m.fault.empty()) stop(m.fault);
+    if (m.stop_on_signal && fsi::stop_signal())
+      stop(m.opt.self + ": interrupted while waiting for " + what());
     const double left = timeout_s - (t - t0);
     if (left <= 0)
       stop("timed out after " + seconds(timeout_s) + " waiting for " + what() + " from " +

@@ -51,6 +51,9 @@ ChannelStats FluidEndpoint::stats() const { return channel_->stats(); }
 void FluidEndpoint::fail(const std::string& why) noexcept {
   if (!channel_ || failed_ || said_goodbye_) return;
   failed_ = true;
+  // No structure has said hello: nobody to tell, and a send to no peer would block for
+  // peer_timeout (a stopped or refused run would linger that long).
+  if (!hello_) return;
   try {
     detail::send_text(*channel_, MessageType::error, version_, step_, time_,
                       channel_->options().self + ": " + why);
@@ -61,8 +64,12 @@ void FluidEndpoint::fail(const std::string& why) noexcept {
 
 InterfaceLayout FluidEndpoint::handshake() {
   const std::string& me = channel_->options().self;
+  // The wait for a peer that may never come: a stop signal ends it at once.
+  channel_->stop_on_signal(true);
   Received r = channel_->receive(settings_.connect_timeout + settings_.peer_timeout,
                                  "the structure's hello");
+  channel_->stop_on_signal(false);
+  hello_ = true;  // a structure is there (whatever it sent): it is told why we stop
   auto refuse = [&](const std::string& msg) {
     fail(msg);
     throw RunError(msg);

@@ -80,8 +80,11 @@ PeerInfo StructureEndpoint::handshake(const InterfaceLayout& layout) {
   h.dt = own_dt_;
   channel_->send(wire::encode_handshake(h, hello, true));
 
+  // The wait for a peer that may never come: a stop signal ends it at once.
+  channel_->stop_on_signal(true);
   Received r = channel_->receive(settings_.connect_timeout + settings_.peer_timeout,
                                  "the handshake answer (welcome)");
+  channel_->stop_on_signal(false);
   if (r.type() == MessageType::error) {
     failed_ = true;
     channel_->peer_closed();

@@ -76,6 +76,12 @@ class Channel {
   Received receive(double timeout_s, const std::string& what);
   /// Same, with `what` made only when it is needed for a message (the hot path builds no string).
   Received receive(double timeout_s, const std::function<std::string()>& what);
+  /// While true, receive() ends with "interrupted while waiting for ..." as soon as a stop
+  /// signal has been noted (fsi/stop_signal.hpp), whichever thread the signal reached: the
+  /// endpoints set it for the handshake's long wait for a peer that may never come. Off
+  /// otherwise: a fluid stopping on a signal still waits for the state that pairs its last
+  /// checkpoint.
+  void stop_on_signal(bool on);
   /// After our goodbye or error: stop heartbeats and stop watching the peer's silence.
   void closing();
   /// The peer has said goodbye (or sent an error): its silence from now on is no fault.

@@ -80,6 +80,7 @@ class FluidEndpoint {
   double time_ = 0.0, start_time_ = 0.0;
   double window_time_ = 0.0, window_dt_ = 0.0;  // the last window sent: T^n, its dt
   bool repeat_next_ = false;                    // the next forces redo window step_
+  bool hello_ = false;  // a structure's first message has arrived (fail() tells it why)
   bool state_received_ = false, said_goodbye_ = false, peer_goodbye_ = false, failed_ = false;
 };
 
