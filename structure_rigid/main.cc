@@ -87,6 +87,7 @@ double next_tick(double next, double t, double dt) {
 int body(int argc, char** argv) {
   using namespace fsi;
   CommandLine cl = parse_command_line(argc, argv, {"--endpoint", "--restart", "--restart-at"});
+  fsi::install_stop_signals();  // a stop signal ends the run with its summary (issue 34)
   if (cl.help) {
     std::fputs(kHelp, stdout);
     return 0;
@@ -198,7 +199,6 @@ int body(int argc, char** argv) {
         vb.layout.cell_count());
 
     // ---- handshake ----
-    fsi::install_stop_signals();  // a stop signal ends the run with its summary (issue 34)
     coupling::StructureEndpoint ep(settings, "structure_rigid", motion->max_substep(),
                                    cl.out_dir + "/coupling_trace.csv");
     // The implicit scheme: the motion's state (a few numbers) is kept at every window start.

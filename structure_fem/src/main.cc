@@ -145,6 +145,9 @@ class CouplingForceLog {
 int run(int argc, char** argv) {
   fsi::fem::MpiSession mpi(argc, argv);
   const auto cl = fsi::parse_command_line(argc, argv, {"--endpoint", "--restart", "--restart-at"});
+  // A stop signal is noted from the start (a long static preload included) and ends the run at
+  // the next step with its summary (issue 34).
+  fsi::install_stop_signals();
   if (cl.help) {
     std::cout << kHelp << "\n";
     return 0;
@@ -249,7 +252,6 @@ int run(int argc, char** argv) {
     // and the interface hexahedra in VTK order (plane strain: quadrilaterals, VTK_QUAD); the fluid
     // builds its moving wall cells from them (seed section 3.2, Eq. 29-40). own_dt tells the fluid
     // our nominal (sub)step.
-    fsi::install_stop_signals();  // a stop signal ends the run with its summary (issue 34)
     std::unique_ptr<fsi::coupling::StructureEndpoint> ep;
     std::unique_ptr<CouplingForceLog> force_log;
     fsi::coupling::PeerInfo peer;
