@@ -511,8 +511,6 @@ int body(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  int code = fsi::run_main("fsi", body, argc, argv);
-  if (code != 0 && g_signal) return 128 + g_signal;
-  return code;
-}
+// A run stopped by Ctrl-C / SIGTERM is a run-time failure like any other (exit 1, the project's
+// convention, issue 34): its summaries say which signal stopped it.
+int main(int argc, char** argv) { return fsi::run_main("fsi", body, argc, argv); }

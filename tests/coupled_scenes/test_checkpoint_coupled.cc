@@ -161,7 +161,7 @@ TEST(CoupledCheckpoint, SigtermCheckpointsBothSidesAtOneExchange) {
     while (ckpt_test::last_step(run + "/fluid/timeseries.csv") < 60 && now_s() - t0 < 120)
       sleep_s(0.002);
     kill(p.pid, SIGTERM);
-    EXPECT_EQ(wait(p, 60), 128 + SIGTERM) << slurp(p.log);
+    EXPECT_EQ(wait(p, 60), 1) << slurp(p.log);  // stopped: a run-time failure (issue 34)
   }
   const auto f = fsi::list_checkpoints(run + "/fluid", "fluid_mps");
   const auto s = fsi::list_checkpoints(run + "/structure", "structure_rigid");

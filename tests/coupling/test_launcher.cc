@@ -82,7 +82,7 @@ TEST_F(Launcher, CtrlCReachesBothSolvers) {
   sleep_s(1.5);
   const double t0 = now_s();
   kill(p.pid, SIGINT);
-  EXPECT_EQ(wait(p, 15), 130) << slurp(p.log);
+  EXPECT_EQ(wait(p, 15), 1) << slurp(p.log);  // a run-time failure (issue 34), not 128 + 2
   EXPECT_LT(p.exited_at - t0, 7.0);
   // Both children got it: the stand-in fluid dies of it; structure_rigid stops in order (issue
   // 34: exit 1, its summary saying it was interrupted while it waited for the fluid).
