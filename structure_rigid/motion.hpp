@@ -74,8 +74,8 @@ struct FreeMotionParams {
   /// force (default: the initial point). Set apart from it, the spring carries a preload, e.g.
   /// the weight of a water column on a piston that starts at its equilibrium.
   std::optional<Eigen::Vector3d> spring_origin;
-  Eigen::Vector3d damping = Eigen::Vector3d::Zero();    // N s/m per axis
-  double max_substep = 0;                               // s, 0 = one step per window
+  Eigen::Vector3d damping = Eigen::Vector3d::Zero();  // N s/m per axis
+  double max_substep = 0;                             // s, 0 = one step per window
   /// Velocity of the reference point at t = 0 (m/s): a body that enters the scene already moving,
   /// e.g. a cylinder started just above the water at its entry speed instead of being dropped.
   Eigen::Vector3d initial_velocity = Eigen::Vector3d::Zero();

@@ -65,8 +65,8 @@ const char* fsi_last_error(void);
  * file with its overrides (the fluid reads the same, and the handshake compares their hashes), its
  * [coupling] section and end_time, creates the output folder DIR (default out/<case name>) and
  * writes DIR/case.resolved.toml. `solver` names this program in messages; `own_dt` is its nominal
- * step, s (0: not limited; NaN or negative: FSI_ERROR_INPUT). Does not connect yet. On success *out is a handle for
- * fsi_structure_close(); on failure *out is NULL. */
+ * step, s (0: not limited; NaN or negative: FSI_ERROR_INPUT). Does not connect yet. On success *out
+ * is a handle for fsi_structure_close(); on failure *out is NULL. */
 int fsi_structure_open(int argc, char* const* argv, const char* solver, double own_dt,
                        fsi_structure** out);
 
