@@ -331,6 +331,7 @@ int run(int argc, char** argv) {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGHUP, &sa, nullptr);  // a closed terminal: passed on as the others are
 
   const double t0 = wall_seconds();
   std::vector<std::unique_ptr<launcher::ChildProcess>> owned;

@@ -29,6 +29,9 @@ CommandLine parse_command_line(int argc, char** argv, const std::vector<std::str
         throw InputError("--out given twice ('" + first + "', then '" + cl.out_dir +
                          "'): give one output folder");
       if (cl.out_dir.empty()) throw InputError("--out '': empty folder name (give a folder)");
+      if (cl.out_dir.find_first_not_of(" \t") == std::string::npos)
+        throw InputError("--out '" + cl.out_dir +
+                         "': a folder name of blanks only (give a folder)");
     } else if (a == "--set") {
       cl.overrides.push_back(value(a));
     } else if (a.rfind("--set=", 0) == 0) {

@@ -139,6 +139,19 @@ struct Discretization::ImplDim final : Discretization::Impl {
       std::streambuf* old;
       ~Restore() { std::cerr.rdbuf(old); }
     } restore{std::cerr.rdbuf(told.rdbuf())};
+    if (ext == ".msh") {
+      // deal.II's Gmsh reader loops without end on a file cut off inside its node or element
+      // block (seen: 12 GB and no answer to SIGTERM): the blocks must be closed before it reads.
+      std::ostringstream text;
+      text << in.rdbuf();
+      const std::string t = text.str();
+      for (const char* end : {"$EndNodes", "$EndElements"})
+        if (t.find(end) == std::string::npos)
+          throw InputError(file + ": cannot read mesh: no " + end +
+                           " (a Gmsh file cut off, or not a Gmsh file)");
+      in.clear();
+      in.seekg(0);
+    }
     try {
       if (ext == ".msh")
         grid_in.read_msh(in);

@@ -89,6 +89,7 @@ TEST_F(BadInput, AnEmptyOrRepeatedOutIsRefused) {
   };
   const std::vector<Row> rows = {
       {{c, "--out", ""}, "--out '': empty folder name (give a folder)"},
+      {{c, "--out", "   "}, "--out '   ': a folder name of blanks only (give a folder)"},
       {{c, "--out", dir + "/a", "--out", dir + "/b"},
        "--out given twice ('" + dir + "/a', then '" + dir + "/b'): give one output folder"},
   };
@@ -254,9 +255,11 @@ TEST(Review, AMeshFileErrorIsOneLineWithoutDealIIsStackTrace) {
   const std::string dir = fresh_dir("mesh_errors");
   std::filesystem::create_directories(dir + "/dir.msh");
   write(dir + "/garbage.msh", "this is not a mesh\n");
+  // Cut off after its node block's header: deal.II's reader once looped on it for ever.
+  write(dir + "/cut.msh", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n");
   write(dir + "/broken.inp",
         "*NODE\n1, 0, 0, 0\n2, 1, 0, 0\n*ELEMENT, TYPE=C3D8\n1, 1, 2, 3, 4, 5, 6, 7, 8\n");
-  for (const std::string f : {"dir.msh", "garbage.msh", "broken.inp"}) {
+  for (const std::string f : {"dir.msh", "garbage.msh", "cut.msh", "broken.inp"}) {
     const std::string cs = dir + "/" + f + ".toml";
     write(cs,
           "end_time = 0.01\n[structure]\nsolver = \"fem\"\nyoungs_modulus = 1e6\n"
